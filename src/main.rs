@@ -1,0 +1,2 @@
+//! The `metrovib` command-line entry point.
+fn main() {}
