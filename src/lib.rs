@@ -1,7 +1,58 @@
-//! metrovib: a monitoring and model-calibration daemon for metro-induced vibration.
+//! metrovib: a monitoring and model-calibration daemon for metro-induced ground vibration.
 //!
-//! (Architecture overview: see ARCHITECTURE section below, filled in as modules land.)
+//! # Bird's-eye view
+//!
+//! metrovib sits beside a metro line that passes vibration-sensitive receivers (laboratories with
+//! VC-D/VC-E instruments, historic buildings, dwellings). It ingests accelerometer streams
+//! (recorded MCAP files, later live zenoh), analyses them the way the field does (Hann-window
+//! FFT, IEC 61260-1 one-third-octave bands, VAL/VLz/VdB levels, ISO 2631 weightings), detects
+//! train pass-bys, and assesses every event against the criteria configured for each sensor
+//! (VC curves, GB 10070, JGJ/T 170, GB/T 50355, FTA, legacy ISO 2631-2). Later issues add the
+//! daemon, the alert sinks, the physics model of the reference paper (train–floating-slab track,
+//! tunnel–soil ground, periodic row piles) and its continuous calibration.
+//!
+//! Data flows one way:
+//!
+//! ```text
+//!   source ──SampleBlock──▶ dsp ──BandSpectrum──▶ detect / criteria ──▶ report (later: sink)
+//!      ▲                                                    ▲
+//!   config (Site: sensors, analysis, detection, criteria) ──┘        model, calibrate beside
+//! ```
+//!
+//! # Code map
+//!
+//! - `units`: `Hz`, `Seconds`, `TimestampNs` (i64 ns since the Unix epoch), `Decibel` with its
+//!   `LevelRef`. Every level that leaves a function carries its reference.
+//! - `sample`: `SampleBlock`, the unit of data between `source` and `dsp` (m/s², one sensor,
+//!   uniformly sampled, with `first_sample_index` for gap detection) and the `FLAG_*` bits.
+//! - `source`: the only module that knows wire formats: the `metrovib_msgs/msg/AccelBlock` CDR
+//!   message, ROS 2 `sensor_msgs/msg/Imu`, MCAP reading (indexed, linear fallback, truncated
+//!   files) and writing, CSV import, and the per-sensor data-quality report.
+//! - `dsp`: windows, Welch PSD, bin→band maps with fractional edge weights, the Butterworth
+//!   filter bank, weightings (Wk, Wd, Wm, ISO 2631-1:1985 z, JGJ/T 170), levels, running RMS,
+//!   MTVV, VDV, VLz,max, JGJ/T 170 VLmax.
+//! - `criteria`: the catalogue of limit curves and single-number limits, and the assessment of a
+//!   measured spectrum (margin per band, worst band, pass/warning/fail, strictest VC class).
+//! - `detect`: the streaming pass-by detector.
+//! - `config`: raw TOML → validated `Site`; reports every problem at once with its key path.
+//! - `report`: the versioned JSON documents, the terminal table and the self-contained HTML
+//!   report with SVG plots.
+//! - `app` (binary-side wiring, `anyhow` allowed): `replay`, `analyze`, `import`.
+//!
+//! # Invariants
+//!
+//! 1. `dsp`, `detect` and `criteria` do no IO, never `.await` and never read the clock.
+//! 2. Only `source` knows wire formats (MCAP, CDR, CSV).
+//! 3. All time is `TimestampNs` (i64 ns) or a sample index; all levels carry their reference.
+//! 4. Sample continuity is checked through `first_sample_index` (or stamps for Imu); gaps,
+//!    NaN/Inf samples and clipping are reported per sensor and the affected samples are never
+//!    analysed silently: analysis runs only on clean contiguous segments, and the report lists
+//!    what was skipped and why.
+//! 5. Output maps are sorted (sensors by id, bands ascending): outputs are deterministic.
+//! 6. Library errors are `thiserror` enums naming the file, field or offset; `anyhow` only in
+//!    `main.rs` and `app`.
 
+pub mod app;
 pub mod config;
 pub mod criteria;
 pub mod detect;

@@ -1,1 +1,2 @@
-//! (being written)
+//! Report outputs.
+pub mod plot;

@@ -1,0 +1,1 @@
+//! Application wiring for the CLI subcommands (anyhow allowed here).
