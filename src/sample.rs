@@ -90,7 +90,10 @@ impl SampleBlock {
     /// Checks the shape invariants; returns a description of the first violation.
     pub fn validate_shape(&self) -> Result<(), String> {
         if !(self.sample_rate_hz.is_finite() && self.sample_rate_hz > 0.0) {
-            return Err(format!("sample_rate_hz is {} (must be finite and > 0)", self.sample_rate_hz));
+            return Err(format!(
+                "sample_rate_hz is {} (must be finite and > 0)",
+                self.sample_rate_hz
+            ));
         }
         let n = self.len();
         for a in Axis::ALL {

@@ -128,7 +128,10 @@ mod tests {
     fn utc_rendering() {
         assert_eq!(TimestampNs(0).to_utc_string(), "1970-01-01T00:00:00.000Z");
         // 2023-12-06T12:34:56.789Z
-        assert_eq!(TimestampNs(1_701_866_096_789_000_000).to_utc_string(), "2023-12-06T12:34:56.789Z");
+        assert_eq!(
+            TimestampNs(1_701_866_096_789_000_000).to_utc_string(),
+            "2023-12-06T12:34:56.789Z"
+        );
     }
 
     #[test]

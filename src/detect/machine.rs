@@ -77,11 +77,22 @@ pub struct Detection {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum State {
     /// Warming up the level and background estimates; no triggers.
-    WarmUp { until: u64 },
+    WarmUp {
+        until: u64,
+    },
     Idle,
-    Active { trigger: u64, max_db: f64, bg_db: f64 },
+    Active {
+        trigger: u64,
+        max_db: f64,
+        bg_db: f64,
+    },
     /// Released; waiting out the post-roll, during which a re-trigger extends the event.
-    PostRoll { trigger: u64, release: u64, max_db: f64, bg_db: f64 },
+    PostRoll {
+        trigger: u64,
+        release: u64,
+        max_db: f64,
+        bg_db: f64,
+    },
     /// Cut at max duration; waits until the level falls below release before re-arming.
     Saturated,
 }
@@ -205,7 +216,14 @@ impl Detector {
         }
     }
 
-    fn emit(&self, trigger: u64, release: u64, max_db: f64, bg_db: f64, class: EventClass) -> Detection {
+    fn emit(
+        &self,
+        trigger: u64,
+        release: u64,
+        max_db: f64,
+        bg_db: f64,
+        class: EventClass,
+    ) -> Detection {
         Detection {
             window_start: trigger.saturating_sub(self.s2n(self.cfg.pre_roll_s)),
             window_end: (release + self.s2n(self.cfg.post_roll_s)).min(self.n),
@@ -360,7 +378,8 @@ mod tests {
     fn short_long_and_truncated_events_are_reported() {
         let cfg = DetectorConfig { level_tau_s: 0.125, max_duration_s: 20.0, ..Default::default() };
         // 0.3 s impact, 40 s rumble, and a burst running off the end of the record.
-        let x = signal(150.0, 1e-3, &[(20.0, 0.3, 0.1), (50.0, 40.0, 0.03), (140.0, 20.0, 0.03)], 3);
+        let x =
+            signal(150.0, 1e-3, &[(20.0, 0.3, 0.1), (50.0, 40.0, 0.03), (140.0, 20.0, 0.03)], 3);
         let ev = run(cfg, &x, 1000);
         let classes: Vec<EventClass> = ev.iter().map(|e| e.class).collect();
         assert_eq!(classes, vec![EventClass::TooShort, EventClass::TooLong, EventClass::Truncated]);

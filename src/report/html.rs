@@ -227,7 +227,9 @@ fn sensor_section(
         );
     }
     if s.quality.is_empty() {
-        h.push_str("<p>Data quality: no gaps, non-finite samples, clipping or irregular sampling.</p>");
+        h.push_str(
+            "<p>Data quality: no gaps, non-finite samples, clipping or irregular sampling.</p>",
+        );
     } else {
         let _ = write!(
             h,
@@ -246,7 +248,8 @@ fn sensor_section(
             );
         }
         if s.quality.len() > 50 {
-            let _ = write!(h, "<tr><td class=l colspan=3>… {} more</td></tr>", s.quality.len() - 50);
+            let _ =
+                write!(h, "<tr><td class=l colspan=3>… {} more</td></tr>", s.quality.len() - 50);
         }
         h.push_str("</table>");
     }
@@ -256,7 +259,12 @@ fn sensor_section(
     Ok(())
 }
 
-fn event_section(h: &mut String, s: &SensorReplay, e: &EventDoc, curves: &[Curve]) -> Result<(), PlotError> {
+fn event_section(
+    h: &mut String,
+    s: &SensorReplay,
+    e: &EventDoc,
+    curves: &[Curve],
+) -> Result<(), PlotError> {
     let _ = write!(
         h,
         "<h3>Event E{} <span class=muted>({}, {}, {:.1}–{:.1} s, {:.1} s)</span></h3>",

@@ -109,9 +109,10 @@ pub fn band_spectrum_svg(
         let positive = velocity_um_s.iter().copied().filter(|v| *v > 0.0 && v.is_finite());
         let v_min = positive.clone().fold(f64::INFINITY, f64::min);
         let v_max = positive.fold(0.0f64, f64::max);
-        let c_min = curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)).fold(f64::INFINITY, f64::min);
+        let c_min =
+            curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)).fold(f64::INFINITY, f64::min);
         let c_max = curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)).fold(0.0f64, f64::max);
-        let y_lo = v_min.min(c_min).min(1.0).max(1e-6) * 0.5;
+        let y_lo = v_min.min(c_min).clamp(1e-6, 1.0) * 0.5;
         let y_hi = v_max.max(c_max).max(y_lo * 10.0) * 2.0;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 17))
@@ -124,18 +125,23 @@ pub fn band_spectrum_svg(
             .configure_mesh()
             .x_desc("1/3-octave band centre frequency (Hz)")
             .y_desc("RMS velocity (µm/s)")
-            .x_label_formatter(&|v| format!("{v:.3}").trim_end_matches('0').trim_end_matches('.').to_string())
+            .x_label_formatter(&|v| {
+                format!("{v:.3}").trim_end_matches('0').trim_end_matches('.').to_string()
+            })
             .y_label_formatter(&|v| format!("{v:.3e}"))
             .draw()
             .map_err(perr(title))?;
-        let palette = [RED, MAGENTA, RGBColor(230, 120, 0), RGBColor(0, 140, 0), CYAN, RGBColor(120, 60, 0)];
+        let palette =
+            [RED, MAGENTA, RGBColor(230, 120, 0), RGBColor(0, 140, 0), CYAN, RGBColor(120, 60, 0)];
         for (i, c) in curves.iter().enumerate() {
             let colour = palette[i % palette.len()];
             chart
                 .draw_series(LineSeries::new(c.points.iter().copied(), colour.stroke_width(2)))
                 .map_err(perr(title))?
                 .label(c.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                });
         }
         let pts: Vec<(f64, f64, bool)> = centers_hz
             .iter()

@@ -38,7 +38,18 @@ pub fn replay_table(doc: &ReplayDoc) -> String {
         let _ = writeln!(
             s,
             "  {:>3}  {:<24} {:>8} {:>7} {:<10} {:>9} {:>6} {:>7} {:>7} {:<6} {:<8} {:>7}",
-            "#", "start (UTC)", "t (s)", "dur (s)", "class", "peak m/s2", "VAL", "VLzmax", "VLmax", "VC", "worst", "margin"
+            "#",
+            "start (UTC)",
+            "t (s)",
+            "dur (s)",
+            "class",
+            "peak m/s2",
+            "VAL",
+            "VLzmax",
+            "VLmax",
+            "VC",
+            "worst",
+            "margin"
         );
         for e in &sen.events {
             let worst = e
@@ -102,8 +113,8 @@ pub fn analyze_table(doc: &AnalyzeDoc) -> String {
             );
             let _ = writeln!(
                 s,
-                "  {:>7} {:>9} {:>11} {:>7} {:>11} {:>7} {:>8} {}",
-                "nominal", "centre", "a rms", "a dB", "v um/s", "v dB", "method", "resolved"
+                "  {:>7} {:>9} {:>11} {:>7} {:>11} {:>7} {:>8} resolved",
+                "nominal", "centre", "a rms", "a dB", "v um/s", "v dB", "method"
             );
             for b in &ax.bands {
                 let _ = writeln!(
