@@ -1,0 +1,111 @@
+//! Isotropic elastic material description shared by the tunnel, the track bed and the piles,
+//! and the (E, ν, ρ) ↔ (Vs, Vp) consistency checks also used for soil layers.
+//!
+//! (E, ν, ρ) are primary; wave speeds or a shear modulus given "as printed" are only checked
+//! against them, with a 2 % tolerance, and reported as warnings (ground-and-piles §2.2, §4.2).
+
+use super::problem::Checker;
+use serde::{Deserialize, Serialize};
+
+/// Relative tolerance for given-vs-implied wave speeds and moduli (ground-and-piles §2.2).
+pub const CONSISTENCY_TOLERANCE: f64 = 0.02;
+
+/// A linear-elastic isotropic material.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Young's modulus E, Pa.
+    pub youngs_modulus_pa: f64,
+    /// Poisson's ratio ν, in (0, 0.5).
+    pub poisson_ratio: f64,
+    /// Density ρ, kg/m³.
+    pub density_kg_m3: f64,
+    /// Shear-wave speed as printed in the source, m/s (checked only).
+    #[serde(default)]
+    pub shear_wave_velocity_m_s: Option<f64>,
+    /// P-wave speed as printed in the source, m/s (checked only).
+    #[serde(default)]
+    pub p_wave_velocity_m_s: Option<f64>,
+}
+
+impl Material {
+    /// Shear modulus G = E/(2(1+ν)), Pa.
+    pub fn shear_modulus_pa(&self) -> f64 {
+        shear_modulus(self.youngs_modulus_pa, self.poisson_ratio)
+    }
+    /// Shear-wave speed from (E, ν, ρ), m/s.
+    pub fn vs_m_s(&self) -> f64 {
+        (self.shear_modulus_pa() / self.density_kg_m3).sqrt()
+    }
+    /// P-wave speed from (E, ν, ρ), m/s.
+    pub fn vp_m_s(&self) -> f64 {
+        (constrained_modulus(self.youngs_modulus_pa, self.poisson_ratio) / self.density_kg_m3)
+            .sqrt()
+    }
+    pub(crate) fn check(&self, path: &str, ck: &mut Checker) {
+        check_elastic(
+            path,
+            ElasticInput {
+                e: self.youngs_modulus_pa,
+                nu: self.poisson_ratio,
+                rho: self.density_kg_m3,
+                vs: self.shear_wave_velocity_m_s,
+                vp: self.p_wave_velocity_m_s,
+                g: None,
+            },
+            ck,
+        );
+    }
+}
+
+/// G = E/(2(1+ν)).
+pub fn shear_modulus(e: f64, nu: f64) -> f64 {
+    e / (2.0 * (1.0 + nu))
+}
+
+/// M = E(1−ν)/((1+ν)(1−2ν)), the P-wave (constrained) modulus.
+pub fn constrained_modulus(e: f64, nu: f64) -> f64 {
+    e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
+}
+
+pub(crate) struct ElasticInput {
+    pub e: f64,
+    pub nu: f64,
+    pub rho: f64,
+    pub vs: Option<f64>,
+    pub vp: Option<f64>,
+    pub g: Option<f64>,
+}
+
+pub(crate) fn check_elastic(path: &str, m: ElasticInput, ck: &mut Checker) {
+    let n0 = ck.problems.len();
+    ck.positive(&format!("{path}.youngs_modulus_pa"), m.e);
+    ck.open_range(&format!("{path}.poisson_ratio"), m.nu, 0.0, 0.5);
+    ck.positive(&format!("{path}.density_kg_m3"), m.rho);
+    for (key, v) in [
+        ("shear_wave_velocity_m_s", m.vs),
+        ("p_wave_velocity_m_s", m.vp),
+        ("shear_modulus_pa", m.g),
+    ] {
+        if let Some(v) = v {
+            ck.positive(&format!("{path}.{key}"), v);
+        }
+    }
+    if ck.problems.len() > n0 {
+        return; // consistency is meaningless on invalid primaries
+    }
+    let g = shear_modulus(m.e, m.nu);
+    let what = "(E, ν, ρ)";
+    if let Some(vs) = m.vs {
+        let k = format!("{path}.shear_wave_velocity_m_s");
+        ck.consistent(&k, vs, (g / m.rho).sqrt(), CONSISTENCY_TOLERANCE, what);
+    }
+    if let Some(vp) = m.vp {
+        let k = format!("{path}.p_wave_velocity_m_s");
+        let implied = (constrained_modulus(m.e, m.nu) / m.rho).sqrt();
+        ck.consistent(&k, vp, implied, CONSISTENCY_TOLERANCE, what);
+    }
+    if let Some(gg) = m.g {
+        ck.consistent(&format!("{path}.shear_modulus_pa"), gg, g, CONSISTENCY_TOLERANCE, "(E, ν)");
+    }
+}

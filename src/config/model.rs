@@ -1,0 +1,50 @@
+//! The physical description of the site that the prediction model and calibration will use:
+//! soil, tunnel, FE settings, train, track, floating-slab variants and piles.
+//!
+//! Owns only the aggregate [`ModelSite`] and the order of its checks; each part lives in its
+//! own file. Not yet consumed by code other than validation.
+
+use super::ground::{self, FeModel, Soil, Tunnel};
+use super::piles::{self, Piles};
+use super::problem::Checker;
+use super::track::{self, FstVariant, Track};
+use super::train::{self, Train};
+use serde::{Deserialize, Serialize};
+
+/// Everything the model needs about the site, in SI units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSite {
+    /// Layered soil (Table 1).
+    pub soil: Soil,
+    /// Twin shield tunnel (§2.2).
+    pub tunnel: Tunnel,
+    /// FE model settings (§2.2, §3.1, Table 2).
+    pub fe: FeModel,
+    /// Train (Table 3).
+    pub train: Train,
+    /// Ordinary track (Table 3).
+    pub track: Track,
+    /// Floating-slab variants (Table 4), by id.
+    pub fst: Vec<FstVariant>,
+    /// Row piles (§4.2–4.3).
+    pub piles: Piles,
+}
+
+impl ModelSite {
+    /// The FST variant with this id.
+    pub fn fst_variant(&self, id: &str) -> Option<&FstVariant> {
+        self.fst.iter().find(|v| v.id == id)
+    }
+}
+
+pub(crate) fn check_model(m: &ModelSite, ck: &mut Checker) {
+    ground::check_soil(&m.soil, ck);
+    ground::check_tunnel(&m.tunnel, ck);
+    ground::check_fe(&m.fe, &m.soil, &m.tunnel, ck);
+    train::check_train(&m.train, ck);
+    track::check_track(&m.track, ck);
+    track::check_fst(&m.fst, ck);
+    let vs1 = m.soil.layers.first().map(|l| l.material().vs_m_s());
+    piles::check_piles(&m.piles, vs1, ck);
+}

@@ -1,0 +1,105 @@
+//! The periodic row-pile barrier of §4.2–4.3: lattice, rows, length and target band gap, the
+//! local-resonance pile (concrete core in a rubber sleeve) and the hollow pipe-pile variant.
+//!
+//! Plain SI data, deserialized directly and validated by `Site::load`. Material inconsistencies
+//! of the paper (rubber and concrete Vs/Vp against E, ν, ρ) surface as warnings.
+
+use super::material::Material;
+use super::problem::Checker;
+use serde::{Deserialize, Serialize};
+
+/// The pile barrier.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Piles {
+    /// Lattice type; only `square` is known.
+    pub lattice: String,
+    /// Lattice (period) constant a, m.
+    pub lattice_constant_m: f64,
+    /// Number of rows.
+    pub n_rows: u32,
+    /// Pile length, m.
+    pub length_m: f64,
+    /// Design band gap [lower, upper], Hz.
+    pub target_band_gap_hz: [f64; 2],
+    /// FE mesh size of the piles, m.
+    pub mesh_size_m: f64,
+    /// Lateral distance of the first row from the line centreline, m (not in the paper).
+    pub distance_from_centreline_m: f64,
+    /// Local-resonance pile.
+    pub local_resonance: LocalResonancePile,
+    /// Hollow pipe pile.
+    pub pipe: PipePile,
+}
+
+/// Concrete core of radius r1 in a rubber sleeve to radius r2.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocalResonancePile {
+    /// Core radius r1, m.
+    pub core_radius_m: f64,
+    /// Sleeve outer radius r2, m.
+    pub sleeve_outer_radius_m: f64,
+    /// Core material (concrete).
+    pub core: Material,
+    /// Sleeve material (rubber).
+    pub sleeve: Material,
+}
+
+/// A hollow tube of wall material between two radii.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PipePile {
+    /// Inner (hollow) radius, m.
+    pub inner_radius_m: f64,
+    /// Outer radius, m.
+    pub outer_radius_m: f64,
+    /// Wall material.
+    pub wall: Material,
+}
+
+pub(crate) fn check_piles(p: &Piles, first_layer_vs_m_s: Option<f64>, ck: &mut Checker) {
+    let b = "model.piles";
+    ck.one_of(&format!("{b}.lattice"), &p.lattice, &["square"]);
+    ck.positive(&format!("{b}.lattice_constant_m"), p.lattice_constant_m);
+    if p.n_rows == 0 {
+        ck.err(&format!("{b}.n_rows"), "must be at least 1");
+    }
+    ck.positive(&format!("{b}.length_m"), p.length_m);
+    ck.positive(&format!("{b}.mesh_size_m"), p.mesh_size_m);
+    ck.non_negative(&format!("{b}.distance_from_centreline_m"), p.distance_from_centreline_m);
+    let [lo, hi] = p.target_band_gap_hz;
+    ck.positive(&format!("{b}.target_band_gap_hz[0]"), lo);
+    ck.greater(&format!("{b}.target_band_gap_hz[1]"), hi, lo, &format!("must exceed {lo}"));
+    let lr = &p.local_resonance;
+    let lp = format!("{b}.local_resonance");
+    ck.positive(&format!("{lp}.core_radius_m"), lr.core_radius_m);
+    let (r1, r2) = (lr.core_radius_m, lr.sleeve_outer_radius_m);
+    ck.greater(&format!("{lp}.sleeve_outer_radius_m"), r2, r1, "must exceed core_radius_m");
+    if 2.0 * lr.sleeve_outer_radius_m >= p.lattice_constant_m {
+        ck.err(&format!("{lp}.sleeve_outer_radius_m"), "neighbouring piles overlap (2·r2 ≥ a)");
+    }
+    lr.core.check(&format!("{lp}.core"), ck);
+    lr.sleeve.check(&format!("{lp}.sleeve"), ck);
+    let pp = format!("{b}.pipe");
+    ck.positive(&format!("{pp}.inner_radius_m"), p.pipe.inner_radius_m);
+    let (ri, ro) = (p.pipe.inner_radius_m, p.pipe.outer_radius_m);
+    ck.greater(&format!("{pp}.outer_radius_m"), ro, ri, "must exceed inner_radius_m");
+    if 2.0 * p.pipe.outer_radius_m >= p.lattice_constant_m {
+        ck.err(&format!("{pp}.outer_radius_m"), "neighbouring piles overlap (2·r ≥ a)");
+    }
+    p.pipe.wall.check(&format!("{pp}.wall"), ck);
+    // The paper's length rule: longer than 1.6·λ_sv in layer 1 at the gap centre (§4.2).
+    if let Some(vs) = first_layer_vs_m_s {
+        let rule = 1.6 * vs / ((lo + hi) / 2.0);
+        if rule.is_finite() && p.length_m < rule {
+            ck.warn(
+                &format!("{b}.length_m"),
+                format!(
+                    "{} m is shorter than the paper's 1.6·λ_sv rule ({rule:.1} m at the gap centre)",
+                    p.length_m
+                ),
+            );
+        }
+    }
+}
