@@ -109,3 +109,40 @@ pub(crate) fn check_elastic(path: &str, m: ElasticInput, ck: &mut Checker) {
         ck.consistent(&format!("{path}.shear_modulus_pa"), gg, g, CONSISTENCY_TOLERANCE, "(E, ν)");
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wave_speeds_and_consistency() {
+        // Table 1 layer 3: (E, ν, ρ) imply Vs = 345.0 m/s (ground-and-piles §2.2).
+        let m = Material {
+            youngs_modulus_pa: 680e6,
+            poisson_ratio: 0.36,
+            density_kg_m3: 2100.0,
+            shear_wave_velocity_m_s: Some(360.0),
+            p_wave_velocity_m_s: None,
+        };
+        assert!((m.vs_m_s() - 345.03).abs() < 0.01);
+        let mut ck = Checker::default();
+        m.check("x", &mut ck);
+        assert!(ck.problems.is_empty());
+        assert_eq!(ck.warnings.len(), 1);
+        assert_eq!(ck.warnings[0].path, "x.shear_wave_velocity_m_s");
+        // Rubber, reading A: Vs = 8.88 m/s, Vp = 33.83 m/s.
+        let r = Material {
+            youngs_modulus_pa: 0.3e6,
+            poisson_ratio: 0.463,
+            density_kg_m3: 1300.0,
+            shear_wave_velocity_m_s: None,
+            p_wave_velocity_m_s: None,
+        };
+        assert!((r.vs_m_s() - 8.88).abs() < 0.01 && (r.vp_m_s() - 33.83).abs() < 0.01);
+        let bad = Material { poisson_ratio: 0.5, ..r };
+        let mut ck = Checker::default();
+        bad.check("y", &mut ck);
+        assert_eq!(ck.problems.len(), 1);
+        assert_eq!(ck.problems[0].to_string(), "y.poisson_ratio: 0.5 is outside (0, 0.5)");
+    }
+}

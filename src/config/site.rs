@@ -278,3 +278,25 @@ fn remove(root: &mut toml::Value, path: &[Seg]) -> bool {
         _ => false,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn path_helpers() {
+        let segs = vec![Seg::Key("model".into()), Seg::Key("layers".into()), Seg::Index(2)];
+        assert_eq!(render_path(&segs), "model.layers[2]");
+        assert_eq!(
+            backticked_after("unknown field `colour`, expected one of `a`", "unknown field "),
+            Some("colour".to_string())
+        );
+        assert_eq!(backticked_after("missing field x", "missing field "), None);
+        let mut v: toml::Value = toml::from_str("[a]\nb = [{ c = 1, d = 2 }]").unwrap();
+        let path =
+            [Seg::Key("a".into()), Seg::Key("b".into()), Seg::Index(0), Seg::Key("c".into())];
+        assert!(remove(&mut v, &path));
+        assert!(!remove(&mut v, &path), "already removed");
+        assert_eq!(v, toml::from_str::<toml::Value>("[a]\nb = [{ d = 2 }]").unwrap());
+    }
+}
