@@ -51,6 +51,7 @@ fn shipped_site_known_warnings() {
     for want in [
         "model.soil.layers[2].shear_wave_velocity_m_s",
         "model.fe.height_m",
+        "model.irregularity.wavelength_min_m",
         "model.piles.local_resonance.sleeve.shear_wave_velocity_m_s",
         "model.piles.local_resonance.core.p_wave_velocity_m_s",
     ] {

@@ -88,6 +88,7 @@ fn worst_band_identified_and_unresolved_reported() {
     assert!((r.worst_margin_db.unwrap() - 20.0 * (6.25f64 / 5.0).log10()).abs() < 1e-9);
     assert_eq!(r.status, Status::Warning);
     assert!(r.any_unresolved);
+    assert_eq!(r.unresolved_bands_nominal_hz, vec![1.0]);
 }
 
 #[test]

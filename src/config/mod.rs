@@ -5,10 +5,11 @@
 //! ranges) with their key paths and names the file in the error (style §1.3, §4). Inconsistent
 //! but usable inputs (the paper's Table 1 layer 3 Vs, the rubber Vs/Vp, …) are warnings in
 //! [`Site::warnings`]. Files: `problem` (errors), `site` (loading, `Site`), `settings`
-//! (analysis, detection), `sensor`, `material`, `ground`, `train`, `track`, `piles`, `model`.
+//! (analysis, detection), `sensor`, `material`, `ground`, `train`, `track`, `irregularity`, `piles`, `model`.
 //! Everything here is plain data; only `Site::load` touches the file system.
 
 pub mod ground;
+pub mod irregularity;
 pub mod material;
 pub mod model;
 pub mod piles;

@@ -5,9 +5,10 @@
 //! own file. Not yet consumed by code other than validation.
 
 use super::ground::{self, FeModel, Soil, Tunnel};
+use super::irregularity::{self, Irregularity};
 use super::piles::{self, Piles};
 use super::problem::Checker;
-use super::track::{self, FstVariant, Track};
+use super::track::{self, FstVariant, ModalTruncation, Track};
 use super::train::{self, Train};
 use serde::{Deserialize, Serialize};
 
@@ -25,6 +26,10 @@ pub struct ModelSite {
     pub train: Train,
     /// Ordinary track (Table 3).
     pub track: Track,
+    /// Track irregularity excitation (§2.1).
+    pub irregularity: Irregularity,
+    /// Modal truncation of the rail/plate solution (§4.1).
+    pub modes: ModalTruncation,
     /// Floating-slab variants (Table 4), by id.
     pub fst: Vec<FstVariant>,
     /// Row piles (§4.2–4.3).
@@ -45,6 +50,8 @@ pub(crate) fn check_model(m: &ModelSite, ck: &mut Checker) {
     train::check_train(&m.train, ck);
     track::check_track(&m.track, ck);
     track::check_fst(&m.fst, ck);
+    track::check_modes(&m.modes, ck);
+    irregularity::check_irregularity(&m.irregularity, ck);
     let vs1 = m.soil.layers.first().map(|l| l.material().vs_m_s());
     piles::check_piles(&m.piles, vs1, ck);
 }

@@ -100,6 +100,8 @@ pub struct Assessment {
     pub bands_not_in_spectrum: Vec<f64>,
     /// True if any assessed band was unresolved by the analysis method.
     pub any_unresolved: bool,
+    /// Nominal frequencies of the assessed bands that were unresolved, ascending.
+    pub unresolved_bands_nominal_hz: Vec<f64>,
     /// Single-number result (level criteria only).
     pub level: Option<LevelAssessment>,
     /// VLz weighting used, for VLz criteria.
@@ -118,8 +120,10 @@ fn status_for(worst_margin_db: f64, warning_margin_db: f64) -> Status {
     }
 }
 
-/// Assess `m` against `c` with a warning margin of `warning_margin_db` dB.
+/// Assess `m` against `c` with a warning margin of `warning_margin_db` dB (negative or NaN
+/// margins are treated as 0: no warning band).
 pub fn assess(c: &Criterion, m: &Measured<'_>, warning_margin_db: f64) -> Assessment {
+    let warning_margin_db = warning_margin_db.max(0.0);
     let mut a = Assessment {
         criterion_id: c.id.clone(),
         status: Status::NotAssessed,
@@ -130,6 +134,7 @@ pub fn assess(c: &Criterion, m: &Measured<'_>, warning_margin_db: f64) -> Assess
         bands: Vec::new(),
         bands_not_in_spectrum: Vec::new(),
         any_unresolved: false,
+        unresolved_bands_nominal_hz: Vec::new(),
         level: None,
         vlz_weighting: None,
         missing: None,
@@ -202,7 +207,10 @@ fn assess_bands(kind: &CriterionKind, s: &BandSpectrum, a: &mut Assessment) {
             }
             None => (rms, (rms > 0.0).then(|| 20.0 * (lim.limit / rms).log10())),
         };
-        a.any_unresolved |= !resolved;
+        if !resolved {
+            a.any_unresolved = true;
+            a.unresolved_bands_nominal_hz.push(lim.nominal_hz);
+        }
         a.bands.push(BandAssessment {
             band_n: lim.band_n,
             nominal_hz: lim.nominal_hz,

@@ -1,0 +1,79 @@
+//! Track irregularity excitation (§2.1, Eqs. 8–9): the FRA PSD class, its constants, the
+//! synthesised wavelength band, the number of components, the phase model and the RNG seed.
+//!
+//! Plain SI data, deserialized directly and validated by `Site::load`. The paper gives only
+//! "the sixth order spectrum of the US track spectrum"; the band [Ω1, Ω_NR], N_R and the seed are
+//! not stated and are parameters here (track-model §2, §7.5).
+
+use super::problem::Checker;
+use serde::{Deserialize, Serialize};
+
+/// The FRA fits are defined for 1.524–304.8 m (track-model §2.1); shorter is extrapolation.
+pub const FRA_MIN_WAVELENGTH_M: f64 = 1.524;
+
+/// Per-wheel phase model for the random-phase synthesis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PhaseModel {
+    /// Independent phase per wheel and component (Eq. 8 as written).
+    Independent,
+    /// One phase per rail and component, lagged by Ω·y_k per wheel.
+    SameRail,
+}
+
+/// Vertical profile irregularity S_v = k·A_v·Ω_c²/(Ω²(Ω² + Ω_c²)), m²/(rad/m), one-sided.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Irregularity {
+    /// Spectrum name; only `fra_vertical` is known.
+    pub spectrum: String,
+    /// FRA class (1–6); 6 in the paper.
+    pub fra_class: u32,
+    /// Scale factor k (0.25 in the FRA form).
+    pub k: f64,
+    /// Roughness constant A_v, m²·rad/m (class 6: 0.0339 cm²·rad/m = 3.39e-6).
+    pub a_v_m2_rad_m: f64,
+    /// Cut-off wavenumber Ω_c, rad/m.
+    pub omega_c_rad_m: f64,
+    /// Shortest synthesised wavelength, m.
+    pub wavelength_min_m: f64,
+    /// Longest synthesised wavelength, m.
+    pub wavelength_max_m: f64,
+    /// Number of equal sub-intervals N_R.
+    pub n_components: u32,
+    /// Phase model.
+    pub phase_model: PhaseModel,
+    /// RNG seed for the random phases (reproducibility).
+    pub seed: u64,
+}
+
+pub(crate) fn check_irregularity(r: &Irregularity, ck: &mut Checker) {
+    let p = "model.irregularity";
+    ck.one_of(&format!("{p}.spectrum"), &r.spectrum, &["fra_vertical"]);
+    if !(1..=6).contains(&r.fra_class) {
+        ck.err(&format!("{p}.fra_class"), format!("{} is not an FRA class 1–6", r.fra_class));
+    }
+    ck.positive(&format!("{p}.k"), r.k);
+    ck.positive(&format!("{p}.a_v_m2_rad_m"), r.a_v_m2_rad_m);
+    ck.positive(&format!("{p}.omega_c_rad_m"), r.omega_c_rad_m);
+    ck.positive(&format!("{p}.wavelength_min_m"), r.wavelength_min_m);
+    ck.greater(
+        &format!("{p}.wavelength_max_m"),
+        r.wavelength_max_m,
+        r.wavelength_min_m,
+        "must exceed wavelength_min_m",
+    );
+    if r.n_components == 0 {
+        ck.err(&format!("{p}.n_components"), "must be at least 1");
+    }
+    if r.wavelength_min_m < FRA_MIN_WAVELENGTH_M {
+        ck.warn(
+            &format!("{p}.wavelength_min_m"),
+            format!(
+                "{} m is below the FRA validity limit {FRA_MIN_WAVELENGTH_M} m: the spectrum is \
+                 extrapolated (calibrate a per-band roughness correction)",
+                r.wavelength_min_m
+            ),
+        );
+    }
+}
