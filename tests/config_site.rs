@@ -72,14 +72,36 @@ fn topic_lookup_falls_back_to_default_profile() {
     assert_eq!(d.profile.axes, vec![Axis::Z]);
 }
 
+/// A broken copy of the shipped file, generated so that it cannot drift from the schema:
+/// two unknown keys, two bad values, an unknown criterion and a negative thickness.
+fn write_bad_site(dir: &Path) -> PathBuf {
+    let good = std::fs::read_to_string(root().join("calibration/tianjin-line3/site.toml"))
+        .expect("shipped site");
+    let mut bad = good.clone();
+    for (from, to) in [
+        ("threshold_db = 10.0\n", "threshold_db = 10.0\nthreshhold_margin_db = 2.0\n"),
+        ("thickness_m = 3.0\n", "thickness_m = -3.0\ncolour = \"brown\"\n"),
+        ("poisson_ratio = 0.36\n", "poisson_ratio = 0.62\n"),
+        ("{ id = \"vc-e\" },", "{ id = \"vc-z\" },"),
+        ("overlap = 0.75", "overlap = 1.5"),
+    ] {
+        assert!(bad.contains(from), "shipped site.toml no longer contains {from:?}");
+        bad = bad.replacen(from, to, 1);
+    }
+    let file = dir.join("site.toml");
+    std::fs::write(&file, bad).expect("write bad site");
+    file
+}
+
 #[test]
 fn bad_file_reports_every_problem_with_paths_and_file_name() {
-    let path = root().join("tests/data/config/bad");
-    let err = Site::load(&path).unwrap_err();
+    let tmp = tempfile::tempdir().unwrap();
+    let written = write_bad_site(tmp.path());
+    let err = Site::load(tmp.path()).unwrap_err();
     let text = err.to_string();
     let ConfigError::Invalid { path: file, problems } = &err else { panic!("{text}") };
-    assert!(file.ends_with("tests/data/config/bad/site.toml"));
-    assert!(text.contains("tests/data/config/bad/site.toml"), "{text}");
+    assert_eq!(file, &written);
+    assert!(text.contains(&written.display().to_string()), "{text}");
     let has = |path: &str, needle: &str| {
         problems.iter().any(|p| p.path == path && p.message.contains(needle))
     };
