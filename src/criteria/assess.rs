@@ -56,7 +56,8 @@ pub struct BandAssessment {
     pub band_n: i32,
     /// Nominal label, Hz.
     pub nominal_hz: f64,
-    /// Measured value in the criterion's unit (`unit` of the assessment).
+    /// Measured value in the criterion's unit (`unit` of the assessment); for dB criteria a
+    /// zero-energy band is −∞ dB (serialized as `null`).
     pub measured: f64,
     /// Limit in the same unit.
     pub limit: f64,

@@ -28,6 +28,9 @@ pub fn vc_limit_m_per_s(letter_idx: usize) -> f64 {
 }
 
 /// The VC id for a letter index, e.g. 3 → `vc-d`.
+///
+/// # Panics
+/// If `letter_idx` ≥ 13 (there is no curve beyond VC-M); callers iterate `0..VC_LETTERS.len()`.
 pub fn vc_id(letter_idx: usize) -> String {
     format!("vc-{}", VC_LETTERS[letter_idx])
 }
