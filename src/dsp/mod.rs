@@ -16,6 +16,7 @@
 //! * [`analyze`]: the top-level per-axis analysis and the streaming Welch band analyser.
 
 pub mod bandmap;
+pub mod filterbank;
 pub mod levels;
 pub mod octave;
 pub mod spectrum;
@@ -23,6 +24,7 @@ pub mod weighting;
 pub mod window;
 
 pub use bandmap::BandMap;
+pub use filterbank::{FilterBank, FilterBankConfig, Sos};
 pub use octave::Band;
 pub use spectrum::{Psd, WelchAnalyzer};
 pub use weighting::Weighting;

@@ -282,7 +282,8 @@ mod tests {
     #[test]
     fn table_3_4_columns() {
         // (n, z1985 table, z1985 asymptote, Wk, Wd, Wm, JGJ)
-        let rows: &[(i32, Option<f64>, Option<f64>, f64, f64, f64, Option<f64>)] = &[
+        type Row = (i32, Option<f64>, Option<f64>, f64, f64, f64, Option<f64>);
+        let rows: &[Row] = &[
             (0, Some(-6.0), Some(-6.02), -6.33, 0.10, -1.59, None),
             (3, Some(-3.0), Some(-3.02), -5.50, -1.00, -0.61, None),
             (6, Some(0.0), Some(-0.02), -0.31, -5.78, -1.74, Some(0.0)),
