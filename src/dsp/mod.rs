@@ -15,6 +15,7 @@
 //! * [`running`]: exponential/linear running RMS, MTVV, VDV, VLz,max, JGJ VLmax (§5.5, 5.6, 6);
 //! * [`analyze`]: the top-level per-axis analysis and the streaming Welch band analyser.
 
+pub mod analyze;
 pub mod bandmap;
 pub mod filterbank;
 pub mod levels;
@@ -24,6 +25,9 @@ pub mod spectrum;
 pub mod weighting;
 pub mod window;
 
+pub use analyze::{
+    analyze_axis, AnalysisConfig, AxisAnalysis, MethodChoice, Overall, WelchBandAnalyzer,
+};
 pub use bandmap::BandMap;
 pub use filterbank::{FilterBank, FilterBankConfig, Sos};
 pub use octave::Band;
