@@ -209,8 +209,8 @@ pub fn analyze_axis(x: &[f32], fs: f64, cfg: &AnalysisConfig) -> Result<AxisAnal
         vlz_db,
         vlz_weighting: cfg.vlz_weighting,
         aw_wk,
-        mtvv: mtvv(&aw, fs, TAU_SLOW_S, prime_ms),
-        vdv: vdv(&aw, fs),
+        mtvv: mtvv(&aw, fs, TAU_SLOW_S, prime_ms)?,
+        vdv: vdv(&aw, fs)?,
     };
     Ok(AxisAnalysis { spectrum, overall, nfft, segments })
 }

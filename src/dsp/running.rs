@@ -61,38 +61,64 @@ impl ExpRms {
     }
 }
 
+/// Errors on the first non-finite sample of an f64 signal (a weighted record).
+fn check_finite_f64(x: &[f64]) -> Result<(), DspError> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(DspError::NonFinite { index }),
+        None => Ok(()),
+    }
+}
+
 /// Running mean square of `x` through an [`ExpRms`], one output per sample.
-pub fn exp_running_ms(x: &[f64], fs: f64, tau_s: f64, initial_ms: f64) -> Vec<f64> {
+pub fn exp_running_ms(
+    x: &[f64],
+    fs: f64,
+    tau_s: f64,
+    initial_ms: f64,
+) -> Result<Vec<f64>, DspError> {
+    check_fs(fs)?;
+    check_finite_f64(x)?;
     let mut d = ExpRms::new(fs, tau_s, initial_ms);
-    x.iter().map(|&v| d.push(v)).collect()
+    Ok(x.iter().map(|&v| d.push(v)).collect())
 }
 
 /// Linear running RMS: RMS of every `window_s` block starting at multiples of `hop_s`
 /// (blocks wholly inside the record). Empty if the record is shorter than one block.
-pub fn linear_running_rms(x: &[f64], fs: f64, window_s: f64, hop_s: f64) -> Vec<f64> {
+pub fn linear_running_rms(
+    x: &[f64],
+    fs: f64,
+    window_s: f64,
+    hop_s: f64,
+) -> Result<Vec<f64>, DspError> {
+    check_fs(fs)?;
+    check_finite_f64(x)?;
     let w = ((window_s * fs).round() as usize).max(1);
     let h = ((hop_s * fs).round() as usize).max(1);
     if x.len() < w {
-        return Vec::new();
+        return Ok(Vec::new());
     }
-    (0..=(x.len() - w) / h)
+    Ok((0..=(x.len() - w) / h)
         .map(|i| {
             let seg = &x[i * h..i * h + w];
             (seg.iter().map(|v| v * v).sum::<f64>() / w as f64).sqrt()
         })
-        .collect()
+        .collect())
 }
 
 /// MTVV: maximum of the exponential running RMS (τ = `tau_s`, normally 1 s) of the weighted
 /// signal, m/s², primed with `initial_ms`.
-pub fn mtvv(weighted: &[f64], fs: f64, tau_s: f64, initial_ms: f64) -> f64 {
+pub fn mtvv(weighted: &[f64], fs: f64, tau_s: f64, initial_ms: f64) -> Result<f64, DspError> {
+    check_fs(fs)?;
+    check_finite_f64(weighted)?;
     let mut d = ExpRms::new(fs, tau_s, initial_ms);
-    weighted.iter().fold(initial_ms, |m, &v| m.max(d.push(v))).sqrt()
+    Ok(weighted.iter().fold(initial_ms, |m, &v| m.max(d.push(v))).sqrt())
 }
 
 /// Vibration dose value (∫ a_w⁴ dt)^¼ of the weighted signal, m/s^1.75.
-pub fn vdv(weighted: &[f64], fs: f64) -> f64 {
-    (weighted.iter().map(|v| v.powi(4)).sum::<f64>() / fs).powf(0.25)
+pub fn vdv(weighted: &[f64], fs: f64) -> Result<f64, DspError> {
+    check_fs(fs)?;
+    check_finite_f64(weighted)?;
+    Ok((weighted.iter().map(|v| v.powi(4)).sum::<f64>() / fs).powf(0.25))
 }
 
 /// Which weighting VLz uses: contested between standards (reference §3.4, §5.5), so it is a
@@ -274,11 +300,11 @@ mod tests {
     #[test]
     fn start_up_fractions() {
         let fs = 1024.0;
-        let ms = exp_running_ms(&vec![1.0; 4 * 1024], fs, 1.0, 0.0);
+        let ms = exp_running_ms(&vec![1.0; 4 * 1024], fs, 1.0, 0.0).unwrap();
         assert!(((1.0 - ms[2 * 1024 - 1]) - (-2f64).exp()).abs() < 1e-9, "{}", ms[2047]);
         assert!(((1.0 - ms[4 * 1024 - 1]) - (-4f64).exp()).abs() < 1e-9);
         // primed: no start-up deficit
-        let primed = exp_running_ms(&vec![1.0; 100], fs, 1.0, 1.0);
+        let primed = exp_running_ms(&vec![1.0; 100], fs, 1.0, 1.0).unwrap();
         assert!(primed.iter().all(|v| (v - 1.0).abs() < 1e-12));
     }
 
@@ -301,16 +327,20 @@ mod tests {
         let fs = 1024.0;
         for t_burst in [0.5, 3.0] {
             let x = burst(fs, 20.0, t_burst, 6.0);
-            let ratio = mtvv(&x, fs, 1.0, 0.0) / std::f64::consts::FRAC_1_SQRT_2;
+            let ratio = mtvv(&x, fs, 1.0, 0.0).unwrap() / std::f64::consts::FRAC_1_SQRT_2;
             let want = (1.0 - (-t_burst).exp()).sqrt();
             // ripple in ms: 1/√(1+(4πfτ)²) = 0.4 % at 20 Hz → ±0.2 % in RMS
             assert!((ratio / want - 1.0).abs() < 0.004, "T={t_burst}: {ratio} vs {want}");
-            let lin = linear_running_rms(&x, fs, 1.0, 0.25);
+            let lin = linear_running_rms(&x, fs, 1.0, 0.25).unwrap();
             let lmax = lin.iter().copied().fold(0.0, f64::max) / std::f64::consts::FRAC_1_SQRT_2;
             let lwant = t_burst.min(1.0).sqrt();
             assert!((lmax / lwant - 1.0).abs() < 0.002, "T={t_burst}: {lmax} vs {lwant}");
         }
-        assert_eq!(linear_running_rms(&[1.0; 10], 1024.0, 1.0, 0.25), Vec::<f64>::new());
+        assert_eq!(linear_running_rms(&[1.0; 10], 1024.0, 1.0, 0.25), Ok(Vec::new()));
+        let mut y = burst(fs, 20.0, 1.0, 3.0);
+        y[5] = f64::NAN;
+        assert_eq!(mtvv(&y, fs, 1.0, 0.0), Err(DspError::NonFinite { index: 5 }));
+        assert_eq!(vdv(&y, fs), Err(DspError::NonFinite { index: 5 }));
     }
 
     #[test]
@@ -320,7 +350,7 @@ mod tests {
             (0..10 * 1024).map(|i| 2.0 * (2.0 * PI * 8.0 * i as f64 / fs).sin()).collect();
         // ∫ (A sin)^4 dt = A^4·3/8·T
         let want = (16.0 * 3.0 / 8.0 * 10.0f64).powf(0.25);
-        assert!((vdv(&x, fs) / want - 1.0).abs() < 1e-6, "{} vs {want}", vdv(&x, fs));
+        assert!((vdv(&x, fs).unwrap() / want - 1.0).abs() < 1e-6, "{want}");
     }
 
     fn tone(f: f64, fs: f64, secs: f64, amp: f64) -> Vec<f32> {
