@@ -227,10 +227,8 @@ pub struct WelchBandAnalyzer {
     welch: WelchAnalyzer,
     map: BandMap,
     g: Vec<f64>,
-    /// The most recent samples, at most nfft of them.
+    /// The most recent samples, at most nfft of them (the overlap carried into the next segment).
     buf: Vec<f32>,
-    /// Samples to skip before the next segment starts (first segment: 0 after the fill).
-    until_next: usize,
 }
 
 impl WelchBandAnalyzer {
@@ -249,7 +247,6 @@ impl WelchBandAnalyzer {
         Ok(WelchBandAnalyzer {
             g: vec![0.0; welch.n_bins()],
             buf: Vec::with_capacity(nfft),
-            until_next: 0,
             welch,
             map,
         })
@@ -301,23 +298,17 @@ impl WelchBandAnalyzer {
         let mut done = 0;
         let mut rest = block;
         while !rest.is_empty() {
-            if self.until_next > 0 {
-                // drop samples that fall in a hop larger than the window (overlap 0 with gaps
-                // never happens, but hop ≤ nfft keeps this branch for the shift below)
-                let k = self.until_next.min(rest.len());
-                self.until_next -= k;
-                rest = &rest[k..];
-                continue;
-            }
             let take = (nfft - self.buf.len()).min(rest.len());
             self.buf.extend_from_slice(&rest[..take]);
             rest = &rest[take..];
             if self.buf.len() == nfft {
-                self.welch.add_segment(&self.buf)?;
+                // the whole block was checked for finiteness above
+                self.welch.add_segment_unchecked(&self.buf)?;
                 done += 1;
                 // keep the overlapping tail for the next segment
-                self.buf.copy_within(hop.min(nfft).., 0);
-                self.buf.truncate(nfft - hop.min(nfft));
+                // (hop ≤ nfft by construction of WelchAnalyzer)
+                self.buf.copy_within(hop.., 0);
+                self.buf.truncate(nfft - hop);
             }
         }
         Ok(done)

@@ -175,9 +175,11 @@ mod tests {
             if b.n == 0 {
                 // a single-bin band: not resolved, and it reads low (fractional: −0.92 dB)
                 assert!(!map.resolved()[i]);
+                eprintln!("unit sine at 1 Hz (unresolved single-bin band): {err:+.3} dB");
                 assert!(err < -0.5 && err > -1.8, "1 Hz band reads {err} dB");
             }
         }
+        eprintln!("unit sine, n = 5..=26: worst band-level error {worst:.5} dB");
         assert!(worst < 0.01, "{worst}");
     }
 
@@ -202,6 +204,7 @@ mod tests {
             }
         }
         assert!((db(energy) - 116.990).abs() < 0.01, "{}", db(energy));
+        eprintln!("amplitude-scaled squares over-read by {:+.4} dB", db(amp) - db(energy));
         assert!((db(amp) - db(energy) - 1.7609).abs() < 0.001, "{}", db(amp) - db(energy));
     }
 

@@ -455,6 +455,7 @@ mod tests {
         for b in [0usize, 5, 10, 15, 20, 24] {
             let out = bank.analyze(&tone(bl[b].center_hz, fs, 40.0)).unwrap();
             let err = 10.0 * (out.mean_square[b] / 0.5).log10();
+            eprintln!("filter bank tone n={}: {err:+.4} dB", bl[b].n);
             assert!(err.abs() < 0.2, "n={} {err:+.3} dB", bl[b].n);
             assert!(out.resolved[b]);
             // the neighbours see the adjacent-band rejection (≈ 18 dB for butter(3))
@@ -479,6 +480,7 @@ mod tests {
         let bl = [Band::new(10), Band::new(20)];
         let bank = FilterBank::new(fs, &bl, FilterBankConfig::default()).unwrap();
         let excess = 10.0 * (bank.enbw_hz(0) / bl[0].width_hz()).log10();
+        eprintln!("10 Hz band ENBW excess over ideal: {excess:+.4} dB");
         assert!((excess - 0.20).abs() < 0.03, "ENBW excess {excess}");
         let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let x: Vec<f32> = (0..200 * 1024).map(|_| r.gen_range(-1.0f32..1.0)).collect();

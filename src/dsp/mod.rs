@@ -31,9 +31,9 @@ pub use analyze::{
 pub use bandmap::BandMap;
 pub use filterbank::{FilterBank, FilterBankConfig, Sos};
 pub use octave::Band;
-pub use running::{ExpRms, VlzWeighting};
-pub use spectrum::{Psd, WelchAnalyzer};
-pub use weighting::Weighting;
+pub use running::{jgj_vlmax, mtvv, vdv, vlz_max, ExpRms, VlzWeighting};
+pub use spectrum::{welch_psd, Psd, WelchAnalyzer};
+pub use weighting::{apply_weighting, Weighting};
 pub use window::{HannForm, Window};
 
 /// Errors of the dsp layer. Every variant carries the offending values.

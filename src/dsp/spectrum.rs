@@ -193,8 +193,11 @@ impl WelchAnalyzer {
         self.add_segment_unchecked(seg)
     }
 
-    /// The hot path: `seg.len() == nfft` and finiteness were checked by the caller.
-    fn add_segment_unchecked(&mut self, seg: &[f32]) -> Result<(), DspError> {
+    /// The hot path: finiteness was checked by the caller (a wrong length is still an error).
+    pub(crate) fn add_segment_unchecked(&mut self, seg: &[f32]) -> Result<(), DspError> {
+        if seg.len() != self.nfft {
+            return Err(DspError::WindowLongerThanRecord { window: self.nfft, record: seg.len() });
+        }
         let mean = match self.detrend {
             Detrend::None => 0.0f32,
             Detrend::Mean => {

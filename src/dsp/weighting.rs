@@ -275,6 +275,7 @@ mod tests {
             assert!(err.abs() < 0.01, "{w:?} n={n}: {got} vs {want} ({err:+.4} dB)");
             worst = worst.max(err.abs());
         }
+        eprintln!("worst Annex B error {worst:.5} dB");
         assert!(worst < 0.005, "worst Annex B error {worst:.4} dB");
     }
 
