@@ -24,12 +24,12 @@ fn level(a: f64) -> f64 {
 }
 
 fn check(fs: f64, x: &[f32], cfg: &AnalysisConfig) {
-    let a = analyze_axis(x, fs, cfg).unwrap();
+    let a = analyze_axis(x, fs, cfg).expect("analysis of a finite record");
     let s = &a.spectrum;
     let ctx = format!("fs={fs} window={} overlap={} {:?}", cfg.window_s, cfg.overlap, cfg.method);
     assert!(s.bands.iter().all(|b| b.upper_hz < fs / 2.0), "{ctx}: band above Nyquist");
     for (n, want) in [(12, 116.990), (17, 96.990)] {
-        let i = s.bands.iter().position(|b| b.n == n).unwrap();
+        let i = s.bands.iter().position(|b| b.n == n).expect("band below Nyquist at every fs");
         let got = level(s.accel_rms[i]);
         assert!((got - want).abs() < 0.2, "{ctx}: n={n} reads {got:.3} dB, want {want}");
         assert!(s.resolved[i], "{ctx}: n={n} unresolved");
