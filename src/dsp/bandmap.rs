@@ -4,7 +4,7 @@
 //! computed **once per window length** and reused for every segment or record. Edge bins are
 //! weighted **fractionally**: bin k stands for the interval [f_k − Δf/2, f_k + Δf/2] and its weight
 //! in band [f1, f2] is the fraction of that interval inside the band. The band mean square is
-//! a² = Σ_k w_bk·G[k]·Δf. Contiguous bands share their edges, so their weights sum to 1 for
+//! a² = Σ_k w_bk·G\[k\]·Δf. Contiguous bands share their edges, so their weights sum to 1 for
 //! every bin they cover: band energy is conserved (tested by proptest).
 //!
 //! Fractional weighting removes the bin-quantisation jumps of a brick-wall sum
@@ -112,7 +112,7 @@ impl BandMap {
         }
     }
 
-    /// Band mean squares of acceleration a² = Σ w_bk·G[k]·Δf, (m/s²)², from a one-sided PSD `g`
+    /// Band mean squares of acceleration a² = Σ w_bk·G\[k\]·Δf, (m/s²)², from a one-sided PSD `g`
     /// of this map's nfft. `out` has one entry per band.
     ///
     /// # Panics

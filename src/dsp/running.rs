@@ -1,7 +1,7 @@
 //! Running RMS detectors and the per-passage maxima built on them (reference §5.5, §5.6, §6).
 //!
 //! Owns:
-//! * the **exponential** detector y[n] = a·y[n−1] + (1 − a)·x²[n] with the exact coefficient
+//! * the **exponential** detector y\[n\] = a·y[n−1] + (1 − a)·x²\[n\] with the exact coefficient
 //!   a = e^(−1/(fs·τ)) (the naive 1/(fs·τ) is 0.05 % off at 1024 Hz), τ = 1 s "slow" (GB 10071,
 //!   ISO 2631-1 MTVV) or 0.125 s "fast" (DIN 4150-2 / 45672-2). It starts from a caller-given
 //!   mean square: after 2τ from rest it is still 14 % (e^−2) short, so **prime it** with the

@@ -2,9 +2,9 @@
 //!
 //! Owns the FFT plan, the window and all scratch buffers of one window length, so that analysing
 //! a segment allocates nothing. Scaling is the one-sided PSD
-//! G[k] = 2|X[k]|²/(fs·S2) in (m/s²)²/Hz with X[k] = Σ x[n]·w[n]·e^(−j2πkn/N), DC and Nyquist
+//! G\[k\] = 2|X\[k\]|²/(fs·S2) in (m/s²)²/Hz with X\[k\] = Σ x\[n\]·w\[n\]·e^(−j2πkn/N), DC and Nyquist
 //! not doubled, averaged over segments (Welch; Hann with 50 % overlap by default, the customary
-//! choice). Σ_k G[k]·Δf is then the mean square of the windowed signal divided by mean(w²)
+//! choice). Σ_k G\[k\]·Δf is then the mean square of the windowed signal divided by mean(w²)
 //! (Parseval). This file does not aggregate bins into bands ([`super::bandmap`] does) and never
 //! converts to dB (that happens only after averaging, in the callers).
 //!
@@ -58,7 +58,7 @@ pub struct Psd {
     pub fs: f64,
     /// Window (FFT) length, samples.
     pub nfft: usize,
-    /// G[k], (m/s²)²/Hz, k = 0…nfft/2 at f_k = k·fs/nfft.
+    /// G\[k\], (m/s²)²/Hz, k = 0…nfft/2 at f_k = k·fs/nfft.
     pub g: Vec<f64>,
     /// Number of segments averaged.
     pub segments: usize,
@@ -73,7 +73,7 @@ impl Psd {
     pub fn freq(&self, k: usize) -> f64 {
         k as f64 * self.df()
     }
-    /// Σ G[k]·Δf, (m/s²)².
+    /// Σ G\[k\]·Δf, (m/s²)².
     pub fn total_mean_square(&self) -> f64 {
         self.g.iter().sum::<f64>() * self.df()
     }
@@ -91,7 +91,7 @@ pub struct WelchAnalyzer {
     input: Vec<f32>,
     output: Vec<Complex<f32>>,
     scratch: Vec<Complex<f32>>,
-    /// Σ over segments of |X[k]|².
+    /// Σ over segments of |X\[k\]|².
     acc: Vec<f64>,
     segments: usize,
 }
@@ -232,7 +232,7 @@ impl WelchAnalyzer {
         Ok(count)
     }
 
-    /// Writes the averaged PSD G[k], (m/s²)²/Hz, into `out` (length [`n_bins`](Self::n_bins)).
+    /// Writes the averaged PSD G\[k\], (m/s²)²/Hz, into `out` (length [`n_bins`](Self::n_bins)).
     /// With no segments the output is all zeros.
     pub fn psd_into(&self, out: &mut [f64]) {
         let segs = self.segments.max(1) as f64;

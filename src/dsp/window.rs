@@ -2,7 +2,7 @@
 //!
 //! Owns window coefficients and the sums S1 = Σw, S2 = Σw² that every spectral scaling in
 //! [`super::spectrum`] uses. The default is the **periodic** ("DFT-even") Hann,
-//! w[n] = 0.5 − 0.5·cos(2πn/N), n = 0…N−1, whose constants are exact for every N: coherent gain
+//! w\[n\] = 0.5 − 0.5·cos(2πn/N), n = 0…N−1, whose constants are exact for every N: coherent gain
 //! S1/N = 0.5, S2/N = 0.375, ENBW = N·S2/S1² = 1.5 bins. The reference paper's Eq. 19 is the
 //! **symmetric** form 0.5 − 0.5·cos(2πn/(N−1)) (as `numpy.hanning`); at N = 1024 its ENBW is
 //! 1.501466 bins, a 0.004 dB difference, so it is offered as [`HannForm::Symmetric`] but not used
@@ -18,10 +18,10 @@ pub const HANN_ENBW_BINS: f64 = 1.5;
 /// Which Hann formula.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum HannForm {
-    /// w[n] = 0.5 − 0.5·cos(2πn/N): DFT-even, exact constants; metrovib's default.
+    /// w\[n\] = 0.5 − 0.5·cos(2πn/N): DFT-even, exact constants; metrovib's default.
     #[default]
     Periodic,
-    /// w[n] = 0.5 − 0.5·cos(2πn/(N−1)): the reference paper's Eq. 19 (`numpy.hanning`).
+    /// w\[n\] = 0.5 − 0.5·cos(2πn/(N−1)): the reference paper's Eq. 19 (`numpy.hanning`).
     Symmetric,
 }
 
@@ -29,9 +29,9 @@ pub enum HannForm {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Window {
     coeffs: Vec<f64>,
-    /// S1 = Σ w[n].
+    /// S1 = Σ w\[n\].
     pub s1: f64,
-    /// S2 = Σ w[n]².
+    /// S2 = Σ w\[n\]².
     pub s2: f64,
     pub form: HannForm,
 }
