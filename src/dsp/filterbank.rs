@@ -300,7 +300,8 @@ impl FilterBank {
         sum / h0
     }
 
-    /// Measures every band's mean square over `x` (m/s², rate fs).
+    /// Measures every band's mean square over `x` (m/s², rate fs). The record mean is removed
+    /// first (see the comment inside).
     pub fn analyze(&self, x: &[f32]) -> Result<FilterBankOutput, DspError> {
         check_finite(x)?;
         if x.is_empty() {
@@ -308,8 +309,12 @@ impl FilterBank {
         }
         let max_level = self.level.iter().copied().max().unwrap_or(0) as usize;
         // decimated copies of the signal: sig[m] at fs/2^m
+        // Remove the record mean first: a DC offset (gravity, 9.81 m/s²) is a step at the record
+        // start whose band-pass transient would outlast the discard when the vibration is
+        // 60–80 dB below it.
+        let mean = x.iter().map(|&v| f64::from(v)).sum::<f64>() / x.len() as f64;
         let mut sig: Vec<Vec<f64>> = Vec::with_capacity(max_level + 1);
-        sig.push(x.iter().map(|&v| f64::from(v)).collect());
+        sig.push(x.iter().map(|&v| f64::from(v) - mean).collect());
         for m in 0..max_level {
             let mut y = sig[m].clone();
             sosfilt_in_place(&self.aa, &mut y);
@@ -494,6 +499,23 @@ mod tests {
         eprintln!("100 Hz white noise: {got:+.3} dB vs ideal, predicted {want:+.3}");
         assert!((got - want).abs() < 0.25, "{got} vs {want}");
         assert!(want > 0.0 && want < 0.5);
+    }
+
+    /// A small tone riding on gravity: the offset must not leave a transient behind.
+    #[test]
+    fn small_tone_on_gravity_offset() {
+        let fs = 1024.0;
+        let bl = [Band::new(3), Band::new(10)];
+        let bank = FilterBank::new(fs, &bl, FilterBankConfig::default()).unwrap();
+        for (b, band) in bl.iter().enumerate() {
+            let x: Vec<f32> = (0..40 * 1024)
+                .map(|i| (9.81 + 1e-4 * (2.0 * PI * band.center_hz * i as f64 / fs).sin()) as f32)
+                .collect();
+            let out = bank.analyze(&x).unwrap();
+            let err = 10.0 * (out.mean_square[b] / 0.5e-8).log10();
+            // f32 quantisation of 9.81 (ulp 1e-6) adds a noise floor far below 1e-4
+            assert!(err.abs() < 0.2, "n={}: {err:+.3} dB", band.n);
+        }
     }
 
     #[test]

@@ -207,8 +207,8 @@ pub fn next_fast_len(n: usize) -> usize {
 
 /// Applies `weighting` to a whole record `x` (m/s²) sampled at `fs` Hz: exact H(f) on the FFT
 /// of the record zero-padded by [`WEIGHTING_PAD_S`], as causal filtering from rest. Returns the
-/// weighted signal (m/s², f64, same length). JGJ/T 170 has no per-frequency form and is an
-/// error; Z1985 uses the asymptote with zero phase.
+/// weighted signal (m/s², f64, same length). The record mean is removed first. JGJ/T 170 has
+/// no per-frequency form and is an error; Z1985 uses the asymptote with zero phase.
 pub fn apply_weighting(x: &[f32], fs: f64, weighting: Weighting) -> Result<Vec<f64>, DspError> {
     check_fs(fs)?;
     check_finite(x)?;
@@ -225,9 +225,13 @@ pub fn apply_weighting(x: &[f32], fs: f64, weighting: Weighting) -> Result<Vec<f
     let mut planner = RealFftPlanner::<f64>::new();
     let fwd = planner.plan_fft_forward(m);
     let inv = planner.plan_fft_inverse(m);
+    // The record mean is removed first: every weighting here has H(0) = 0 anyway, and a DC
+    // offset would otherwise enter as a step at the record start (and end) whose high-pass
+    // transient dominates running RMS and MTVV.
+    let mean = x.iter().map(|&v| f64::from(v)).sum::<f64>() / x.len() as f64;
     let mut buf = fwd.make_input_vec();
     for (b, &v) in buf.iter_mut().zip(x) {
-        *b = f64::from(v);
+        *b = f64::from(v) - mean;
     }
     let mut spec = fwd.make_output_vec();
     fwd.process(&mut buf, &mut spec).map_err(|e| DspError::Fft(e.to_string()))?;
