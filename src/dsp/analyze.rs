@@ -31,7 +31,7 @@ use super::octave::bands;
 use super::running::{mtvv, vdv, vlz_max, window_len, VlzWeighting, TAU_SLOW_S};
 use super::spectrum::{WelchAnalyzer, WelchOptions};
 use super::weighting::{apply_weighting, Weighting};
-use super::{check_finite, check_fs, Band, BandMethod, BandSpectrum, DspError};
+use super::{check_finite, check_fs, check_positive, Band, BandMethod, BandSpectrum, DspError};
 use crate::units::Decibel;
 use std::f64::consts::PI;
 
@@ -139,6 +139,8 @@ fn capped_bands(n_lo: i32, n_hi: i32, fs: f64) -> Result<Vec<Band>, DspError> {
 /// range or a record of fewer than 2 samples.
 pub fn analyze_axis(x: &[f32], fs: f64, cfg: &AnalysisConfig) -> Result<AxisAnalysis, DspError> {
     check_fs(fs)?;
+    check_positive("window_s", cfg.window_s)?;
+    check_positive("vlz_hop_s", cfg.vlz_hop_s)?;
     check_finite(x)?;
     if x.len() < 2 {
         return Err(DspError::RecordTooShort { record: x.len(), needed: 2, what: "analysis" });
@@ -240,6 +242,7 @@ impl WelchBandAnalyzer {
         overlap: f64,
         bands: &[Band],
     ) -> Result<WelchBandAnalyzer, DspError> {
+        check_positive("window_s", window_s)?;
         let nfft = window_len(window_s, fs);
         let welch =
             WelchAnalyzer::with_options(fs, nfft, WelchOptions { overlap, ..Default::default() })?;
@@ -426,6 +429,11 @@ mod tests {
         assert!(a.overall.vlz_db.is_some());
         let a = analyze_axis(&x[..512], fs, &AnalysisConfig::default()).unwrap();
         assert_eq!(a.overall.vlz_db, None);
+        let bad = AnalysisConfig { window_s: f64::NAN, ..Default::default() };
+        assert!(matches!(
+            analyze_axis(&x, fs, &bad),
+            Err(DspError::BadParameter { name: "window_s", .. })
+        ));
     }
 
     #[test]

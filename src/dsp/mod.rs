@@ -66,6 +66,9 @@ pub enum DspError {
     /// The record is too short for the requested quantity.
     #[error("record of {record} samples is too short, {needed} needed for {what}")]
     RecordTooShort { record: usize, needed: usize, what: &'static str },
+    /// A duration or other parameter must be finite and positive.
+    #[error("bad parameter {name} = {value} (must be finite and > 0)")]
+    BadParameter { name: &'static str, value: f64 },
     /// The FFT library refused a buffer (a length bug in this module).
     #[error("fft: {0}")]
     Fft(String),
@@ -77,6 +80,15 @@ pub fn check_fs(fs: f64) -> Result<(), DspError> {
         Ok(())
     } else {
         Err(DspError::BadSampleRate { fs })
+    }
+}
+
+/// Checks that a duration or similar parameter is finite and positive.
+pub fn check_positive(name: &'static str, value: f64) -> Result<(), DspError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(DspError::BadParameter { name, value })
     }
 }
 

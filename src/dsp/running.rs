@@ -23,7 +23,7 @@ use super::bandmap::BandMap;
 use super::octave::bands;
 use super::spectrum::WelchAnalyzer;
 use super::weighting::Weighting;
-use super::{check_finite, check_fs, Band, DspError};
+use super::{check_finite, check_fs, check_positive, Band, DspError};
 use crate::units::{Decibel, LevelRef};
 
 /// τ = 1 s, "slow": GB 10071-88 and ISO 2631-1 MTVV.
@@ -77,6 +77,7 @@ pub fn exp_running_ms(
     initial_ms: f64,
 ) -> Result<Vec<f64>, DspError> {
     check_fs(fs)?;
+    check_positive("tau_s", tau_s)?;
     check_finite_f64(x)?;
     let mut d = ExpRms::new(fs, tau_s, initial_ms);
     Ok(x.iter().map(|&v| d.push(v)).collect())
@@ -91,6 +92,8 @@ pub fn linear_running_rms(
     hop_s: f64,
 ) -> Result<Vec<f64>, DspError> {
     check_fs(fs)?;
+    check_positive("window_s", window_s)?;
+    check_positive("hop_s", hop_s)?;
     check_finite_f64(x)?;
     let w = ((window_s * fs).round() as usize).max(1);
     let h = ((hop_s * fs).round() as usize).max(1);
@@ -109,6 +112,7 @@ pub fn linear_running_rms(
 /// signal, m/s², primed with `initial_ms`.
 pub fn mtvv(weighted: &[f64], fs: f64, tau_s: f64, initial_ms: f64) -> Result<f64, DspError> {
     check_fs(fs)?;
+    check_positive("tau_s", tau_s)?;
     check_finite_f64(weighted)?;
     let mut d = ExpRms::new(fs, tau_s, initial_ms);
     Ok(weighted.iter().fold(initial_ms, |m, &v| m.max(d.push(v))).sqrt())
@@ -181,6 +185,8 @@ fn segment_band_ms(
     band_list: &[Band],
 ) -> Result<Vec<Vec<f64>>, DspError> {
     check_fs(fs)?;
+    check_positive("window_s", window_s)?;
+    check_positive("hop_s", hop_s)?;
     check_finite(x)?;
     let nfft = window_len(window_s, fs);
     if x.len() < nfft {
@@ -341,6 +347,10 @@ mod tests {
         y[5] = f64::NAN;
         assert_eq!(mtvv(&y, fs, 1.0, 0.0), Err(DspError::NonFinite { index: 5 }));
         assert_eq!(vdv(&y, fs), Err(DspError::NonFinite { index: 5 }));
+        assert_eq!(
+            mtvv(&[0.0], fs, 0.0, 0.0),
+            Err(DspError::BadParameter { name: "tau_s", value: 0.0 })
+        );
     }
 
     #[test]
