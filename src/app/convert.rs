@@ -60,7 +60,7 @@ pub fn analysis_echo(a: &AnalysisSettings, window_s: f64) -> doc::AnalysisEcho {
         overlap: a.overlap,
         band_lo_hz: a.band_lo_hz,
         band_hi_hz: a.band_hi_hz,
-        vlz_weighting: a.vlz_weighting.as_str().to_string(),
+        vlz_weighting: a.vlz_weighting.name().to_string(),
     }
 }
 
@@ -118,7 +118,7 @@ pub fn overall_doc(o: &dsp::Overall) -> doc::Overall {
         crest_factor: o.crest_factor,
         val_db: o.val_db.value,
         vlz_db: o.vlz_db.map(|d| d.value),
-        vlz_weighting: o.vlz_weighting.as_str().to_string(),
+        vlz_weighting: o.vlz_weighting.name().to_string(),
         aw_wk: o.aw_wk,
         mtvv: o.mtvv,
         vdv: o.vdv,

@@ -1,1 +1,5 @@
-//! Application wiring for the CLI subcommands (anyhow allowed here).
+//! Application wiring for the CLI subcommands: `replay`, `analyze`, `import csv` and
+//! `check-site`. This is the only library code that may use `anyhow` (it is the app layer) and
+//! that composes `source`, `dsp`, `detect`, `criteria`, `config` and `report`.
+
+pub mod convert;

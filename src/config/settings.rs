@@ -21,26 +21,9 @@ pub enum AnalysisMethod {
     Hybrid,
 }
 
-/// Which z-weighting VLz uses (signal-and-criteria §3.4, §5.5); recorded in every output.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum VlzWeighting {
-    /// ISO 2631-1:1985 asymptotic z-weighting (GB 10071-88).
-    #[serde(rename = "iso2631_1985")]
-    Iso2631_1985,
-    /// ISO 2631-1:1997 Wk (HJ 453-2018 practice).
-    #[serde(rename = "wk_1997")]
-    Wk1997,
-}
-
-impl VlzWeighting {
-    /// The configuration name, e.g. `iso2631_1985`.
-    pub const fn as_str(self) -> &'static str {
-        match self {
-            VlzWeighting::Iso2631_1985 => "iso2631_1985",
-            VlzWeighting::Wk1997 => "wk_1997",
-        }
-    }
-}
+/// Which z-weighting VLz uses (signal-and-criteria §3.4, §5.5); recorded in every output. The
+/// type is the dsp one, so that the validated setting is what the analysis runs with.
+pub use crate::dsp::VlzWeighting;
 
 /// Validated analysis settings.
 #[derive(Debug, Clone, PartialEq, Serialize)]

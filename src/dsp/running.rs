@@ -175,14 +175,22 @@ pub(crate) fn window_len(secs: f64, fs: f64) -> usize {
     (n + n % 2).max(2)
 }
 
+/// Which band quantity [`segment_band_ms`] returns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum BandQuantity {
+    Acceleration,
+    Velocity,
+}
+
 /// Band mean squares of successive `window_s` Hann segments with hop `hop_s` (no averaging
-/// across segments): one Vec per segment.
+/// across segments): one Vec per segment, of acceleration ((m/s²)²) or velocity ((m/s)²).
 fn segment_band_ms(
     x: &[f32],
     fs: f64,
     window_s: f64,
     hop_s: f64,
     band_list: &[Band],
+    quantity: BandQuantity,
 ) -> Result<Vec<Vec<f64>>, DspError> {
     check_fs(fs)?;
     check_positive("window_s", window_s)?;
@@ -202,7 +210,10 @@ fn segment_band_ms(
         wa.reset();
         wa.add_segment(&x[start..start + nfft])?;
         wa.psd_into(&mut g);
-        out.push(map.accel_mean_square(&g));
+        out.push(match quantity {
+            BandQuantity::Acceleration => map.accel_mean_square(&g),
+            BandQuantity::Velocity => map.velocity_mean_square(&g),
+        });
         start += hop;
     }
     Ok(out)
@@ -235,7 +246,7 @@ pub fn vlz_max(
         .iter()
         .map(|b| 10f64.powf(weighting.band_gain_db(b).unwrap_or(f64::NEG_INFINITY) / 10.0))
         .collect();
-    let segs = segment_band_ms(x, fs, 1.0, hop_s, &bl)?;
+    let segs = segment_band_ms(x, fs, 1.0, hop_s, &bl, BandQuantity::Acceleration)?;
     let per_segment_db: Vec<f64> = segs
         .iter()
         .map(|ms| {
@@ -272,7 +283,7 @@ pub struct JgjVlmax {
 /// 4–200 Hz, per-band maximum over the record, JGJ weights, maximum over bands.
 pub fn jgj_vlmax(x: &[f32], fs: f64, window_s: f64, hop_s: f64) -> Result<JgjVlmax, DspError> {
     let bl = bands_below_nyquist(6, 23, fs)?;
-    let segs = segment_band_ms(x, fs, window_s, hop_s, &bl)?;
+    let segs = segment_band_ms(x, fs, window_s, hop_s, &bl, BandQuantity::Acceleration)?;
     let mut per_band = Vec::with_capacity(bl.len());
     let mut best = (f64::NEG_INFINITY, bl[0]);
     for (j, b) in bl.iter().enumerate() {
@@ -289,6 +300,16 @@ pub fn jgj_vlmax(x: &[f32], fs: f64, window_s: f64, hop_s: f64) -> Result<JgjVlm
         band: best.1,
         per_band,
     })
+}
+
+/// The FTA event metric: the maximum over `window_s` (1 s) Hann windows every `hop_s` of the RMS
+/// velocity summed over the 1–80 Hz bands (bands above Nyquist dropped), in VdB re 1 µin/s.
+/// Velocity comes bin-wise from acceleration, ÷(2πf)², as everywhere in this module.
+pub fn vdb_max(x: &[f32], fs: f64, window_s: f64, hop_s: f64) -> Result<Decibel, DspError> {
+    let bl = bands_below_nyquist(0, 19, fs)?;
+    let segs = segment_band_ms(x, fs, window_s, hop_s, &bl, BandQuantity::Velocity)?;
+    let max_ms = segs.iter().map(|s| s.iter().sum::<f64>()).fold(0.0, f64::max);
+    Ok(Decibel::from_rms(max_ms.sqrt(), LevelRef::VelocityMicroInch))
 }
 
 #[cfg(test)]
@@ -407,5 +428,24 @@ mod tests {
             jgj_vlmax(&x[..100], fs, 1.0, 0.25),
             Err(DspError::WindowLongerThanRecord { .. })
         ));
+    }
+
+    #[test]
+    fn vdb_max_of_a_tone_burst() {
+        // 2 s of a 10 Hz tone of velocity amplitude 100 µm/s inside 6 s of silence: the 1 s
+        // window fully inside the burst reads v_rms = 70.7 µm/s → 20·lg(70.7e-6/2.54e-8) = 68.9 VdB.
+        let fs = 1024.0;
+        let v0 = 100e-6;
+        let w = 2.0 * PI * 10.0;
+        let x: Vec<f32> = (0..(6.0 * fs) as usize)
+            .map(|i| {
+                let t = i as f64 / fs;
+                if (2.0..4.0).contains(&t) { (v0 * w * (w * t).cos()) as f32 } else { 0.0 }
+            })
+            .collect();
+        let d = vdb_max(&x, fs, 1.0, 0.25).unwrap();
+        let want = 20.0 * ((v0 / 2f64.sqrt()) / 2.54e-8).log10();
+        assert!((d.value - want).abs() < 0.1, "{} vs {want}", d.value);
+        assert_eq!(d.reference, LevelRef::VelocityMicroInch);
     }
 }
