@@ -22,7 +22,11 @@ use mcap::read::{parse_record, ChunkReader};
 use mcap::records::{Record, Statistics};
 use mcap::sans_io::{IndexedReadEvent, IndexedReader, IndexedReaderOptions};
 use mcap::Summary;
-use std::collections::{BTreeMap, BTreeSet, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, HashSet, VecDeque};
+
+/// Largest (decompressed) chunk the indexed reader accepts: 1 GiB. Protects against crafted
+/// files that declare huge chunks (mcap issue #1813); metrovib writes 1 MiB chunks.
+pub const MAX_CHUNK_BYTES: usize = 1 << 30;
 
 /// One message, as stored.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -76,6 +80,11 @@ struct IndexedState {
     reader: IndexedReader,
     last_chunk_offset: u64,
     last_chunk_end: u64,
+    /// (channel, sequence, log_time) of every message yielded, so that a linear re-read after
+    /// an indexed failure does not yield them twice.
+    yielded: HashSet<(u16, u32, u64)>,
+    /// Compressed-data offset → chunk record offset, from the chunk indexes.
+    chunk_starts: BTreeMap<u64, u64>,
 }
 
 #[derive(Default)]
@@ -99,6 +108,8 @@ pub struct RawReader<B: AsRef<[u8]>> {
     stats: Option<Statistics>,
     pending: VecDeque<Result<RawMessage, SourceError>>,
     messages_read: u64,
+    /// Messages already yielded by the indexed read before it failed.
+    skip: HashSet<(u16, u32, u64)>,
 }
 
 /// All raw messages of a buffer plus the reports, in the order the reader produced them.
@@ -193,7 +204,7 @@ impl<B: AsRef<[u8]>> RawReader<B> {
         if let (ReadMode::Indexed, Some(s)) = (&mode, &summary) {
             match IndexedReader::new_with_options(
                 s,
-                IndexedReaderOptions::new().with_record_length_limit(bytes.len()),
+                IndexedReaderOptions::new().with_record_length_limit(MAX_CHUNK_BYTES),
             ) {
                 Ok(reader) => {
                     // Insertion into ordered maps: the hash order does not matter.
@@ -216,8 +227,19 @@ impl<B: AsRef<[u8]>> RawReader<B> {
                         };
                         (*id, def)
                     }));
-                    indexed =
-                        Some(IndexedState { reader, last_chunk_offset: 0, last_chunk_end: 0 });
+                    indexed = Some(IndexedState {
+                        reader,
+                        last_chunk_offset: 0,
+                        last_chunk_end: 0,
+                        yielded: HashSet::new(),
+                        chunk_starts: s
+                            .chunk_indexes
+                            .iter()
+                            .filter_map(|ci| {
+                                ci.compressed_data_offset().ok().map(|o| (o, ci.chunk_start_offset))
+                            })
+                            .collect(),
+                    });
                 }
                 Err(e) => {
                     mode = ReadMode::Linear { reason: format!("indexed reader refused: {e}") };
@@ -238,6 +260,7 @@ impl<B: AsRef<[u8]>> RawReader<B> {
             stats: summary.and_then(|s| s.stats),
             pending: VecDeque::new(),
             messages_read: 0,
+            skip: HashSet::new(),
             buf,
         })
     }
@@ -286,6 +309,19 @@ impl<B: AsRef<[u8]>> RawReader<B> {
         self.buf.as_ref().len() as u64
     }
 
+    /// Leaves indexed mode after a failure at `offset`: the whole file is walked linearly
+    /// instead (that walk reports and skips the bad chunk), without repeating messages.
+    fn abandon_indexed(&mut self, offset: u64, reason: String) {
+        if let Some(ix) = self.indexed.take() {
+            self.skip = ix.yielded;
+        }
+        self.mode = ReadMode::Linear {
+            reason: format!(
+                "the indexed read failed near byte offset {offset} ({reason}); re-read linearly"
+            ),
+        };
+    }
+
     fn next_indexed(&mut self) -> Option<Result<RawMessage, SourceError>> {
         let buf = self.buf.as_ref();
         let ix = self.indexed.as_mut()?;
@@ -293,13 +329,13 @@ impl<B: AsRef<[u8]>> RawReader<B> {
             let ev = match ix.reader.next_event()? {
                 Ok(ev) => ev,
                 Err(e) => {
+                    let (offset, reason) = (ix.last_chunk_offset, e.to_string());
                     let err = SourceError::Indexed {
                         file: self.name.clone(),
-                        offset: ix.last_chunk_offset,
-                        reason: e.to_string(),
+                        offset,
+                        reason: reason.clone(),
                     };
-                    self.indexed = None;
-                    self.linear.finished = true;
+                    self.abandon_indexed(offset, reason);
                     return Some(Err(err));
                 }
             };
@@ -310,20 +346,34 @@ impl<B: AsRef<[u8]>> RawReader<B> {
                     let res = match end {
                         Some(end) if end <= buf.len() => {
                             ix.last_chunk_end = end as u64;
-                            ix.reader
-                                .insert_chunk_record_data(offset, &buf[offset as usize..end])
-                                .map_err(|e| e.to_string())
+                            let rec = &buf[offset as usize..end];
+                            let start = ix.chunk_starts.get(&offset).copied();
+                            match check_uncompressed_chunk_crc(buf, start) {
+                                Err(reason) => {
+                                    // The linear re-read reports this chunk with its offset.
+                                    self.abandon_indexed(offset, reason);
+                                    return None;
+                                }
+                                Ok(()) => ix
+                                    .reader
+                                    .insert_chunk_record_data(offset, rec)
+                                    .map_err(|e| e.to_string()),
+                            }
                         }
                         _ => Err(format!("chunk of {length} bytes reaches past the file end")),
                     };
                     if let Err(reason) = res {
-                        let err = SourceError::Indexed { file: self.name.clone(), offset, reason };
-                        self.indexed = None;
-                        self.linear.finished = true;
+                        let err = SourceError::Indexed {
+                            file: self.name.clone(),
+                            offset,
+                            reason: reason.clone(),
+                        };
+                        self.abandon_indexed(offset, reason);
                         return Some(Err(err));
                     }
                 }
                 IndexedReadEvent::Message { header, data } => {
+                    ix.yielded.insert((header.channel_id, header.sequence, header.log_time));
                     return Some(Ok(RawMessage {
                         channel_id: header.channel_id,
                         sequence: header.sequence,
@@ -430,18 +480,29 @@ impl<B: AsRef<[u8]>> RawReader<B> {
                             continue;
                         }
                     };
+                    // The CRC is checked only at the end of the chunk, so its messages are held
+                    // back until the whole chunk has been read without error.
+                    let mut held = VecDeque::new();
+                    let mut failure = None;
                     for inner in reader {
                         match inner {
-                            Ok(r) => handle(r, off, name, &mut self.defs, &mut self.pending),
+                            Ok(r) => handle(r, off, name, &mut self.defs, &mut held),
                             Err(e) => {
-                                self.pending.push_back(Err(SourceError::CorruptChunk {
-                                    file: name.clone(),
-                                    offset: off,
-                                    compression: compression.clone(),
-                                    reason: e.to_string(),
-                                }));
+                                failure = Some(e.to_string());
                                 break;
                             }
+                        }
+                    }
+                    match failure {
+                        None => self.pending.extend(held),
+                        Some(reason) => {
+                            let dropped = held.iter().filter(|m| m.is_ok()).count();
+                            self.pending.push_back(Err(SourceError::CorruptChunk {
+                                file: name.clone(),
+                                offset: off,
+                                compression,
+                                reason: format!("{reason} ({dropped} messages decoded before the failure were dropped)"),
+                            }));
                         }
                     }
                 }
@@ -450,6 +511,41 @@ impl<B: AsRef<[u8]>> RawReader<B> {
                 other => handle(other, off, name, &mut self.defs, &mut self.pending),
             }
         }
+    }
+}
+
+/// The indexed reader does not check chunk CRCs. For uncompressed chunks (where a flipped bit
+/// would otherwise go unnoticed) check it here; compressed chunks are checked by their
+/// decompressor's own framing. `start` is the chunk record's offset from the chunk index.
+fn check_uncompressed_chunk_crc(buf: &[u8], start: Option<u64>) -> Result<(), String> {
+    let Some(start) = start.map(|s| s as usize) else {
+        return Err("the chunk index does not match the requested chunk".into());
+    };
+    if start.checked_add(9).is_none_or(|e| e > buf.len()) {
+        return Err("chunk record header lies past the file end".into());
+    }
+    let mut lb = [0u8; 8];
+    lb.copy_from_slice(&buf[start + 1..start + 9]);
+    let len = u64::from_le_bytes(lb);
+    let end = usize::try_from(len).ok().and_then(|l| (start + 9).checked_add(l));
+    let Some(end) = end.filter(|e| *e <= buf.len()) else {
+        return Err("chunk record reaches past the file end".into());
+    };
+    match parse_record(buf[start], &buf[start + 9..end]) {
+        Ok(Record::Chunk { header, data }) => {
+            if header.compression.is_empty() && header.uncompressed_crc != 0 {
+                let crc = crc32fast::hash(&data);
+                if crc != header.uncompressed_crc {
+                    return Err(format!(
+                        "chunk CRC mismatch: stored {:#010x}, computed {crc:#010x}",
+                        header.uncompressed_crc
+                    ));
+                }
+            }
+            Ok(())
+        }
+        Ok(_) => Err(format!("record with opcode {:#04x} where a chunk was expected", buf[start])),
+        Err(e) => Err(e.to_string()),
     }
 }
 
@@ -505,14 +601,24 @@ impl<B: AsRef<[u8]>> Iterator for RawReader<B> {
     type Item = Result<RawMessage, SourceError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        let item = if self.indexed.is_some() {
-            self.next_indexed()
-        } else {
-            if self.pending.is_empty() {
-                self.step_linear();
-            }
-            self.pending.pop_front()
-        };
+        let mut item = None;
+        let mut from_index = false;
+        if self.indexed.is_some() {
+            item = self.next_indexed();
+            // When the indexed read was abandoned it is `None` now: go on linearly.
+            from_index = item.is_some() || self.indexed.is_some();
+        }
+        if !from_index {
+            item = loop {
+                if self.pending.is_empty() {
+                    self.step_linear();
+                }
+                match self.pending.pop_front() {
+                    Some(Ok(m)) if self.skip.remove(&(m.channel_id, m.sequence, m.log_time)) => {}
+                    other => break other,
+                }
+            };
+        }
         if let Some(Ok(_)) = &item {
             self.messages_read += 1;
         }
