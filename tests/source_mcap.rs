@@ -270,3 +270,46 @@ fn summary_without_channels_falls_back_to_linear() {
     );
     assert_eq!(rec.sensor("s/a").unwrap().blocks.len(), 5);
 }
+
+#[test]
+fn bad_messages_are_reported_and_the_rest_kept() {
+    let mut w =
+        RecordingWriter::new(Cursor::new(Vec::new()), "mem.mcap", &WriterOptions::default())
+            .unwrap();
+    let ch = w.add_sensor("s", "a", &SensorConstants::default()).unwrap();
+    for i in 0..4u64 {
+        let mut ab =
+            metrovib::source::accel_block::AccelBlock::from_sample_block(&block(i, 10), "a");
+        ab.sensor_id = "s/a".into();
+        if i == 2 {
+            ab.unit = "furlong/fortnight^2".into();
+        }
+        w.write_block(ch, &ab).unwrap();
+    }
+    let (cur, _) = w.finish_into_inner().unwrap();
+    let (rec, errors) = read_recording_bytes(&cur.into_inner(), "mem.mcap");
+    assert_eq!(rec.sensor("s/a").unwrap().blocks.len(), 3);
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    let e = errors[0].to_string();
+    assert!(e.contains("furlong/fortnight^2") && e.contains("/vib/s/a/accel"), "{e}");
+}
+
+#[test]
+fn truncated_file_on_disk_through_mmap() {
+    let bytes = write_file(&WriterOptions { chunk_size: 4096, ..Default::default() }, 40);
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("t.mcap");
+    let cut = bytes.len() * 2 / 3;
+    std::fs::write(&p, &bytes[..cut]).unwrap();
+    let (rec, errors) = read_recording(&p);
+    assert!(rec.sensors.iter().map(|s| s.blocks.len()).sum::<usize>() > 0);
+    assert_eq!(errors.len(), 1);
+    let msg = errors[0].to_string();
+    println!("{msg}");
+    assert!(msg.contains(&cut.to_string()) && msg.contains("t.mcap"), "{msg}");
+    // A file that is not MCAP at all.
+    std::fs::write(&p, b"hello world, not an mcap file").unwrap();
+    let (rec, errors) = read_recording(&p);
+    assert!(rec.sensors.is_empty());
+    assert!(errors[0].to_string().contains("not an MCAP file"), "{errors:?}");
+}

@@ -4,6 +4,8 @@
 //! * [`BlockStream`]: an iterator of `Result<SampleBlock, SourceError>` over one file (mmap'd),
 //!   in the raw layer's order (log-time order when indexed, file order when linear; see
 //!   [`super::mcap_raw`]). Memory stays bounded by a chunk plus the Imu blocks being assembled.
+//!   An assembled Imu block is yielded when it is complete (at its last sample), so with several
+//!   Imu channels blocks are in log-time order of their *last* sample, not of `t0`.
 //!   For a progress bar: [`BlockStream::total_messages`] (from the statistics, when present),
 //!   [`BlockStream::messages_read`], [`BlockStream::byte_position`] / [`BlockStream::file_len`].
 //! * [`read_recording`]: the whole file collected into a [`Recording`] plus every report, built

@@ -10,7 +10,9 @@
 //! * [`error`]: the [`SourceError`] enum shared by the readers, writer and importer.
 //! * [`accel_unit`]: acceleration units on the wire and in CSV headers, and their factor to m/s².
 //! * [`cdr_reader`]: a little-endian CDR cursor whose errors name the field and byte offset.
-//! * [`accel_block`]: the `metrovib_msgs/msg/AccelBlock` message (schema text, CDR codec).
+//! * [`accel_block`]: the `metrovib_msgs/msg/AccelBlock` message (schema text, CDR codec). The
+//!   ROS-style definition lives in `msg/AccelBlock.msg` at the repository root (usable as is in a
+//!   ROS 2 package `metrovib_msgs`) and is `include_str!`-ed into the schema text.
 //! * [`imu`]: decoding `sensor_msgs/msg/Imu` into one acceleration sample.
 //! * [`assembler`]: single samples → blocks, with rate, jitter and gap estimation.
 //! * [`mcap_raw`]: the raw-message layer (linear walk with byte offsets, indexed read, fallback).
