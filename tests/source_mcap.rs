@@ -55,6 +55,10 @@ fn jackal_imu_rate_jitter_count_gravity() {
         s.blocks.iter().flat_map(|b| b.z.iter()).map(|&v| f64::from(v)).sum::<f64>() / n as f64;
     println!("jackal: mean z acceleration {zmean:.4} m/s^2");
     assert!((zmean - 9.8).abs() < 0.3, "{zmean}");
+    let q = metrovib::source::quality::check_series(&s.sensor_id, &s.blocks);
+    println!("jackal quality: {} issues, {} samples", q.issues.len(), q.samples);
+    assert!(q.is_clean(), "{:?}", q.issues);
+    assert_eq!(metrovib::source::quality::clean_segments(&s.blocks).len(), 1);
     // consecutive blocks either continue the sample index or carry a gap
     for w in s.blocks.windows(2) {
         assert!(w[1].first_sample_index >= w[0].first_sample_index + w[0].len() as u64);
@@ -312,4 +316,24 @@ fn truncated_file_on_disk_through_mmap() {
     let (rec, errors) = read_recording(&p);
     assert!(rec.sensors.is_empty());
     assert!(errors[0].to_string().contains("not an MCAP file"), "{errors:?}");
+}
+
+#[test]
+fn time_window_indexed_and_linear() {
+    // 20 blocks of 100 ms per sensor; window = blocks 5..12.
+    let bytes = write_file(&WriterOptions { chunk_size: 4096, ..Default::default() }, 20);
+    let t = |i: u64| block(i, 100).t0.0 as u64;
+    for linear in [false, true] {
+        let mut cut = bytes.clone();
+        if linear {
+            cut.truncate(bytes.len() - 10); // no readable summary: linear with filter
+        }
+        let s = BlockStream::from_buffer(cut.as_slice(), "w.mcap")
+            .unwrap()
+            .with_time_window(Some(t(5)), Some(t(12)));
+        assert_eq!(matches!(s.mode(), ReadMode::Indexed), !linear);
+        let blocks: Vec<SampleBlock> = s.filter_map(Result::ok).collect();
+        assert_eq!(blocks.len(), 14, "linear={linear}");
+        assert!(blocks.iter().all(|b| b.t0.0 as u64 >= t(5) && (b.t0.0 as u64) < t(12)));
+    }
 }

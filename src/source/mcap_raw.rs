@@ -106,6 +106,9 @@ pub struct RawReader<B: AsRef<[u8]>> {
     indexed: Option<IndexedState>,
     defs: Defs,
     stats: Option<Statistics>,
+    summary: Option<Summary>,
+    /// Log-time window: start inclusive, end exclusive.
+    window: (Option<u64>, Option<u64>),
     pending: VecDeque<Result<RawMessage, SourceError>>,
     messages_read: u64,
     /// Messages already yielded by the indexed read before it failed.
@@ -257,12 +260,42 @@ impl<B: AsRef<[u8]>> RawReader<B> {
             },
             indexed,
             defs,
-            stats: summary.and_then(|s| s.stats),
+            stats: summary.as_ref().and_then(|s| s.stats.clone()),
+            summary,
+            window: (None, None),
             pending: VecDeque::new(),
             messages_read: 0,
             skip: HashSet::new(),
             buf,
         })
+    }
+
+    /// Restricts reading to messages with `start <= log_time < end_before` (call before reading).
+    /// Indexed reading then loads only the chunks that overlap the window; linear reading
+    /// filters (it still walks the file up to the end).
+    pub fn with_time_window(mut self, start: Option<u64>, end_before: Option<u64>) -> Self {
+        self.window = (start, end_before);
+        if let (Some(ix), Some(s)) = (self.indexed.as_mut(), self.summary.as_ref()) {
+            let mut o = IndexedReaderOptions::new().with_record_length_limit(MAX_CHUNK_BYTES);
+            if let Some(t) = start {
+                o = o.starting_at(t);
+            }
+            if let Some(t) = end_before {
+                o = o.ending_before(t);
+            }
+            match IndexedReader::new_with_options(s, o) {
+                Ok(r) => ix.reader = r,
+                Err(e) => {
+                    self.indexed = None;
+                    self.mode = ReadMode::Linear { reason: format!("indexed reader refused: {e}") };
+                }
+            }
+        }
+        self
+    }
+
+    fn in_window(&self, t: u64) -> bool {
+        self.window.0.is_none_or(|s| t >= s) && self.window.1.is_none_or(|e| t < e)
     }
 
     /// The reading mode in use.
@@ -597,10 +630,9 @@ fn handle(
     }
 }
 
-impl<B: AsRef<[u8]>> Iterator for RawReader<B> {
-    type Item = Result<RawMessage, SourceError>;
-
-    fn next(&mut self) -> Option<Self::Item> {
+impl<B: AsRef<[u8]>> RawReader<B> {
+    /// The next message or report, ignoring the time window.
+    fn next_any(&mut self) -> Option<Result<RawMessage, SourceError>> {
         let mut item = None;
         let mut from_index = false;
         if self.indexed.is_some() {
@@ -619,9 +651,23 @@ impl<B: AsRef<[u8]>> Iterator for RawReader<B> {
                 }
             };
         }
-        if let Some(Ok(_)) = &item {
-            self.messages_read += 1;
-        }
         item
+    }
+}
+
+impl<B: AsRef<[u8]>> Iterator for RawReader<B> {
+    type Item = Result<RawMessage, SourceError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            let item = self.next_any();
+            if let Some(Ok(m)) = &item {
+                if !self.in_window(m.log_time) {
+                    continue;
+                }
+                self.messages_read += 1;
+            }
+            return item;
+        }
     }
 }

@@ -153,6 +153,13 @@ impl<B: AsRef<[u8]>> BlockStream<B> {
         })
     }
 
+    /// Restricts the stream to messages with `start <= log_time < end_before` (ns; call before
+    /// reading). For AccelBlock recordings written by metrovib, log_time is the stamp of sample 0.
+    pub fn with_time_window(mut self, start: Option<u64>, end_before: Option<u64>) -> Self {
+        self.raw = self.raw.with_time_window(start, end_before);
+        self
+    }
+
     /// Sets how Imu samples are assembled (before reading starts).
     pub fn with_assembler_config(mut self, cfg: AssemblerConfig) -> Self {
         self.cfg = cfg;
