@@ -80,6 +80,39 @@ impl CsvImportOptions {
     }
 }
 
+impl CsvImportOptions {
+    /// Applies a `--columns` value: either `x=COL,y=COL,z=COL` (any subset, any order) or a
+    /// plain list `COL1,COL2,COL3` taken as x, y, z in that order. Replaces earlier selections.
+    pub fn set_columns(&mut self, spec: &str) -> Result<(), String> {
+        let parts: Vec<&str> = spec.split(',').map(str::trim).filter(|p| !p.is_empty()).collect();
+        if parts.is_empty() || parts.len() > 3 {
+            return Err(format!("--columns {spec:?}: give 1 to 3 columns"));
+        }
+        let mut cols: [Option<String>; 3] = [None, None, None];
+        let keyed = parts.iter().all(|p| p.split_once('=').is_some_and(|(k, _)| k.len() == 1));
+        for (i, p) in parts.iter().enumerate() {
+            let (k, name) = if keyed {
+                let (k, v) = p.split_once('=').unwrap_or(("", p));
+                let k = match k.to_ascii_lowercase().as_str() {
+                    "x" => 0,
+                    "y" => 1,
+                    "z" => 2,
+                    other => return Err(format!("--columns {spec:?}: unknown axis {other:?}")),
+                };
+                (k, v)
+            } else {
+                (i, *p)
+            };
+            if cols[k].replace(name.to_string()).is_some() {
+                return Err(format!("--columns {spec:?}: axis given twice"));
+            }
+        }
+        let [x, y, z] = cols;
+        (self.x_column, self.y_column, self.z_column) = (x, y, z);
+        Ok(())
+    }
+}
+
 /// One imported axis.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AxisImport {
@@ -472,5 +505,16 @@ mod tests {
         assert!(!is_time_name("temperature"));
         assert_eq!(axis_of("ACC01_z"), Some(Axis::Z));
         assert_eq!(sniff_delimiter(b"a;b;c\n1;2;3"), b';');
+        let mut o = CsvImportOptions::new(Path::new("a"), Path::new("b"), "s", "x");
+        o.set_columns("z=ACC01_z [g], x=A").unwrap();
+        assert_eq!((o.x_column.as_deref(), o.y_column.as_deref()), (Some("A"), None));
+        assert_eq!(o.z_column.as_deref(), Some("ACC01_z [g]"));
+        o.set_columns("P,Q").unwrap();
+        assert_eq!(
+            (o.x_column.as_deref(), o.y_column.as_deref(), o.z_column.as_deref()),
+            (Some("P"), Some("Q"), None)
+        );
+        assert!(o.set_columns("x=A,x=B").is_err());
+        assert!(o.set_columns("w=A").is_err());
     }
 }

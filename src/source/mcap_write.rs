@@ -30,6 +30,16 @@ pub enum CompressionChoice {
 }
 
 impl CompressionChoice {
+    /// Parses a CLI value: `zstd`, `lz4` or `none`.
+    pub fn parse(s: &str) -> Option<CompressionChoice> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "zstd" => Some(CompressionChoice::Zstd),
+            "lz4" => Some(CompressionChoice::Lz4),
+            "none" => Some(CompressionChoice::None),
+            _ => None,
+        }
+    }
+
     fn to_mcap(self) -> Option<mcap::Compression> {
         match self {
             CompressionChoice::Zstd => Some(mcap::Compression::Zstd),
