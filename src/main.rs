@@ -1,2 +1,321 @@
-//! The `metrovib` command-line entry point.
-fn main() {}
+//! The `metrovib` command line: argument parsing (clap), logging setup, dispatch to `app`, and
+//! the mapping of outcomes to exit codes (0 success, 1 error, 2 usage). The only other place
+//! besides `app` where `anyhow` is used.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use metrovib::app::{analyze, replay};
+use metrovib::config::{AnalysisMethod, Site};
+use metrovib::report::{html, table};
+use metrovib::sample::Axis;
+use metrovib::source::accel_unit::AccelUnit;
+use metrovib::source::csv_import::{import_csv, CsvImportOptions};
+use metrovib::source::mcap_write::CompressionChoice;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The bundled default site (the paper's Tianjin Line 3 section).
+const DEFAULT_SITE: &str = "calibration/tianjin-line3";
+
+#[derive(Parser)]
+#[command(
+    name = "metrovib",
+    version,
+    about = "Metro-induced vibration monitoring: MCAP/CSV ingest, IEC 61260-1 1/3-octave analysis, \
+             pass-by detection and assessment against VC, GB 10070, JGJ/T 170, GB/T 50355, FTA \
+             and legacy ISO 2631-2 criteria",
+    after_help = "Examples:\n  metrovib replay recordings/munich-bridge.mcap --report out/report.html --json out/replay.json\n  \
+                  metrovib analyze recordings/munich-bridge.mcap --json\n  \
+                  metrovib import csv export.csv.zip --out rec.mcap --sensor acc01\n  \
+                  metrovib check-site calibration/tianjin-line3\n  metrovib criteria"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Replay a recording: detect pass-bys, analyse and assess each one, write JSON and an HTML report.
+    #[command(after_help = "Examples:\n  metrovib replay recordings/munich-bridge.mcap\n  \
+                            metrovib replay rec.mcap --site calibration/tianjin-line3 --json out.json --report out.html")]
+    Replay {
+        /// The MCAP recording (AccelBlock or sensor_msgs/Imu channels).
+        file: PathBuf,
+        /// Site directory (or its site.toml): sensors, criteria, analysis and detection settings.
+        #[arg(long, default_value = DEFAULT_SITE)]
+        site: PathBuf,
+        /// Write the `metrovib.replay/1` JSON document here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Write the self-contained HTML report here.
+        #[arg(long)]
+        report: Option<PathBuf>,
+        /// Axis to analyse (default: z, the vertical axis, when present).
+        #[arg(long, value_enum)]
+        axis: Option<AxisArg>,
+        /// No progress bar.
+        #[arg(long)]
+        no_progress: bool,
+    },
+    /// Print whole-record 1/3-octave band levels per channel and axis (table or JSON).
+    #[command(after_help = "Examples:\n  metrovib analyze recordings/munich-bridge.mcap\n  \
+                            metrovib analyze rec.mcap --topic /vib/site/acc1/accel --window 16 --json")]
+    Analyze {
+        /// The MCAP recording.
+        file: PathBuf,
+        /// Only this channel topic.
+        #[arg(long)]
+        topic: Option<String>,
+        /// Welch window in seconds (default 8).
+        #[arg(long)]
+        window: Option<f64>,
+        /// Band-level method (default: the site's, normally hybrid).
+        #[arg(long, value_enum)]
+        method: Option<MethodArg>,
+        /// Print the `metrovib.analyze/1` JSON document instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Site directory (analysis settings, sensor scale factors).
+        #[arg(long, default_value = DEFAULT_SITE)]
+        site: PathBuf,
+    },
+    /// Import data into the native recording format.
+    #[command(subcommand)]
+    Import(ImportCommand),
+    /// Validate a site configuration and print a summary (all problems are reported at once).
+    #[command(after_help = "Example:\n  metrovib check-site calibration/tianjin-line3")]
+    CheckSite {
+        /// Site directory or site.toml.
+        #[arg(default_value = DEFAULT_SITE)]
+        site: PathBuf,
+    },
+    /// List the criteria catalogue (ids usable in site.toml).
+    #[command(after_help = "Example:\n  metrovib criteria")]
+    Criteria,
+}
+
+#[derive(Subcommand)]
+enum ImportCommand {
+    /// Convert a DAQ CSV export (or a .zip holding one) to an MCAP recording of AccelBlock messages.
+    #[command(
+        after_help = "Examples:\n  metrovib import csv bridge.csv.zip --out recordings/bridge.mcap --site munich --sensor acc01\n  \
+                            metrovib import csv daq.csv --out rec.mcap --rate 1024 --unit g --columns x=AX,y=AY,z=AZ"
+    )]
+    Csv {
+        /// The CSV file (header row first; `.zip` archives with one CSV are read directly).
+        file: PathBuf,
+        /// Output MCAP file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Sample rate in Hz (required when there is no time column).
+        #[arg(long)]
+        rate: Option<f64>,
+        /// Unit of the axis columns when the header does not say (`[g]`, `[m/s^2]`, `[mm/s^2]`).
+        #[arg(long)]
+        unit: Option<String>,
+        /// Axis columns: `x=COL,y=COL,z=COL` (any subset) or `COL1,COL2,COL3` (x, y, z).
+        /// Default: the columns whose name contains ACC.
+        #[arg(long)]
+        columns: Option<String>,
+        /// Name of the time column (default: auto-detect).
+        #[arg(long)]
+        time_column: Option<String>,
+        /// Ignore any time column and use --rate.
+        #[arg(long)]
+        no_time_column: bool,
+        /// Site id used in the topic /vib/<site>/<sensor>/accel.
+        #[arg(long, default_value = "import")]
+        site: String,
+        /// Sensor id used in the topic.
+        #[arg(long, default_value = "acc1")]
+        sensor: String,
+        /// Chunk compression: zstd, lz4 or none.
+        #[arg(long, default_value = "zstd")]
+        compression: String,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AxisArg {
+    X,
+    Y,
+    Z,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    Fft,
+    FilterBank,
+    Hybrid,
+}
+
+fn write_file(path: &Path, contents: &str) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    std::fs::write(path, contents).with_context(|| format!("writing {}", path.display()))
+}
+
+fn stdout_write(s: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(s.as_bytes())?;
+    out.flush()?;
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Replay { file, site, json, report, axis, no_progress } => {
+            let axis = axis.map(|a| match a {
+                AxisArg::X => Axis::X,
+                AxisArg::Y => Axis::Y,
+                AxisArg::Z => Axis::Z,
+            });
+            let out =
+                replay::run(&replay::ReplayOptions { file, site, axis, progress: !no_progress })?;
+            stdout_write(&table::replay_table(&out.doc))?;
+            if let Some(p) = json {
+                write_file(&p, &serde_json::to_string_pretty(&out.doc)?)?;
+                eprintln!("wrote {}", p.display());
+            }
+            if let Some(p) = report {
+                write_file(&p, &html::render(&out.doc, &out.figures)?)?;
+                eprintln!("wrote {}", p.display());
+            }
+        }
+        Command::Analyze { file, topic, window, method, json, site } => {
+            let method = method.map(|m| match m {
+                MethodArg::Fft => AnalysisMethod::Fft,
+                MethodArg::FilterBank => AnalysisMethod::FilterBank,
+                MethodArg::Hybrid => AnalysisMethod::Hybrid,
+            });
+            let doc = analyze::run(&analyze::AnalyzeOptions {
+                file,
+                site,
+                topic,
+                window_s: window,
+                method,
+                progress: !json,
+            })?;
+            if json {
+                stdout_write(&(serde_json::to_string_pretty(&doc)? + "\n"))?;
+            } else {
+                stdout_write(&table::analyze_table(&doc))?;
+            }
+        }
+        Command::Import(ImportCommand::Csv {
+            file,
+            out,
+            rate,
+            unit,
+            columns,
+            time_column,
+            no_time_column,
+            site,
+            sensor,
+            compression,
+        }) => {
+            let mut o = CsvImportOptions::new(&file, &out, &site, &sensor);
+            o.rate_hz = rate;
+            o.unit = match unit {
+                Some(u) => Some(
+                    AccelUnit::parse(&u)
+                        .with_context(|| format!("--unit {u:?}: expected g, m/s^2 or mm/s^2"))?,
+                ),
+                None => None,
+            };
+            if let Some(c) = columns {
+                o.set_columns(&c).map_err(anyhow::Error::msg)?;
+            }
+            o.time_column = time_column;
+            o.ignore_time_column = no_time_column;
+            o.writer.compression = CompressionChoice::parse(&compression).with_context(|| {
+                format!("--compression {compression:?}: expected zstd, lz4 or none")
+            })?;
+            let s = import_csv(&o)?;
+            let axes: Vec<String> = s.axes.iter().map(|a| format!("{a:?}")).collect();
+            stdout_write(&format!(
+                "imported {} rows at {:.4} Hz ({}) from {} into {} as {}: {} blocks, {:.1} s\n  axes: {}\n",
+                s.rows,
+                s.rate_hz,
+                s.rate_source,
+                s.input,
+                s.output,
+                s.topic,
+                s.blocks,
+                s.duration_s,
+                axes.join("; ")
+            ))?;
+            for n in &s.notes {
+                eprintln!("note: {n}");
+            }
+        }
+        Command::CheckSite { site } => {
+            let s = Site::load(&site)?;
+            let mut txt = format!(
+                "site {} ({}) from {}: valid\n  analysis: {:?}, window {} s, bands {}–{} Hz, VLz {}\n  sensors:\n",
+                s.id,
+                s.name,
+                s.file.display(),
+                s.analysis.method,
+                s.analysis.window_s,
+                s.analysis.band_lo_hz,
+                s.analysis.band_hi_hz,
+                s.analysis.vlz_weighting.name()
+            );
+            for sen in &s.sensors {
+                let c: Vec<&str> =
+                    sen.profile.criteria.iter().map(|c| c.criterion_id.as_str()).collect();
+                txt += &format!(
+                    "    {} {} at {:?} m: {}\n",
+                    sen.id,
+                    sen.topic,
+                    sen.position_m,
+                    c.join(", ")
+                );
+            }
+            for w in &s.warnings {
+                txt += &format!("  warning: {}: {}\n", w.path, w.message);
+            }
+            stdout_write(&txt)?;
+        }
+        Command::Criteria => {
+            let mut txt = String::new();
+            for c in metrovib::criteria::catalog() {
+                txt += &format!(
+                    "{:<36} {}{}\n",
+                    c.id,
+                    c.title,
+                    if c.withdrawn { " [withdrawn]" } else { "" }
+                );
+            }
+            stdout_write(&txt)?;
+        }
+    }
+    Ok(())
+}
+
+fn main() {
+    let json_logs = std::env::var_os("JOURNAL_STREAM").is_some();
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_ansi(!json_logs)
+        .with_writer(std::io::stderr)
+        .try_init();
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        // A closed pipe (metrovib … | head) is not an error.
+        if e.chain().any(|c| {
+            c.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+        }) {
+            std::process::exit(0);
+        }
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

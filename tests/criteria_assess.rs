@@ -223,3 +223,21 @@ fn catalog_ids_unique_sorted_and_serializable() {
     let a = serde_json::to_string(&assess(&c[0], &measured(&s), 3.0)).unwrap();
     assert!(a.contains("\"status\""));
 }
+
+#[test]
+fn vc_class_with_partial_band_coverage_is_labelled() {
+    // A 100 Hz recording holds bands up to 40 Hz (n = 16): the strict class is None, the
+    // coverage-aware class is reported with its range.
+    let s = flat_velocity_spectrum(0, 16, 5e-6);
+    assert_eq!(metrovib::criteria::strictest_vc_class(&s), None);
+    let (class, cov) = metrovib::criteria::vc_class_coverage(&s).unwrap();
+    assert_eq!(class, "vc-d");
+    assert_eq!(cov, metrovib::criteria::VcCoverage::Partial { lo_hz: 1.0, hi_hz: 40.0 });
+    let full = flat_velocity_spectrum(0, 19, 5e-6);
+    assert_eq!(
+        metrovib::criteria::vc_class_coverage(&full),
+        Some(("vc-d".to_string(), metrovib::criteria::VcCoverage::Complete))
+    );
+    // Above VC-A everywhere: no class at all.
+    assert_eq!(metrovib::criteria::vc_class_coverage(&flat_velocity_spectrum(0, 19, 60e-6)), None);
+}

@@ -4,7 +4,7 @@
 //! This is the one place that knows both sides, so that `dsp`, `criteria` and `report` stay
 //! independent of each other.
 
-use crate::config::{AnalysisMethod, AnalysisSettings, DetectionSettings, Site, SensorProfile};
+use crate::config::{AnalysisMethod, AnalysisSettings, DetectionSettings, SensorProfile, Site};
 use crate::criteria::{self, Criterion, CriterionKind, Status};
 use crate::detect::{DetectorConfig, EventClass};
 use crate::dsp::{self, AnalysisConfig, Band, BandMethod, BandSpectrum, MethodChoice};
@@ -196,10 +196,9 @@ pub fn velocity_curves(crit: &[(Criterion, f64)]) -> Vec<Curve> {
             CriterionKind::BandVelocity { limits } => {
                 limits.iter().map(|l| (fc(l), l.limit * 1e6)).collect()
             }
-            CriterionKind::BandAcceleration { limits } => limits
-                .iter()
-                .map(|l| (fc(l), l.limit / (2.0 * PI * fc(l)) * 1e6))
-                .collect(),
+            CriterionKind::BandAcceleration { limits } => {
+                limits.iter().map(|l| (fc(l), l.limit / (2.0 * PI * fc(l)) * 1e6)).collect()
+            }
             CriterionKind::BandAccelerationDb { limits, reference } => limits
                 .iter()
                 .map(|l| {
@@ -217,4 +216,15 @@ pub fn velocity_curves(crit: &[(Criterion, f64)]) -> Vec<Curve> {
 /// Site id and name for the documents.
 pub fn site_ids(site: &Site) -> (String, String) {
     (site.id.clone(), site.name.clone())
+}
+
+/// The VC class for reports: `VC-C` when every 1–80 Hz band was measured, `VC-C (1–40 Hz)`
+/// when the recording's rate cut the range short.
+pub fn vc_class_label(s: &BandSpectrum) -> Option<String> {
+    criteria::vc_class_coverage(s).map(|(class, cov)| match cov {
+        criteria::VcCoverage::Complete => class.to_uppercase(),
+        criteria::VcCoverage::Partial { lo_hz, hi_hz } => {
+            format!("{} ({lo_hz}–{hi_hz} Hz)", class.to_uppercase())
+        }
+    })
 }

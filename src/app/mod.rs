@@ -2,4 +2,9 @@
 //! `check-site`. This is the only library code that may use `anyhow` (it is the app layer) and
 //! that composes `source`, `dsp`, `detect`, `criteria`, `config` and `report`.
 
+pub mod analyze;
+pub mod combine;
 pub mod convert;
+pub mod read;
+pub mod replay;
+pub mod segments;

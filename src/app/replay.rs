@@ -16,7 +16,7 @@ use crate::dsp::{self, running};
 use crate::report::html::{Figures, Trace};
 use crate::report::model::{self as doc, ReplayDoc, SensorReplay};
 use crate::sample::Axis;
-use crate::source::mcap_read::{self, Recording};
+use crate::source::mcap_read::Recording;
 use crate::units::TimestampNs;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -51,9 +51,16 @@ fn pick_axis(requested: Option<Axis>, profile_axes: &[SiteAxis], present: &[Axis
 
 /// Runs a replay.
 pub fn run(opts: &ReplayOptions) -> Result<ReplayOutcome> {
-    let site = Site::load(&opts.site).with_context(|| format!("loading site {}", opts.site.display()))?;
+    let site =
+        Site::load(&opts.site).with_context(|| format!("loading site {}", opts.site.display()))?;
     let (rec, errors) = super::read::read_with_progress(&opts.file, opts.progress)?;
-    Ok(replay_recording(&site, &rec, &errors.iter().map(|e| e.to_string()).collect::<Vec<_>>(), &opts.file, opts.axis))
+    Ok(replay_recording(
+        &site,
+        &rec,
+        &errors.iter().map(|e| e.to_string()).collect::<Vec<_>>(),
+        &opts.file,
+        opts.axis,
+    ))
 }
 
 /// The analysis part of a replay, on a recording already read (used by tests and benches too).
@@ -84,7 +91,8 @@ pub fn replay_recording(
         let m = site.sensor_for_topic(&series.channel);
         let sensor_id = m.sensor.map(|s| s.id.clone()).unwrap_or_else(|| series.sensor_id.clone());
         let crit = profile_criteria(m.profile);
-        let present: Vec<Axis> = series.blocks.first().map(|b| b.present_axes()).unwrap_or_default();
+        let present: Vec<Axis> =
+            series.blocks.first().map(|b| b.present_axes()).unwrap_or_default();
         let Some(ax) = pick_axis(axis, &m.profile.axes, &present) else {
             errors.push(format!("sensor {sensor_id}: no usable axis (present: {present:?})"));
             continue;
@@ -92,16 +100,31 @@ pub fn replay_recording(
         let scale = m.profile.scale_to_si;
         let (quality, excluded_s) = quality_issues(series, origin);
         let segs = axis_segments(series, ax, scale);
-        let fs = segs.first().map(|s| s.fs).or(series.blocks.first().map(|b| b.sample_rate_hz)).unwrap_or(0.0);
+        let fs = segs
+            .first()
+            .map(|s| s.fs)
+            .or(series.blocks.first().map(|b| b.sample_rate_hz))
+            .unwrap_or(0.0);
         let mut trace = Trace::default();
         let mut events = Vec::new();
         let mut overall_parts = Vec::new();
         for seg in &segs {
             let seg_t0_s = seg.t0.seconds_since(origin);
-            trace.extend(Trace::envelope(&seg.x, seg.fs, seg_t0_s, 1000 * seg.x.len() / total_len(&segs).max(1) + 1));
-            match dsp::analyze_axis(&seg.x, seg.fs, &convert::analysis_config(&site.analysis, Some(8.0))) {
+            trace.extend(Trace::envelope(
+                &seg.x,
+                seg.fs,
+                seg_t0_s,
+                1000 * seg.x.len() / total_len(&segs).max(1) + 1,
+            ));
+            match dsp::analyze_axis(
+                &seg.x,
+                seg.fs,
+                &convert::analysis_config(&site.analysis, Some(8.0)),
+            ) {
                 Ok(a) => overall_parts.push((seg.x.len(), a.overall)),
-                Err(e) => errors.push(format!("sensor {sensor_id}: segment at {seg_t0_s:.1} s not analysed: {e}")),
+                Err(e) => errors.push(format!(
+                    "sensor {sensor_id}: segment at {seg_t0_s:.1} s not analysed: {e}"
+                )),
             }
             let mut det = Detector::new(dcfg.clone(), seg.fs);
             let mut found = det.push(&seg.x);
@@ -110,7 +133,10 @@ pub fn replay_recording(
                 let id = events.len() as u32 + 1;
                 match event_doc(id, &d, seg, origin, &acfg_event, &crit) {
                     Ok(e) => events.push(e),
-                    Err(e) => errors.push(format!("sensor {sensor_id}: event at {:.1} s not analysed: {e}", seg_t0_s + d.trigger as f64 / seg.fs)),
+                    Err(e) => errors.push(format!(
+                        "sensor {sensor_id}: event at {:.1} s not analysed: {e}",
+                        seg_t0_s + d.trigger as f64 / seg.fs
+                    )),
                 }
             }
         }
@@ -122,7 +148,7 @@ pub fn replay_recording(
             axis: ax.name().to_string(),
             sample_rate_hz: fs,
             duration_s: segs.iter().map(|s| s.x.len() as f64 / s.fs).sum(),
-            overall: combine_overall(&overall_parts),
+            overall: super::combine::combine_overall(&overall_parts),
             quality,
             excluded_s,
             events,
@@ -147,29 +173,6 @@ pub fn replay_recording(
 
 fn total_len(segs: &[AxisSegment]) -> usize {
     segs.iter().map(|s| s.x.len()).sum()
-}
-
-/// Combines the overall figures of several clean segments of one sensor: energy-weighted RMS,
-/// maxima of peak/VLz/MTVV, fourth-power sum of VDV.
-fn combine_overall(parts: &[(usize, dsp::Overall)]) -> Option<doc::Overall> {
-    let (first_n, first) = parts.first()?;
-    if parts.len() == 1 {
-        return Some(convert::overall_doc(first));
-    }
-    let n: usize = parts.iter().map(|p| p.0).sum::<usize>().max(*first_n);
-    let ms = |f: fn(&dsp::Overall) -> f64| {
-        (parts.iter().map(|(k, o)| *k as f64 * f(o).powi(2)).sum::<f64>() / n as f64).sqrt()
-    };
-    let mut o = convert::overall_doc(first);
-    o.accel_rms = ms(|o| o.accel_rms);
-    o.aw_wk = ms(|o| o.aw_wk);
-    o.peak = parts.iter().map(|p| p.1.peak).fold(0.0, f64::max);
-    o.crest_factor = o.peak / o.accel_rms;
-    o.val_db = crate::units::Decibel::from_rms(o.accel_rms, crate::units::LevelRef::Accel1um).value;
-    o.mtvv = parts.iter().map(|p| p.1.mtvv).fold(0.0, f64::max);
-    o.vdv = parts.iter().map(|p| p.1.vdv.powi(4)).sum::<f64>().powf(0.25);
-    o.vlz_db = parts.iter().filter_map(|p| p.1.vlz_db.map(|d| d.value)).reduce(f64::max);
-    Some(o)
 }
 
 /// Analyses one detected event window.
@@ -199,8 +202,10 @@ fn event_doc(
         vdb_max: vdb.map(|v| v.value),
         z_level_db: None,
     };
-    let assessments =
-        crit.iter().map(|(c, wm)| convert::assessment_doc(c, &criteria::assess(c, &measured, *wm))).collect();
+    let assessments = crit
+        .iter()
+        .map(|(c, wm)| convert::assessment_doc(c, &criteria::assess(c, &measured, *wm)))
+        .collect();
     let t = |i: u64| seg.t0.seconds_since(origin) + i as f64 / fs;
     let start = seg.t0.add_seconds(d.window_start as f64 / fs);
     Ok(doc::EventDoc {
@@ -218,7 +223,7 @@ fn event_doc(
         bands: convert::band_rows(&a.spectrum),
         jgj_vlmax_db: jgj.map(|j| j.level.value),
         vdb_max: vdb.map(|v| v.value),
-        vc_class: criteria::strictest_vc_class(&a.spectrum),
+        vc_class: convert::vc_class_label(&a.spectrum),
         assessments,
     })
 }

@@ -249,15 +249,48 @@ fn assess_bands(kind: &CriterionKind, s: &BandSpectrum, a: &mut Assessment) {
 /// The strictest VC curve (e.g. `"vc-d"`) met in every 1–80 Hz band, or `None` if the spectrum
 /// lacks any of those bands or exceeds even VC-A. A band at exactly the limit meets it.
 pub fn strictest_vc_class(spectrum: &BandSpectrum) -> Option<String> {
+    match vc_class_coverage(spectrum)? {
+        (class, VcCoverage::Complete) => Some(class),
+        (_, VcCoverage::Partial { .. }) => None,
+    }
+}
+
+/// Which of the VC bands (1–80 Hz) a spectrum covered when its VC class was determined.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VcCoverage {
+    /// All 1–80 Hz bands.
+    Complete,
+    /// Only the VC bands from `lo_hz` to `hi_hz` (nominal) were in the spectrum, e.g. a 100 Hz
+    /// recording ends at the 40 Hz band.
+    Partial { lo_hz: f64, hi_hz: f64 },
+}
+
+/// The strictest VC class met in the VC bands the spectrum holds, with the coverage, so that a
+/// low-rate recording still gets a class, honestly labelled. `None` if no VC band is present, a
+/// value is not finite, or even VC-A is exceeded.
+pub fn vc_class_coverage(spectrum: &BandSpectrum) -> Option<(String, VcCoverage)> {
     let mut max_v = 0.0f64;
+    let mut present = Vec::new();
     for n in vc::VC_BANDS {
-        let idx = spectrum.bands.iter().position(|b| b.n == n)?;
+        let Some(idx) = spectrum.bands.iter().position(|b| b.n == n) else { continue };
         let v = *spectrum.velocity_rms.get(idx)?;
         if !v.is_finite() || v < 0.0 {
             return None;
         }
+        present.push(spectrum.bands[idx].nominal_hz);
         max_v = max_v.max(v);
     }
+    let (lo, hi) = (*present.first()?, *present.last()?);
     let tol = 10f64.powf(AT_LIMIT_TOLERANCE_DB / 20.0);
-    (0..vc::VC_LETTERS.len()).rev().find(|&i| max_v <= vc::vc_limit_m_per_s(i) * tol).map(vc::vc_id)
+    let class = (0..vc::VC_LETTERS.len())
+        .rev()
+        .find(|&i| max_v <= vc::vc_limit_m_per_s(i) * tol)
+        .map(vc::vc_id)?;
+    let coverage = if present.len() == vc::VC_BANDS.count() {
+        VcCoverage::Complete
+    } else {
+        VcCoverage::Partial { lo_hz: lo, hi_hz: hi }
+    };
+    Some((class, coverage))
 }

@@ -21,7 +21,8 @@ pub mod jgjt170;
 pub mod vc;
 
 pub use assess::{
-    assess, strictest_vc_class, Assessment, BandAssessment, LevelAssessment, Measured, Status,
+    assess, strictest_vc_class, vc_class_coverage, Assessment, BandAssessment, LevelAssessment,
+    Measured, Status, VcCoverage,
 };
 pub use criterion::{BandLimit, Criterion, CriterionKind, LevelQuantity};
 

@@ -440,7 +440,11 @@ mod tests {
         let x: Vec<f32> = (0..(6.0 * fs) as usize)
             .map(|i| {
                 let t = i as f64 / fs;
-                if (2.0..4.0).contains(&t) { (v0 * w * (w * t).cos()) as f32 } else { 0.0 }
+                if (2.0..4.0).contains(&t) {
+                    (v0 * w * (w * t).cos()) as f32
+                } else {
+                    0.0
+                }
             })
             .collect();
         let d = vdb_max(&x, fs, 1.0, 0.25).unwrap();

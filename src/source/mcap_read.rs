@@ -348,10 +348,20 @@ fn empty(name: &str) -> Recording {
 }
 
 /// Drains a stream into a [`Recording`].
-pub fn collect<B: AsRef<[u8]>>(mut s: BlockStream<B>) -> (Recording, Vec<SourceError>) {
+pub fn collect<B: AsRef<[u8]>>(s: BlockStream<B>) -> (Recording, Vec<SourceError>) {
+    collect_with_progress(s, |_| {})
+}
+
+/// Like [`collect`], calling `progress` with the stream after every item (for a progress bar:
+/// [`BlockStream::byte_position`], [`BlockStream::file_len`], [`BlockStream::messages_read`]).
+pub fn collect_with_progress<B: AsRef<[u8]>>(
+    mut s: BlockStream<B>,
+    mut progress: impl FnMut(&BlockStream<B>),
+) -> (Recording, Vec<SourceError>) {
     let mut errors = Vec::new();
     let mut by_sensor: BTreeMap<String, SensorSeries> = BTreeMap::new();
-    for item in s.by_ref() {
+    while let Some(item) = s.next() {
+        progress(&s);
         match item {
             Ok(b) => by_sensor
                 .entry(b.sensor_id.clone())
