@@ -144,6 +144,10 @@ pub fn replay_recording(
         figures.curves.push(convert::velocity_curves(&crit));
         sensors.push(SensorReplay {
             sensor_id,
+            profile: match m.sensor {
+                Some(s) => format!("configured sensor {}", s.id),
+                None => "default profile".to_string(),
+            },
             topic: series.channel.clone(),
             axis: ax.name().to_string(),
             sample_rate_hz: fs,

@@ -180,6 +180,9 @@ pub struct EventDoc {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SensorReplay {
     pub sensor_id: String,
+    /// Which site profile supplied the criteria and scale: `configured sensor <id>` or
+    /// `default profile` (the topic matches no configured sensor).
+    pub profile: String,
     pub topic: String,
     pub axis: String,
     pub sample_rate_hz: f64,

@@ -84,6 +84,17 @@ pub fn time_history_svg(
     Ok(svg)
 }
 
+/// A tick label with about three significant digits and no trailing zeros (0.05, 1.25, 250).
+fn sig(v: f64) -> String {
+    let digits = (2 - v.abs().log10().floor() as i32).clamp(0, 9) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 /// A criterion curve on the spectrum plot: `(frequency Hz, velocity µm/s)` points.
 #[derive(Debug, Clone)]
 pub struct Curve {
@@ -125,10 +136,9 @@ pub fn band_spectrum_svg(
             .configure_mesh()
             .x_desc("1/3-octave band centre frequency (Hz)")
             .y_desc("RMS velocity (µm/s)")
-            .x_label_formatter(&|v| {
-                format!("{v:.3}").trim_end_matches('0').trim_end_matches('.').to_string()
-            })
-            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .light_line_style(WHITE.mix(0.0))
+            .x_label_formatter(&|v| sig(*v))
+            .y_label_formatter(&|v| sig(*v))
             .draw()
             .map_err(perr(title))?;
         let palette =
@@ -176,6 +186,15 @@ pub fn band_spectrum_svg(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels() {
+        assert_eq!(sig(0.05), "0.05");
+        assert_eq!(sig(1.25), "1.25");
+        assert_eq!(sig(250.0), "250");
+        assert_eq!(sig(12.589), "12.6");
+        assert_eq!(sig(0.001234), "0.00123");
+    }
 
     #[test]
     fn plots_render_to_svg_with_content() {

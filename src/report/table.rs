@@ -22,12 +22,13 @@ pub fn replay_table(doc: &ReplayDoc) -> String {
     for sen in &doc.sensors {
         let _ = writeln!(
             s,
-            "\nsensor {} ({}, axis {}, {:.2} Hz, {:.1} s): {} event(s), {} quality issue(s), {:.2} s excluded",
+            "\nsensor {} ({}, axis {}, {:.2} Hz, {:.1} s, {}): {} event(s), {} quality issue(s), {:.2} s excluded",
             sen.sensor_id,
             sen.topic,
             sen.axis,
             sen.sample_rate_hz,
             sen.duration_s,
+            sen.profile,
             sen.events.len(),
             sen.quality.len(),
             sen.excluded_s

@@ -53,13 +53,15 @@ impl CompressionChoice {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct WriterOptions {
     pub compression: CompressionChoice,
-    /// Uncompressed chunk size in bytes (default 1 MiB).
+    /// Uncompressed chunk size in bytes. Default 64 KiB: a chunk is compressed whole, so a
+    /// truncated file (power loss, copy cut short) loses at most its last chunk — about 5 s of
+    /// 1 kHz triaxial data — while indexes stay small. The crate's default is 1 MiB.
     pub chunk_size: u64,
 }
 
 impl Default for WriterOptions {
     fn default() -> Self {
-        WriterOptions { compression: CompressionChoice::Zstd, chunk_size: 1024 * 1024 }
+        WriterOptions { compression: CompressionChoice::Zstd, chunk_size: 64 * 1024 }
     }
 }
 
