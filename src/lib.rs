@@ -56,6 +56,7 @@ pub mod app;
 pub mod config;
 pub mod criteria;
 pub mod detect;
+pub mod model;
 pub mod dsp;
 pub mod report;
 pub mod sample;

@@ -1,0 +1,22 @@
+//! The physics prediction model of the reference paper (pure: no IO, no `.await`, no clock;
+//! deterministic for given parameters and seed).
+//!
+//! Conventions (track-model reference §1, kept everywhere in `model`): SI units; time factor
+//! e^{+iωt}; forward transform F(ω) = ∫f(t)e^{−iωt}dt; a unit load moving at speed v with
+//! excitation frequency ω_F is the spatial harmonic (1/v)·e^{−iβ(y−y0)} at response frequency ω,
+//! with Floquet wavenumber β = (ω − ω_F)/v; hysteretic loss factors use sgn(ω); contact force
+//! positive in compression, wheel displacement positive downward, rail displacement positive
+//! downward under a positive force, positive roughness is a dip in the rail.
+//!
+//! * `irregularity`: track irregularity spectra (FRA, German, measured roughness), their
+//!   combination, temporal PSD at speed v, and seeded synthesis (paper Eqs. 8–9).
+//! * `vehicle`: the multi-body car and the six-car train as receptances at the wheels.
+//! * `track`: rails on discrete fasteners, the Kirchhoff slab on steel springs, the Floquet cell,
+//!   moving receptances, wheel–rail coupling (Eq. 14) and support forces (Eqs. 15–17).
+
+pub mod irregularity;
+pub mod track;
+pub mod vehicle;
+
+/// Complex double, the model's scalar for frequency-domain quantities.
+pub type C64 = num_complex::Complex64;
