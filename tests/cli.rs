@@ -181,7 +181,11 @@ fn csv_import_then_analyze_reads_a_known_tone() {
     // 1 m/s² amplitude → RMS 0.7071 m/s² → 116.99 dB re 1e-6 m/s²; velocity 0.7071/(2π·10).
     assert!((b10["accel_db"].as_f64().unwrap() - 116.99).abs() < 0.05, "{b10}");
     let v = b10["velocity_rms"].as_f64().unwrap();
-    assert!((v / (std::f64::consts::FRAC_1_SQRT_2 / (2.0 * std::f64::consts::PI * 10.0)) - 1.0).abs() < 0.01, "{v}");
+    assert!(
+        (v / (std::f64::consts::FRAC_1_SQRT_2 / (2.0 * std::f64::consts::PI * 10.0)) - 1.0).abs()
+            < 0.01,
+        "{v}"
+    );
 }
 
 #[test]

@@ -64,19 +64,6 @@ pub fn analysis_echo(a: &AnalysisSettings, window_s: f64) -> doc::AnalysisEcho {
     }
 }
 
-pub fn detection_echo(d: &DetectionSettings) -> doc::DetectionEcho {
-    doc::DetectionEcho {
-        threshold_db: d.threshold_db,
-        hysteresis_db: d.hysteresis_db,
-        background_tau_s: d.background_tau_s,
-        level_tau_s: d.level_tau_s,
-        min_duration_s: d.min_duration_s,
-        max_duration_s: d.max_duration_s,
-        pre_roll_s: d.pre_roll_s,
-        post_roll_s: d.post_roll_s,
-    }
-}
-
 pub fn class_name(c: EventClass) -> &'static str {
     match c {
         EventClass::Normal => "normal",

@@ -168,7 +168,7 @@ pub fn replay_recording(
         site_id,
         site_name,
         analysis: convert::analysis_echo(&site.analysis, site.analysis.window_s),
-        detection: convert::detection_echo(&site.detection),
+        detection: site.detection.clone(),
         sensors,
         errors,
     };

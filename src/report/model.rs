@@ -193,18 +193,10 @@ pub struct SensorReplay {
     pub events: Vec<EventDoc>,
 }
 
-/// Detection settings as used.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DetectionEcho {
-    pub threshold_db: f64,
-    pub hysteresis_db: f64,
-    pub background_tau_s: f64,
-    pub level_tau_s: f64,
-    pub min_duration_s: f64,
-    pub max_duration_s: f64,
-    pub pre_roll_s: f64,
-    pub post_roll_s: f64,
-}
+/// Detection settings as used: the validated site settings themselves (their serde form is the
+/// schema: `threshold_db`, `hysteresis_db`, `background_tau_s`, `level_tau_s`, `min_duration_s`,
+/// `max_duration_s`, `pre_roll_s`, `post_roll_s`).
+pub type DetectionEcho = crate::config::DetectionSettings;
 
 /// The `metrovib.replay/1` document.
 #[derive(Debug, Clone, PartialEq, Serialize)]
