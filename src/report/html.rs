@@ -70,7 +70,7 @@ fn worst_status(ev: &EventDoc) -> &str {
 const CSS: &str = "body{font-family:sans-serif;margin:2em;max-width:1100px;color:#222}\
 h1{font-size:1.6em}h2{border-bottom:2px solid #ccd;padding-bottom:.2em;margin-top:2em}\
 table{border-collapse:collapse;margin:.6em 0;font-size:.9em}\
-td,th{border:1px solid #ccc;padding:.25em .5em;text-align:right}th{background:#eef}\
+td,th{border:1px solid #ccc;padding:.25em .5em;text-align:right;white-space:nowrap}th{background:#eef}\
 td.l,th.l{text-align:left}.pass{background:#dfd}.warning{background:#ffd}.fail{background:#fdd}\
 .muted{color:#777}.figure{margin:.5em 0}dl{display:grid;grid-template-columns:max-content auto;\
 gap:.2em 1em}dt{font-weight:bold}";

@@ -86,7 +86,11 @@ pub fn time_history_svg(
 
 /// A tick label with about three significant digits and no trailing zeros (0.05, 1.25, 250).
 fn sig(v: f64) -> String {
-    let digits = (2 - v.abs().log10().floor() as i32).clamp(0, 9) as usize;
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor().clamp(-20.0, 20.0) as i32;
+    let digits = (2 - mag).clamp(0, 9) as usize;
     let s = format!("{v:.digits$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -183,6 +187,117 @@ pub fn band_spectrum_svg(
     Ok(svg)
 }
 
+/// One series of a line chart.
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Axis scale of a line chart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    Linear,
+    Log,
+}
+
+/// A general line chart (model predictions: force spectra, time histories, band levels).
+/// Non-finite points, and non-positive ones on a log axis, are skipped.
+pub fn line_chart_svg(
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[Series],
+    x_scale: Scale,
+    y_scale: Scale,
+) -> Result<String, PlotError> {
+    let ok = |v: f64, sc: Scale| v.is_finite() && (sc == Scale::Linear || v > 0.0);
+    let pts: Vec<Vec<(f64, f64)>> = series
+        .iter()
+        .map(|s| {
+            s.points.iter().copied().filter(|p| ok(p.0, x_scale) && ok(p.1, y_scale)).collect()
+        })
+        .collect();
+    let all = pts.iter().flatten();
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &(x, y) in all {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if !(x0.is_finite() && y0.is_finite()) {
+        return Err(PlotError { title: title.to_string(), message: "no finite points".into() });
+    }
+    let pad = |lo: f64, hi: f64, sc: Scale| -> (f64, f64) {
+        match sc {
+            Scale::Log => (lo / 1.3, hi * 1.3),
+            Scale::Linear => {
+                let d = (hi - lo).abs().max(hi.abs() * 1e-3).max(1e-12);
+                (lo - 0.05 * d, hi + 0.05 * d)
+            }
+        }
+    };
+    let (x0, x1) = pad(x0, x1, x_scale);
+    let (y0, y1) = pad(y0, y1, y_scale);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 400)).into_drawing_area();
+        root.fill(&WHITE).map_err(perr(title))?;
+        let palette = [BLUE, RED, RGBColor(0, 140, 0), MAGENTA, RGBColor(230, 120, 0), CYAN, BLACK];
+        macro_rules! draw {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(x_desc)
+                    .y_desc(y_desc)
+                    .light_line_style(WHITE.mix(0.0))
+                    .x_label_formatter(&|v| sig(*v))
+                    .y_label_formatter(&|v| sig(*v))
+                    .draw()
+                    .map_err(perr(title))?;
+                for (i, (s, p)) in series.iter().zip(&pts).enumerate() {
+                    let colour = palette[i % palette.len()];
+                    chart
+                        .draw_series(LineSeries::new(p.iter().copied(), colour.stroke_width(2)))
+                        .map_err(perr(title))?
+                        .label(s.label.clone())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                        });
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(perr(title))?;
+            }};
+        }
+        let mut b = ChartBuilder::on(&root);
+        b.caption(title, ("sans-serif", 17)).margin(10).x_label_area_size(40).y_label_area_size(70);
+        match (x_scale, y_scale) {
+            (Scale::Linear, Scale::Linear) => {
+                draw!(b.build_cartesian_2d(x0..x1, y0..y1).map_err(perr(title))?)
+            }
+            (Scale::Log, Scale::Linear) => {
+                draw!(b.build_cartesian_2d((x0..x1).log_scale(), y0..y1).map_err(perr(title))?)
+            }
+            (Scale::Linear, Scale::Log) => {
+                draw!(b.build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(perr(title))?)
+            }
+            (Scale::Log, Scale::Log) => draw!(b
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .map_err(perr(title))?),
+        }
+        root.present().map_err(perr(title))?;
+    }
+    Ok(svg)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,6 +309,8 @@ mod tests {
         assert_eq!(sig(250.0), "250");
         assert_eq!(sig(12.589), "12.6");
         assert_eq!(sig(0.001234), "0.00123");
+        assert_eq!(sig(0.0), "0");
+        assert_eq!(sig(-0.5), "-0.5");
     }
 
     #[test]
@@ -213,5 +330,31 @@ mod tests {
         assert!(s.contains("VC-A") && s.contains("measured"));
         // Four positive points drawn as circles (the zero band is skipped).
         assert_eq!(s.matches("<circle").count(), 4);
+    }
+
+    #[test]
+    fn line_chart_all_scales_and_errors() {
+        let a = Series {
+            label: "a".into(),
+            points: (1..50).map(|i| (i as f64, (i as f64).sqrt())).collect(),
+        };
+        let b =
+            Series { label: "b".into(), points: vec![(1.0, -1.0), (f64::NAN, 2.0), (10.0, 3.0)] };
+        for (xs, ys) in [
+            (Scale::Linear, Scale::Linear),
+            (Scale::Log, Scale::Linear),
+            (Scale::Linear, Scale::Log),
+            (Scale::Log, Scale::Log),
+        ] {
+            let s = line_chart_svg("chart", "x", "y", &[a.clone(), b.clone()], xs, ys).unwrap();
+            // plotters puts each text on its own line inside <text>.
+            assert!(
+                s.contains("\nchart\n") && s.contains("\na\n") && s.contains("\nb\n"),
+                "{xs:?} {ys:?}"
+            );
+            assert!(s.matches("<polyline").count() >= 2);
+        }
+        let empty = Series { label: "e".into(), points: vec![(0.0, 0.0)] };
+        assert!(line_chart_svg("t", "x", "y", &[empty], Scale::Log, Scale::Log).is_err());
     }
 }
