@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::model::C64;
+use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::Mat;
 use std::f64::consts::PI;
 
