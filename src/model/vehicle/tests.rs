@@ -338,37 +338,36 @@ fn zero_and_non_finite_frequencies_are_errors() {
     assert!(empty.static_wheel_loads_n(9.81).expect("g").is_empty());
 }
 
+/// The error of a car built from the paper car with one change.
+fn bad(change: impl FnOnce(&mut CarParams)) -> Option<VehicleError> {
+    let mut p = CarParams::default();
+    change(&mut p);
+    Car::new(p).err()
+}
+
 #[test]
 fn invalid_parameters_name_the_parameter() {
-    let mut p = CarParams::default();
-    p.car_body_mass_kg = -1.0;
     assert_eq!(
-        Car::new(p).err(),
+        bad(|p| p.car_body_mass_kg = -1.0),
         Some(VehicleError::NonPositive { parameter: "car_body_mass_kg", value: -1.0 })
     );
-    let mut p = CarParams::default();
-    p.primary_stiffness_n_m = 0.0;
     assert!(matches!(
-        Car::new(p),
-        Err(VehicleError::NonPositive { parameter: "primary_stiffness_n_m", .. })
+        bad(|p| p.primary_stiffness_n_m = 0.0),
+        Some(VehicleError::NonPositive { parameter: "primary_stiffness_n_m", .. })
     ));
-    let mut p = CarParams::default();
-    p.secondary_damping_n_s_m = -5.0;
     assert!(matches!(
-        Car::new(p),
-        Err(VehicleError::Negative { parameter: "secondary_damping_n_s_m", .. })
+        bad(|p| p.secondary_damping_n_s_m = -5.0),
+        Some(VehicleError::Negative { parameter: "secondary_damping_n_s_m", .. })
     ));
-    let mut p = CarParams::default();
-    p.half_wheelbase_m = 7.0;
     assert!(matches!(
-        Car::new(p),
-        Err(VehicleError::Geometry { parameter: "half_wheelbase_m", .. })
+        bad(|p| p.half_wheelbase_m = 7.0),
+        Some(VehicleError::Geometry { parameter: "half_wheelbase_m", .. })
     ));
-    let mut p = CarParams::default();
-    p.car_length_m = 14.0;
-    assert!(matches!(Car::new(p), Err(VehicleError::Geometry { parameter: "car_length_m", .. })));
-    let mut p = CarParams::default();
-    p.secondary_half_spacing_m = f64::NAN;
+    assert!(matches!(
+        bad(|p| p.car_length_m = 14.0),
+        Some(VehicleError::Geometry { parameter: "car_length_m", .. })
+    ));
+    let p = CarParams { secondary_half_spacing_m: f64::NAN, ..CarParams::default() };
     assert!(matches!(
         TrainModel::uniform(p, 6),
         Err(VehicleError::NonPositive { parameter: "secondary_half_spacing_m", .. })
