@@ -72,11 +72,8 @@ fn fra_reference_table() {
 #[test]
 fn fra_rms_over_wavelength_bands() {
     let c5 = FraVertical::class(5).expect("class 5");
-    let cases = [
-        (1.524, 304.8, 6.287, 15.63),
-        (0.5, 50.0, 2.299, 5.715),
-        (0.15, 15.0, 0.944, 2.348),
-    ];
+    let cases =
+        [(1.524, 304.8, 6.287, 15.63), (0.5, 50.0, 2.299, 5.715), (0.15, 15.0, 0.944, 2.348)];
     for (lo, hi, r6, r5) in cases {
         let m6 = 1e3 * rms_over_wavelengths_m(&class6(), lo, hi).expect("rms");
         let m5 = 1e3 * rms_over_wavelengths_m(&c5, lo, hi).expect("rms");
@@ -121,8 +118,10 @@ fn temporal_psd_class6_at_15_m_s() {
 /// [2πf1/v, 2πf2/v].
 #[test]
 fn temporal_psd_preserves_variance() {
-    let specs: [(&dyn Spectrum, &str); 2] =
-        [(&FraVertical::class(6).expect("c6"), "fra6"), (&GermanVertical::new(GermanLevel::High), "german")];
+    let specs: [(&dyn Spectrum, &str); 2] = [
+        (&FraVertical::class(6).expect("c6"), "fra6"),
+        (&GermanVertical::new(GermanLevel::High), "german"),
+    ];
     for (s, name) in specs {
         for v in [5.0, 15.0, 30.0] {
             let t = TemporalPsd::new(s, v).expect("speed");
@@ -133,7 +132,13 @@ fn temporal_psd_preserves_variance() {
             let mut sum = 0.0;
             for i in 0..=n {
                 let u = u1 + i as f64 * h;
-                let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
                 sum += w * t.psd_hz(u.exp()) * u.exp();
             }
             let temporal = sum * h / 3.0;
@@ -172,7 +177,10 @@ fn wavelength_band_definitions() {
     // Nominal labels snap: 16 mm is the 15.85 mm band, 31.5 mm the 31.62 mm band.
     assert_eq!(WavelengthBand::nearest(0.016).expect("16 mm").n, -18);
     assert_eq!(WavelengthBand::nearest(0.0315).expect("31.5 mm").n, -15);
-    assert!(matches!(WavelengthBand::nearest(0.0355), Err(IrregularityError::NotThirdOctaveBand { .. })));
+    assert!(matches!(
+        WavelengthBand::nearest(0.0355),
+        Err(IrregularityError::NotThirdOctaveBand { .. })
+    ));
     assert!(matches!(WavelengthBand::nearest(-1.0), Err(IrregularityError::NonPositive { .. })));
     assert!(rel(level_to_rms_m(0.0), 1e-6) < 1e-15);
     assert!(rel(level_to_rms_m(20.0), 1e-5) < 1e-12);
@@ -205,7 +213,10 @@ fn sbb_csv_parses_into_records() {
     assert_eq!(records.len(), 36);
     assert_eq!(records.iter().map(|r| r.levels.len()).sum::<usize>(), 888);
     let first = &records[0];
-    assert_eq!((first.record_id.as_str(), first.section.as_str(), first.rail.as_str()), ("1.0", "B5", "L"));
+    assert_eq!(
+        (first.record_id.as_str(), first.section.as_str(), first.rail.as_str()),
+        ("1.0", "B5", "L")
+    );
     assert!(!first.damped);
     assert_eq!(first.author, "ACCON");
     assert_eq!(first.levels[0].band.n, -5);
@@ -219,7 +230,9 @@ fn sbb_csv_parses_into_records() {
     // Errors name the column / line.
     let bad = "sec,damp,r_id,Author,messdatum,rail,wl,R\nB5,False,1.0,A,2014,L,31.6228,x\n";
     match parse_srni_csv(bad) {
-        Err(IrregularityError::Csv { line, column, .. }) => assert_eq!((line, column.as_str()), (2, "R")),
+        Err(IrregularityError::Csv { line, column, .. }) => {
+            assert_eq!((line, column.as_str()), (2, "R"))
+        }
         other => panic!("{other:?}"),
     }
     assert!(matches!(
@@ -236,14 +249,22 @@ fn sbb_energetic_mean_levels() {
     let m = sbb_mean();
     let levels = m.levels();
     assert_eq!(levels.len(), 25);
-    let expected = [(0.316228, 10.194), (0.199526, 0.239), (0.1, -4.357), (0.031623, -8.041), (0.001259, -27.623)];
+    let expected = [
+        (0.316228, 10.194),
+        (0.199526, 0.239),
+        (0.1, -4.357),
+        (0.031623, -8.041),
+        (0.001259, -27.623),
+    ];
     for (wl, db) in expected {
         let b = WavelengthBand::nearest(wl).expect("band");
         let l = levels.iter().find(|l| l.band == b).expect("band present").level_db;
         assert!((l - db).abs() < 1e-3, "{wl} m: {l} vs {db}");
     }
     let (lo, hi) = m.wavelength_range_m();
-    assert!(rel(lo, 0.001259 * 10f64.powf(-0.05)) < 1e-3 && rel(hi, 0.316228 * 10f64.powf(0.05)) < 1e-3);
+    assert!(
+        rel(lo, 0.001259 * 10f64.powf(-0.05)) < 1e-3 && rel(hi, 0.316228 * 10f64.powf(0.05)) < 1e-3
+    );
 }
 
 /// PSD → band levels equals the CSV within 0.01 dB, for every record and for the mean.
@@ -254,7 +275,13 @@ fn sbb_band_levels_round_trip() {
         let m = MeasuredRoughness::from_band_levels(&r.levels).expect("record");
         for l in &r.levels {
             let back = wavelength_band_level_db(&m, l.band);
-            assert!((back - l.level_db).abs() < 0.01, "record {} band {}: {back} vs {}", r.record_id, l.band.n, l.level_db);
+            assert!(
+                (back - l.level_db).abs() < 0.01,
+                "record {} band {}: {back} vs {}",
+                r.record_id,
+                l.band.n,
+                l.level_db
+            );
         }
     }
     let m = sbb_mean();
@@ -272,7 +299,10 @@ fn sbb_band_levels_round_trip() {
 
 #[test]
 fn measured_roughness_rejects_bad_input() {
-    assert!(matches!(MeasuredRoughness::from_band_levels(&[]), Err(IrregularityError::EmptyRoughness)));
+    assert!(matches!(
+        MeasuredRoughness::from_band_levels(&[]),
+        Err(IrregularityError::EmptyRoughness)
+    ));
     assert!(matches!(
         MeasuredRoughness::from_wavelengths_m(&[(0.1, 0.0), (0.1, 1.0)]),
         Err(IrregularityError::DuplicateBand { .. })
@@ -299,10 +329,14 @@ fn combined_fra_and_measured() {
     // Band levels: measured bands unchanged, long waves from FRA.
     assert!((wavelength_band_level_db(&c, b) - m.levels()[0].level_db).abs() < 0.01);
     let long = WavelengthBand::nearest(1.0).expect("1 m");
-    assert!((wavelength_band_level_db(&c, long) - wavelength_band_level_db(&class6(), long)).abs() < 1e-9);
+    assert!(
+        (wavelength_band_level_db(&c, long) - wavelength_band_level_db(&class6(), long)).abs()
+            < 1e-9
+    );
     // Variance adds up across the switch.
     let total = mean_square_m2(&c, 0.1, 100.0).expect("ms");
-    let parts = mean_square_m2(&class6(), 0.1, ws).expect("ms") + mean_square_m2(&m, ws, 100.0).expect("ms");
+    let parts = mean_square_m2(&class6(), 0.1, ws).expect("ms")
+        + mean_square_m2(&m, ws, 100.0).expect("ms");
     assert!(rel(total, parts) < 1e-9);
     // A switch beyond the measured range leaves a hole: error naming it.
     match Combined::new(class6().into(), m.into(), 1.0) {
@@ -329,6 +363,7 @@ fn synthesis_variance_equals_sum_s_delta_omega() {
     let target = comp.variance_m2();
     let quad = mean_square_m2(&class6(), band.omega_lo_rad_m(), band.omega_hi_rad_m()).expect("ms");
     let ratio = target / quad;
+    eprintln!("Σ S ΔΩ = {target:.5e} m², ∫ S dΩ = {quad:.5e} m², ratio {ratio:.5}");
     assert!(ratio > 0.90 && ratio < 1.0, "Σ S ΔΩ / ∫ S dΩ = {ratio} for N_R = 2000");
     let fine = Components::new(&class6(), &SynthesisBand::new(0.15, 304.8, 20000).expect("band"));
     assert!(rel(fine.variance_m2(), quad) < 0.01, "N_R = 20000: {}", fine.variance_m2() / quad);
@@ -341,10 +376,15 @@ fn synthesis_variance_equals_sum_s_delta_omega() {
     let n = (length / 0.03) as usize;
     for seed in [1_u64, 2, 20231129] {
         let v = sample_variance(&comp.profile(seed, 0), length, n);
+        eprintln!("seed {seed}: sample variance / Σ S ΔΩ = {:.5}", v / target);
         assert!(rel(v, target) < 0.01, "seed {seed}: {v} vs {target} (ratio {})", v / target);
     }
     // Frequency-domain form: Σ_F 2|ū_F|² is the variance exactly.
-    let wp = comp.wheel_profiles(&[Wheel { rail: Rail::Left, y0_m: 0.0 }], PhaseModel::IndependentPerWheel, 7);
+    let wp = comp.wheel_profiles(
+        &[Wheel { rail: Rail::Left, y0_m: 0.0 }],
+        PhaseModel::IndependentPerWheel,
+        7,
+    );
     let fd: f64 = (0..comp.len()).map(|f| 2.0 * wp.amplitudes(f).expect("f")[0].norm_sqr()).sum();
     assert!(rel(fd, target) < 1e-12);
     // sample() matches at().
@@ -359,7 +399,8 @@ fn synthesis_variance_equals_sum_s_delta_omega() {
 fn synthesis_is_deterministic() {
     let band = SynthesisBand::new(0.15, 304.8, 500).expect("band");
     let comp = Components::new(&class6(), &band);
-    let wheels: Vec<Wheel> = (0..4).map(|k| Wheel { rail: Rail::Left, y0_m: -2.2 * k as f64 }).collect();
+    let wheels: Vec<Wheel> =
+        (0..4).map(|k| Wheel { rail: Rail::Left, y0_m: -2.2 * k as f64 }).collect();
     for pm in [PhaseModel::IndependentPerWheel, PhaseModel::PerRail] {
         let a = comp.wheel_profiles(&wheels, pm, 42);
         let b = comp.wheel_profiles(&wheels, pm, 42);
@@ -375,8 +416,14 @@ fn synthesis_is_deterministic() {
     let p0 = four.phases_rad(0).expect("0");
     assert!(p0.iter().all(|t| (0.0..TAU).contains(t)));
     assert_ne!(p0, four.phases_rad(1).expect("1"));
-    assert!(matches!(four.phases_rad(4), Err(IrregularityError::IndexOutOfRange { name: "wheel", .. })));
-    assert!(matches!(four.amplitudes(500), Err(IrregularityError::IndexOutOfRange { name: "component", .. })));
+    assert!(matches!(
+        four.phases_rad(4),
+        Err(IrregularityError::IndexOutOfRange { name: "wheel", .. })
+    ));
+    assert!(matches!(
+        four.amplitudes(500),
+        Err(IrregularityError::IndexOutOfRange { name: "component", .. })
+    ));
 }
 
 /// Independent wheels are uncorrelated; PerRail wheels see the same profile delayed, with
@@ -411,7 +458,10 @@ fn phase_models() {
         assert!((u[1] - u[0] * delay).norm() < 1e-12 * u[0].norm(), "component {f}");
     }
     assert_ne!(pr.wheel_profile(2).expect("2").at(0.0), p0.at(0.0));
-    assert!(comp.wheel_profiles(&wheels, PhaseModel::IndependentPerWheel, 5).rail_profile(Rail::Left).is_none());
+    assert!(comp
+        .wheel_profiles(&wheels, PhaseModel::IndependentPerWheel, 5)
+        .rail_profile(Rail::Left)
+        .is_none());
 
     // Independent: the phase differences of wheels 0 and 1 are spread over the circle (mean
     // resultant length ≈ 1/√N_R = 0.05 for independent uniform phases; 1 if they were locked).
@@ -488,7 +538,9 @@ fn from_config() {
     assert_eq!(s.seed, 20231129);
     assert_eq!(PhaseModel::from(ConfigPhaseModel::Independent), PhaseModel::IndependentPerWheel);
     match SynthesisSettings::try_from(&config(5, 3.39e-6)) {
-        Err(IrregularityError::ConfigMismatch { key, class: 5, .. }) => assert_eq!(key, "model.irregularity.a_v_m2_rad_m"),
+        Err(IrregularityError::ConfigMismatch { key, class: 5, .. }) => {
+            assert_eq!(key, "model.irregularity.a_v_m2_rad_m")
+        }
         other => panic!("{other:?}"),
     }
     assert!(matches!(
@@ -497,8 +549,14 @@ fn from_config() {
     ));
     let mut c = config(6, 3.39e-6);
     c.spectrum = "german".into();
-    assert!(matches!(SynthesisSettings::try_from(&c), Err(IrregularityError::UnknownSpectrum { .. })));
+    assert!(matches!(
+        SynthesisSettings::try_from(&c),
+        Err(IrregularityError::UnknownSpectrum { .. })
+    ));
     c = config(6, 3.39e-6);
     c.wavelength_min_m = 400.0;
-    assert!(matches!(SynthesisSettings::try_from(&c), Err(IrregularityError::InvertedWavelengthRange { .. })));
+    assert!(matches!(
+        SynthesisSettings::try_from(&c),
+        Err(IrregularityError::InvertedWavelengthRange { .. })
+    ));
 }

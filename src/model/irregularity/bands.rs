@@ -29,7 +29,10 @@ impl WavelengthBand {
     /// 31.5 mm or 16 mm and the 5-digit values of measurement files are accepted).
     pub fn nearest(wavelength_m: f64) -> Result<WavelengthBand, IrregularityError> {
         if !(wavelength_m.is_finite() && wavelength_m > 0.0) {
-            return Err(IrregularityError::NonPositive { name: "wavelength_m", value: wavelength_m });
+            return Err(IrregularityError::NonPositive {
+                name: "wavelength_m",
+                value: wavelength_m,
+            });
         }
         let n = (10.0 * wavelength_m.log10()).round();
         let band = WavelengthBand { n: n as i32 };
@@ -99,7 +102,10 @@ pub fn mean_square_m2(
     omega_hi_rad_m: f64,
 ) -> Result<f64, IrregularityError> {
     if !(omega_lo_rad_m.is_finite() && omega_lo_rad_m > 0.0) {
-        return Err(IrregularityError::NonPositive { name: "omega_lo_rad_m", value: omega_lo_rad_m });
+        return Err(IrregularityError::NonPositive {
+            name: "omega_lo_rad_m",
+            value: omega_lo_rad_m,
+        });
     }
     if !(omega_hi_rad_m.is_finite() && omega_hi_rad_m > omega_lo_rad_m) {
         return Err(IrregularityError::InvertedWavelengthRange {
@@ -127,12 +133,19 @@ pub fn wavelength_band_level_db(spectrum: &dyn Spectrum, band: WavelengthBand) -
 
 /// Levels of `spectrum` in each of `bands`, dB re 1 µm.
 pub fn wavelength_band_levels(spectrum: &dyn Spectrum, bands: &[WavelengthBand]) -> Vec<BandLevel> {
-    bands.iter().map(|&band| BandLevel { band, level_db: wavelength_band_level_db(spectrum, band) }).collect()
+    bands
+        .iter()
+        .map(|&band| BandLevel { band, level_db: wavelength_band_level_db(spectrum, band) })
+        .collect()
 }
 
 /// RMS irregularity in m that a wheel at `speed_m_s` sees in the IEC 61260-1 frequency band
 /// `band`: √(∫_{f₁}^{f₂} S_t(f) df) = √(∫_{2πf₁/v}^{2πf₂/v} S(Ω) dΩ).
-pub fn frequency_band_rms_m(spectrum: &dyn Spectrum, speed_m_s: f64, band: &Band) -> Result<f64, IrregularityError> {
+pub fn frequency_band_rms_m(
+    spectrum: &dyn Spectrum,
+    speed_m_s: f64,
+    band: &Band,
+) -> Result<f64, IrregularityError> {
     let v = speed(speed_m_s)?;
     Ok(integrate(spectrum, TAU * band.lower_hz / v, TAU * band.upper_hz / v).sqrt())
 }

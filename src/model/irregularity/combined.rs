@@ -74,7 +74,8 @@ impl Spectrum for Combined {
     }
     fn breakpoints_rad_m(&self) -> Vec<f64> {
         let s = self.switch_omega_rad_m();
-        let mut v: Vec<f64> = self.long.breakpoints_rad_m().into_iter().filter(|&b| b < s).collect();
+        let mut v: Vec<f64> =
+            self.long.breakpoints_rad_m().into_iter().filter(|&b| b < s).collect();
         v.extend(self.short.breakpoints_rad_m().into_iter().filter(|&b| b > s));
         v.push(s);
         v

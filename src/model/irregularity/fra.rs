@@ -36,12 +36,48 @@ pub struct FraClassRow {
 
 /// The FRA table, classes 1–6 (track-model §2.1).
 pub const FRA_TABLE: [FraClassRow; 6] = [
-    FraClassRow { class: 1, a_v_cm2_rad_m: 1.2107, a_a_cm2_rad_m: 3.3634, omega_s_rad_m: 0.6046, omega_c_rad_m: 0.8245 },
-    FraClassRow { class: 2, a_v_cm2_rad_m: 1.0181, a_a_cm2_rad_m: 1.2107, omega_s_rad_m: 0.9308, omega_c_rad_m: 0.8245 },
-    FraClassRow { class: 3, a_v_cm2_rad_m: 0.6816, a_a_cm2_rad_m: 0.4128, omega_s_rad_m: 0.8520, omega_c_rad_m: 0.8245 },
-    FraClassRow { class: 4, a_v_cm2_rad_m: 0.5376, a_a_cm2_rad_m: 0.3027, omega_s_rad_m: 1.1312, omega_c_rad_m: 0.8245 },
-    FraClassRow { class: 5, a_v_cm2_rad_m: 0.2095, a_a_cm2_rad_m: 0.0762, omega_s_rad_m: 0.8209, omega_c_rad_m: 0.8245 },
-    FraClassRow { class: 6, a_v_cm2_rad_m: 0.0339, a_a_cm2_rad_m: 0.0339, omega_s_rad_m: 0.4380, omega_c_rad_m: 0.8245 },
+    FraClassRow {
+        class: 1,
+        a_v_cm2_rad_m: 1.2107,
+        a_a_cm2_rad_m: 3.3634,
+        omega_s_rad_m: 0.6046,
+        omega_c_rad_m: 0.8245,
+    },
+    FraClassRow {
+        class: 2,
+        a_v_cm2_rad_m: 1.0181,
+        a_a_cm2_rad_m: 1.2107,
+        omega_s_rad_m: 0.9308,
+        omega_c_rad_m: 0.8245,
+    },
+    FraClassRow {
+        class: 3,
+        a_v_cm2_rad_m: 0.6816,
+        a_a_cm2_rad_m: 0.4128,
+        omega_s_rad_m: 0.8520,
+        omega_c_rad_m: 0.8245,
+    },
+    FraClassRow {
+        class: 4,
+        a_v_cm2_rad_m: 0.5376,
+        a_a_cm2_rad_m: 0.3027,
+        omega_s_rad_m: 1.1312,
+        omega_c_rad_m: 0.8245,
+    },
+    FraClassRow {
+        class: 5,
+        a_v_cm2_rad_m: 0.2095,
+        a_a_cm2_rad_m: 0.0762,
+        omega_s_rad_m: 0.8209,
+        omega_c_rad_m: 0.8245,
+    },
+    FraClassRow {
+        class: 6,
+        a_v_cm2_rad_m: 0.0339,
+        a_a_cm2_rad_m: 0.0339,
+        omega_s_rad_m: 0.4380,
+        omega_c_rad_m: 0.8245,
+    },
 ];
 
 /// The table row of FRA class `class` (1–6).
@@ -66,7 +102,12 @@ impl FraVertical {
     /// Class `class` (1–6) with k = 0.25 and the table constants.
     pub fn class(class: u32) -> Result<FraVertical, IrregularityError> {
         let row = fra_class_row(class)?;
-        Ok(FraVertical { class, k: FRA_K, a_v_cm2_rad_m: row.a_v_cm2_rad_m, omega_c_rad_m: row.omega_c_rad_m })
+        Ok(FraVertical {
+            class,
+            k: FRA_K,
+            a_v_cm2_rad_m: row.a_v_cm2_rad_m,
+            omega_c_rad_m: row.omega_c_rad_m,
+        })
     }
 
     /// The same class with another factor k (0.25–1.0 is quoted); `k` must be > 0.
@@ -97,7 +138,7 @@ impl FraVertical {
 
     /// S_v(Ω) in the table's unit cm²/(rad/m).
     pub fn psd_cm2_rad_m(&self, omega_rad_m: f64) -> f64 {
-        if !(omega_rad_m > 0.0) {
+        if omega_rad_m.is_nan() || omega_rad_m <= 0.0 {
             return 0.0;
         }
         let w2 = omega_rad_m * omega_rad_m;

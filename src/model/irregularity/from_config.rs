@@ -31,8 +31,14 @@ impl TryFrom<&Irregularity> for FraVertical {
             ("model.irregularity.omega_c_rad_m", c.omega_c_rad_m, s.omega_c_rad_m()),
         ];
         for (key, config, table) in checks {
-            if !(((config - table) / table).abs() <= MATCH_TOLERANCE) {
-                return Err(IrregularityError::ConfigMismatch { key, config, class: c.fra_class, table });
+            let deviation = ((config - table) / table).abs();
+            if deviation.is_nan() || deviation > MATCH_TOLERANCE {
+                return Err(IrregularityError::ConfigMismatch {
+                    key,
+                    config,
+                    class: c.fra_class,
+                    table,
+                });
             }
         }
         Ok(s)

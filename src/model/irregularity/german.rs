@@ -46,7 +46,7 @@ impl GermanVertical {
 
 impl Spectrum for GermanVertical {
     fn psd(&self, omega_rad_m: f64) -> f64 {
-        if !(omega_rad_m > 0.0) {
+        if omega_rad_m.is_nan() || omega_rad_m <= 0.0 {
             return 0.0;
         }
         let w2 = omega_rad_m * omega_rad_m;

@@ -40,10 +40,12 @@ impl MeasuredRoughness {
         }
         let mut sorted: Vec<BandLevel> = levels.to_vec();
         // Longest wavelength (largest n) first = ascending Ω.
-        sorted.sort_by(|a, b| b.band.n.cmp(&a.band.n));
+        sorted.sort_by_key(|l| std::cmp::Reverse(l.band.n));
         for w in sorted.windows(2) {
             if w[0].band.n == w[1].band.n {
-                return Err(IrregularityError::DuplicateBand { wavelength_m: w[0].band.centre_m() });
+                return Err(IrregularityError::DuplicateBand {
+                    wavelength_m: w[0].band.centre_m(),
+                });
             }
             if w[0].band.n != w[1].band.n + 1 {
                 return Err(IrregularityError::BandGap {
@@ -75,7 +77,9 @@ impl MeasuredRoughness {
 
     /// From (centre wavelength in m, level in dB re 1 µm) pairs; each wavelength is snapped to
     /// its exact band centre ([`WavelengthBand::nearest`]).
-    pub fn from_wavelengths_m(pairs: &[(f64, f64)]) -> Result<MeasuredRoughness, IrregularityError> {
+    pub fn from_wavelengths_m(
+        pairs: &[(f64, f64)],
+    ) -> Result<MeasuredRoughness, IrregularityError> {
         let levels = pairs
             .iter()
             .map(|&(wl, level_db)| Ok(BandLevel { band: WavelengthBand::nearest(wl)?, level_db }))

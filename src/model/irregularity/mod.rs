@@ -31,15 +31,15 @@ mod synthesis;
 mod temporal;
 
 pub use bands::{
-    frequency_band_rms, frequency_band_rms_m, level_to_rms_m, mean_square_m2, rms_over_wavelengths_m,
-    rms_to_level_db, wavelength_band_level_db, wavelength_band_levels, BandLevel, WavelengthBand,
-    ROUGHNESS_REF_M,
+    frequency_band_rms, frequency_band_rms_m, level_to_rms_m, mean_square_m2,
+    rms_over_wavelengths_m, rms_to_level_db, wavelength_band_level_db, wavelength_band_levels,
+    BandLevel, WavelengthBand, ROUGHNESS_REF_M,
 };
 pub use combined::Combined;
 pub use error::IrregularityError;
 pub use fra::{
-    fra_class_row, FraClassRow, FraVertical, CM2_TO_M2, FRA_K, FRA_MAX_WAVELENGTH_M, FRA_MIN_WAVELENGTH_M,
-    FRA_TABLE,
+    fra_class_row, FraClassRow, FraVertical, CM2_TO_M2, FRA_K, FRA_MAX_WAVELENGTH_M,
+    FRA_MIN_WAVELENGTH_M, FRA_TABLE,
 };
 pub use from_config::SynthesisSettings;
 pub use german::{GermanLevel, GermanVertical, GERMAN_OMEGA_C_RAD_M, GERMAN_OMEGA_R_RAD_M};

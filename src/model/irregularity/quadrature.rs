@@ -32,7 +32,8 @@ pub fn integrate(spectrum: &dyn Spectrum, omega_lo_rad_m: f64, omega_hi_rad_m: f
     if !(lo > 0.0 && hi > lo && hi.is_finite()) {
         return 0.0;
     }
-    let mut cuts: Vec<f64> = spectrum.breakpoints_rad_m().into_iter().filter(|&b| b > lo && b < hi).collect();
+    let mut cuts: Vec<f64> =
+        spectrum.breakpoints_rad_m().into_iter().filter(|&b| b > lo && b < hi).collect();
     cuts.push(lo);
     cuts.push(hi);
     cuts.sort_by(f64::total_cmp);

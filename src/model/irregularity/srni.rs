@@ -33,16 +33,27 @@ pub fn parse_srni_csv(text: &str) -> Result<Vec<RoughnessRecord>, IrregularityEr
     let mut rdr = csv::ReaderBuilder::new().has_headers(true).from_reader(text.as_bytes());
     let headers = rdr
         .headers()
-        .map_err(|e| IrregularityError::Csv { line: 1, column: String::new(), message: e.to_string() })?
+        .map_err(|e| IrregularityError::Csv {
+            line: 1,
+            column: String::new(),
+            message: e.to_string(),
+        })?
         .clone();
     let mut idx = [0usize; 8];
     for (slot, name) in idx.iter_mut().zip(COLUMNS) {
-        *slot = headers.iter().position(|h| h.trim() == name).ok_or(IrregularityError::MissingColumn { column: name })?;
+        *slot = headers
+            .iter()
+            .position(|h| h.trim() == name)
+            .ok_or(IrregularityError::MissingColumn { column: name })?;
     }
     let mut records: Vec<RoughnessRecord> = Vec::new();
     for (i, row) in rdr.records().enumerate() {
         let line = i as u64 + 2;
-        let row = row.map_err(|e| IrregularityError::Csv { line, column: String::new(), message: e.to_string() })?;
+        let row = row.map_err(|e| IrregularityError::Csv {
+            line,
+            column: String::new(),
+            message: e.to_string(),
+        })?;
         let field = |k: usize| row.get(idx[k]).unwrap_or("").trim();
         let number = |k: usize| {
             field(k).parse::<f64>().map_err(|e| IrregularityError::Csv {
@@ -53,8 +64,11 @@ pub fn parse_srni_csv(text: &str) -> Result<Vec<RoughnessRecord>, IrregularityEr
         };
         let wl_cm = number(6)?;
         let level_db = number(7)?;
-        let band = WavelengthBand::nearest(wl_cm * 1e-2)
-            .map_err(|e| IrregularityError::Csv { line, column: "wl".into(), message: e.to_string() })?;
+        let band = WavelengthBand::nearest(wl_cm * 1e-2).map_err(|e| IrregularityError::Csv {
+            line,
+            column: "wl".into(),
+            message: e.to_string(),
+        })?;
         let damped = match field(1) {
             "True" | "true" | "1" => true,
             "False" | "false" | "0" => false,

@@ -40,7 +40,11 @@ pub struct SynthesisBand {
 
 impl SynthesisBand {
     /// Wavelengths `wavelength_min_m` < `wavelength_max_m` (m), `n_components` ≥ 1.
-    pub fn new(wavelength_min_m: f64, wavelength_max_m: f64, n_components: usize) -> Result<SynthesisBand, IrregularityError> {
+    pub fn new(
+        wavelength_min_m: f64,
+        wavelength_max_m: f64,
+        n_components: usize,
+    ) -> Result<SynthesisBand, IrregularityError> {
         check_wavelength_range(wavelength_min_m, wavelength_max_m)?;
         if n_components == 0 {
             return Err(IrregularityError::NoComponents { n: n_components });
@@ -48,7 +52,12 @@ impl SynthesisBand {
         Ok(SynthesisBand { wavelength_min_m, wavelength_max_m, n_components })
     }
     /// The band covering frequencies `f_min_hz`..`f_max_hz` at `speed_m_s` (λ = v/f).
-    pub fn for_frequencies(f_min_hz: f64, f_max_hz: f64, speed_m_s: f64, n_components: usize) -> Result<SynthesisBand, IrregularityError> {
+    pub fn for_frequencies(
+        f_min_hz: f64,
+        f_max_hz: f64,
+        speed_m_s: f64,
+        n_components: usize,
+    ) -> Result<SynthesisBand, IrregularityError> {
         let v = super::error::speed(speed_m_s)?;
         super::error::positive("f_min_hz", f_min_hz)?;
         super::error::positive("f_max_hz", f_max_hz)?;
@@ -132,14 +141,20 @@ impl Components {
     }
     /// The profiles the wheels see under `phase_model`, phases from `seed`. `wheels[k]` is wheel
     /// k (the paper's wheel index); the number of wheels is `wheels.len()`.
-    pub fn wheel_profiles(&self, wheels: &[Wheel], phase_model: PhaseModel, seed: u64) -> WheelProfiles {
+    pub fn wheel_profiles(
+        &self,
+        wheels: &[Wheel],
+        phase_model: PhaseModel,
+        seed: u64,
+    ) -> WheelProfiles {
         let n = self.len();
         let (phases, rails) = match phase_model {
             PhaseModel::IndependentPerWheel => {
                 ((0..wheels.len()).map(|k| draw_phases(seed, k as u64, n)).collect(), None)
             }
             PhaseModel::PerRail => {
-                let rails = [draw_phases(seed, RAIL_STREAM, n), draw_phases(seed, RAIL_STREAM + 1, n)];
+                let rails =
+                    [draw_phases(seed, RAIL_STREAM, n), draw_phases(seed, RAIL_STREAM + 1, n)];
                 let phases = wheels
                     .iter()
                     .map(|w| {
@@ -153,7 +168,13 @@ impl Components {
                 (phases, Some(rails))
             }
         };
-        WheelProfiles { components: self.clone(), wheels: wheels.to_vec(), phase_model, phases, rail_phases: rails }
+        WheelProfiles {
+            components: self.clone(),
+            wheels: wheels.to_vec(),
+            phase_model,
+            phases,
+            rail_phases: rails,
+        }
     }
 }
 
@@ -285,26 +306,33 @@ impl WheelProfiles {
     }
     /// Eq. 8 phases θ_Fk of wheel `k`, rad.
     pub fn phases_rad(&self, k: usize) -> Result<&[f64], IrregularityError> {
-        self.phases
-            .get(k)
-            .map(Vec::as_slice)
-            .ok_or(IrregularityError::IndexOutOfRange { name: "wheel", index: k, count: self.wheels.len() })
+        self.phases.get(k).map(Vec::as_slice).ok_or(IrregularityError::IndexOutOfRange {
+            name: "wheel",
+            index: k,
+            count: self.wheels.len(),
+        })
     }
     /// The profile wheel `k` sees as a function of the distance travelled s = y − y_k (m).
     pub fn wheel_profile(&self, k: usize) -> Result<Profile, IrregularityError> {
         Ok(Profile { components: self.components.clone(), phase_rad: self.phases_rad(k)?.to_vec() })
     }
     /// r_k at time `t_s` (s) for a train at `speed_m_s`: r_k(s = v·t), m.
-    pub fn displacement_at_time_m(&self, k: usize, t_s: f64, speed_m_s: f64) -> Result<f64, IrregularityError> {
+    pub fn displacement_at_time_m(
+        &self,
+        k: usize,
+        t_s: f64,
+        speed_m_s: f64,
+    ) -> Result<f64, IrregularityError> {
         let v = super::error::speed(speed_m_s)?;
         Ok(self.wheel_profile(k)?.at(v * t_s))
     }
     /// For `PerRail`: the rail's profile r_rail(y) in track coordinate y (m); `None` for
     /// independent phases.
     pub fn rail_profile(&self, rail: Rail) -> Option<Profile> {
-        self.rail_phases
-            .as_ref()
-            .map(|r| Profile { components: self.components.clone(), phase_rad: r[rail.index()].clone() })
+        self.rail_phases.as_ref().map(|r| Profile {
+            components: self.components.clone(),
+            phase_rad: r[rail.index()].clone(),
+        })
     }
     /// Excitation angular frequency ω_F = v·Ω_F of component `f` (0-based), rad/s.
     pub fn excitation_rad_s(&self, f: usize, speed_m_s: f64) -> Result<f64, IrregularityError> {
@@ -322,10 +350,10 @@ impl WheelProfiles {
         Ok(self.phases.iter().map(|p| C64::from_polar(half, p[f])).collect())
     }
     fn component_omega(&self, f: usize) -> Result<f64, IrregularityError> {
-        self.components
-            .omega_rad_m
-            .get(f)
-            .copied()
-            .ok_or(IrregularityError::IndexOutOfRange { name: "component", index: f, count: self.components.len() })
+        self.components.omega_rad_m.get(f).copied().ok_or(IrregularityError::IndexOutOfRange {
+            name: "component",
+            index: f,
+            count: self.components.len(),
+        })
     }
 }

@@ -19,7 +19,10 @@ pub struct TemporalPsd<'a> {
 
 impl<'a> TemporalPsd<'a> {
     /// `spectrum` seen at `speed_m_s` (m/s, > 0).
-    pub fn new(spectrum: &'a dyn Spectrum, speed_m_s: f64) -> Result<TemporalPsd<'a>, IrregularityError> {
+    pub fn new(
+        spectrum: &'a dyn Spectrum,
+        speed_m_s: f64,
+    ) -> Result<TemporalPsd<'a>, IrregularityError> {
         Ok(TemporalPsd { spectrum, speed_m_s: speed(speed_m_s)? })
     }
     /// Speed, m/s.
