@@ -560,3 +560,37 @@ fn from_config() {
         Err(IrregularityError::InvertedWavelengthRange { .. })
     ));
 }
+
+/// End to end at 15 m/s: FRA class 6 with the SBB short-wave roughness below 35.5 cm. Per
+/// one-third-octave frequency band the combined RMS equals FRA 6 below 42 Hz and the measured
+/// value above 53 Hz (where the SBB rail is smoother than the extrapolated FRA fit); a
+/// synthesis of the combined spectrum keeps the variance Σ S ΔΩ.
+#[test]
+fn combined_spectrum_per_frequency_band_and_synthesis() {
+    let m = sbb_mean();
+    let switch = WavelengthBand::nearest(0.316228).expect("band").upper_m();
+    let c = Combined::new(class6().into(), m.clone().into(), switch).expect("combined");
+    let fra = frequency_band_rms(&class6(), 15.0, 0, 20).expect("fra");
+    let comb = frequency_band_rms(&c, 15.0, 0, 20).expect("combined");
+    for ((b, rf), (_, rc)) in fra.iter().zip(&comb) {
+        eprintln!(
+            "{:>5} Hz: FRA6 {:8.3} dB, FRA6+SBB {:8.3} dB re 1 µm",
+            b.label(),
+            rms_to_level_db(*rf),
+            rms_to_level_db(*rc)
+        );
+        if b.upper_hz < 15.0 / switch {
+            assert!(rel(*rc, *rf) < 1e-9, "{} Hz", b.label());
+        }
+        if b.lower_hz > 15.0 / switch {
+            let direct = frequency_band_rms_m(&m, 15.0, b).expect("m");
+            assert!(rel(*rc, direct) < 1e-9 && rc < rf, "{} Hz", b.label());
+        }
+    }
+    let band = SynthesisBand::for_frequencies(1.0, 100.0, 15.0, 4000).expect("band");
+    let comp = Components::new(&c, &band);
+    let length = 2.0 * TAU / band.delta_omega_rad_m();
+    let v = sample_variance(&comp.profile(11, 0), length, (length / 0.03) as usize);
+    eprintln!("combined 1–100 Hz: variance ratio {:.5}", v / comp.variance_m2());
+    assert!(rel(v, comp.variance_m2()) < 0.01);
+}
