@@ -37,12 +37,17 @@
 //! - `config`: raw TOML → validated `Site`; reports every problem at once with its key path.
 //! - `report`: the versioned JSON documents, the terminal table and the self-contained HTML
 //!   report with SVG plots.
+//! - `model` (pure): `irregularity` (FRA/German/measured spectra, temporal PSD, seeded
+//!   synthesis, Eqs. 8–9), `vehicle` (17-DOF car, 48-wheel train receptance, Hertz), `track`
+//!   (rails, slab, Floquet cell, coupling, support forces).
 //! - `app` (binary-side wiring, `anyhow` allowed): `replay`, `analyze`, `import`.
 //!
 //! # Invariants
 //!
 //! 1. `dsp`, `detect` and `criteria` do no IO, never `.await` and never read the clock.
-//! 2. Only `source` knows wire formats (MCAP, CDR, CSV).
+//! 2. Only `source` knows recording wire formats (MCAP, CDR, DAQ CSV). The one other parser is
+//!    `model::irregularity::parse_srni_csv`, which reads a model *input table* (measured rail
+//!    roughness) from text the caller supplies; it does no IO.
 //! 3. All time is `TimestampNs` (i64 ns) or a sample index; all levels carry their reference.
 //! 4. Sample continuity is checked through `first_sample_index` (or stamps for Imu); gaps,
 //!    NaN/Inf samples and clipping are reported per sensor and the affected samples are never
