@@ -20,6 +20,7 @@ pub mod bandmap;
 pub mod filterbank;
 pub mod levels;
 pub mod octave;
+pub mod parallel;
 pub mod running;
 pub mod spectrum;
 pub mod weighting;
