@@ -6,7 +6,7 @@ batched call, one-sided PSD scaling 2|X|^2/(N*S2), and band sums through a preco
 (bins x bands) weight matrix with fractional edge-bin weights (the same rule as metrovib's
 `dsp::bandmap`). Single-threaded (set OMP/OPENBLAS threads to 1 before importing numpy).
 
-Usage: python3 tests/bench/numpy_welch.py [--hours 1.0] [--repeat 3]
+Usage: python3 tests/bench/numpy_welch.py [--hours 1.0] [--repeat 3] [--window 16]
 Prints samples per second (3 axes x samples / wall time) of the best repeat.
 """
 import argparse
@@ -53,19 +53,20 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--hours", type=float, default=1.0)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--window", type=float, default=16.0, help="Welch window, s")
     a = ap.parse_args()
     fs = 1024.0
     n = int(a.hours * 3600 * fs)
     rng = np.random.default_rng(42)
     x = rng.standard_normal((3, n)).astype(np.float32)
-    w = band_weights(fs, int(16 * fs))
+    w = band_weights(fs, int(a.window * fs))
     best = float("inf")
     for _ in range(a.repeat):
         t0 = time.perf_counter()
-        bands = analyse(x, fs, w=w)
+        bands = analyse(x, fs, seg_s=a.window, w=w)
         best = min(best, time.perf_counter() - t0)
     print(f"numpy welch 1/3-octave: {3 * n / best / 1e6:.1f} million samples/s "
-          f"({a.hours} h triaxial at 1024 Hz, 16 s windows, best of {a.repeat}: {best:.2f} s); "
+          f"({a.hours} h triaxial at 1024 Hz, {a.window:g} s windows, best of {a.repeat}: {best:.2f} s); "
           f"band sum check {bands.sum():.4f}")
 
 
