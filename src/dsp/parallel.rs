@@ -16,9 +16,11 @@
 //!   in the same order (first axis first, [`DspError::NonFinite`] indices relative to the axis).
 //! * [`pipeline_triaxial`]: a stream of blocks (e.g. decoded from an MCAP file). The source
 //!   iterator runs on the calling thread (decoding) and the three streaming analysers on a
-//!   second thread, connected by a bounded `std::sync::mpsc::sync_channel`. **Full policy:
-//!   blocks** — when `capacity` blocks are waiting the producer waits, so the decoder never runs
-//!   more than `capacity` blocks ahead and memory stays bounded; nothing is dropped. The first
+//!   second thread, connected by a bounded `std::sync::mpsc::sync_channel` that carries batches
+//!   of blocks (one hand-over per batch: a hand-over per 1 s block costs more in wake-ups than
+//!   it saves). **Full policy: blocks** — when `capacity` blocks are waiting the producer waits,
+//!   so the decoder never runs more than about `capacity` blocks ahead and memory stays bounded;
+//!   nothing is dropped. The first
 //!   source error stops the producer (the blocks already queued are still analysed) and is
 //!   returned; the first analysis error stops the consumer, which makes the producer stop at its
 //!   next send. The results equal feeding the same blocks to [`WelchBandAnalyzer::push`] on one
@@ -49,7 +51,9 @@ struct Piece {
     end: usize,
 }
 
-type PieceResult = Result<(Vec<f64>, Vec<f64>, usize), DspError>;
+/// Acceleration and velocity band mean squares of a run, and its segment count.
+type RunMeanSquare = (Vec<f64>, Vec<f64>, usize);
+type PieceResult = Result<RunMeanSquare, DspError>;
 
 /// Whole-record triaxial Welch band analysis on several threads; see the file documentation.
 #[derive(Debug)]
@@ -181,7 +185,7 @@ impl TriaxialParallel {
             results[id] = Some((p, r));
         }
         let mut out = TriaxialMeanSquare::default();
-        let mut split: [Vec<(Vec<f64>, Vec<f64>, usize)>; 3] = Default::default();
+        let mut split: [Vec<RunMeanSquare>; 3] = Default::default();
         // pieces are numbered in (axis, segment) order: the first error is the one the
         // single-thread path would report
         for (p, r) in results.into_iter().flatten() {
@@ -279,10 +283,14 @@ pub struct PipelineStats {
 }
 
 /// Streams `blocks` (one sensor, in order) into `analyzers` (x, y, z) with the iterator on the
-/// calling thread and the analysis on a second thread, through a channel of at most `capacity`
-/// blocks (0 is taken as 1); see the file documentation for the full and error policies. Read
-/// the results with [`WelchBandAnalyzer::take_mean_square_into`] afterwards; after an error the
-/// analysers hold a partial average.
+/// calling thread and the analysis on a second thread; see the file documentation for the full
+/// and error policies. Blocks cross the channel in batches of `capacity / 2` blocks (1 to 64),
+/// so that the two threads meet once per batch rather than once per block, and at most
+/// `capacity` blocks (0 is taken as 1) wait in the channel, besides the batch being filled and
+/// the one being analysed. Meant for replay: a live stream should call
+/// [`WelchBandAnalyzer::push`] per block instead. Read the results with
+/// [`WelchBandAnalyzer::take_mean_square_into`] afterwards; after an error the analysers hold a
+/// partial average.
 pub fn pipeline_triaxial<T, E, I>(
     blocks: I,
     capacity: usize,
@@ -292,26 +300,37 @@ where
     T: TriaxialBlock + Send,
     I: IntoIterator<Item = Result<T, E>>,
 {
-    let (tx, rx) = sync_channel::<T>(capacity.max(1));
+    let capacity = capacity.max(1);
+    let batch = (capacity / 2).clamp(1, 64);
+    let (tx, rx) = sync_channel::<Vec<T>>((capacity / batch).max(1));
     std::thread::scope(|s| {
         let consumer = s.spawn(move || -> Result<PipelineStats, DspError> {
             let mut st = PipelineStats::default();
-            for b in rx {
-                for (an, x) in analyzers.iter_mut().zip(b.axes()) {
-                    st.segments += an.push(x)?;
-                    st.samples += x.len() as u64;
+            for bs in rx {
+                for b in bs {
+                    for (an, x) in analyzers.iter_mut().zip(b.axes()) {
+                        st.segments += an.push(x)?;
+                        st.samples += x.len() as u64;
+                    }
+                    st.blocks += 1;
                 }
-                st.blocks += 1;
             }
             Ok(st)
         });
         let mut source_err = None;
+        let mut pending = Vec::with_capacity(batch);
+        let mut consumer_stopped = false;
         for item in blocks {
             match item {
-                // a send error means the consumer stopped on an error it will report
                 Ok(b) => {
-                    if tx.send(b).is_err() {
-                        break;
+                    pending.push(b);
+                    if pending.len() == batch {
+                        let full = std::mem::replace(&mut pending, Vec::with_capacity(batch));
+                        // a send error means the consumer stopped on an error it will report
+                        if tx.send(full).is_err() {
+                            consumer_stopped = true;
+                            break;
+                        }
                     }
                 }
                 Err(e) => {
@@ -319,6 +338,10 @@ where
                     break;
                 }
             }
+        }
+        if !consumer_stopped && !pending.is_empty() {
+            // the blocks before a source error are analysed too; an error here is reported below
+            let _ = tx.send(pending);
         }
         drop(tx);
         let analysed = match consumer.join() {
@@ -470,7 +493,7 @@ mod tests {
             }
         }
         let want = take(&mut seq);
-        for capacity in [0, 1, 4, 1000] {
+        for capacity in [0, 1, 2, 5, 64, 1000] {
             let mut par = analyzers();
             let items = bl.iter().cloned().map(Ok::<_, String>);
             let st = pipeline_triaxial(items, capacity, &mut par).unwrap();
@@ -482,8 +505,8 @@ mod tests {
         // and the stream equals the whole record to rounding
         let axes = [&x[0][..], &x[1][..], &x[2][..]];
         let rec = reference(axes, 2.0);
-        for i in 0..3 {
-            assert!(close(&want[i], &rec.accel[i]));
+        for (w, r) in want.iter().zip(&rec.accel) {
+            assert!(close(w, r));
         }
     }
 
@@ -493,13 +516,15 @@ mod tests {
         let bl = blocks(&x, &[1024]);
         let mut items: Vec<Result<[Vec<f32>; 3], String>> = bl.iter().cloned().map(Ok).collect();
         items.insert(5, Err("bad chunk".into()));
-        let mut an = analyzers();
-        let e = pipeline_triaxial(items, 2, &mut an).unwrap_err();
-        assert_eq!(e, PipelineError::Source("bad chunk".to_string()));
-        assert_eq!(e.to_string(), "block source: bad chunk");
-        // the five blocks before the error were analysed: 5120 samples, 3 segments per axis
-        let (mut m, mut v) = (vec![0.0; 25], vec![0.0; 25]);
-        assert_eq!(an[0].take_mean_square_into(&mut m, &mut v), 1 + (5120 - 2048) / 1024);
+        for capacity in [2, 64] {
+            let mut an = analyzers();
+            let e = pipeline_triaxial(items.clone(), capacity, &mut an).unwrap_err();
+            assert_eq!(e, PipelineError::Source("bad chunk".to_string()));
+            assert_eq!(e.to_string(), "block source: bad chunk");
+            // the five blocks before the error were analysed (also from a part-filled batch)
+            let (mut m, mut v) = (vec![0.0; 25], vec![0.0; 25]);
+            assert_eq!(an[0].take_mean_square_into(&mut m, &mut v), 1 + (5120 - 2048) / 1024);
+        }
 
         let mut bad = bl.clone();
         bad[3][2][100] = f32::NAN;

@@ -10,7 +10,7 @@
 //! ending with the band mean squares. Variants, group `e2e_mcap`:
 //! * `<comp>/1thread`: everything on the calling thread;
 //! * `<comp>/pipeline`: `dsp::parallel::pipeline_triaxial`, decoding on the calling thread and
-//!   analysis on a second one, bounded channel of 8 blocks (full policy: blocks);
+//!   analysis on a second one, at most 64 blocks queued in batches of 32 (full policy: blocks);
 //! * `<comp>/decode_then_2threads`: decode the whole file into three axis vectors, then
 //!   `dsp::parallel::TriaxialParallel` on two threads;
 //! * `<comp>/decode_only`: decoding alone, for the split of the cost.
@@ -115,7 +115,7 @@ fn single(path: &Path, bl: &[Band]) -> [Vec<f64>; 3] {
 fn pipelined(path: &Path, bl: &[Band]) -> [Vec<f64>; 3] {
     let mut an = analyzers(bl);
     let stream = BlockStream::open(path).expect("open");
-    pipeline_triaxial(stream, 8, &mut an).expect("pipeline");
+    pipeline_triaxial(stream, 64, &mut an).expect("pipeline");
     take(&mut an, bl.len())
 }
 
