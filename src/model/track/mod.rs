@@ -1,1 +1,254 @@
-//! (being written in its own branch)
+//! The track (`model::track`): rails on discrete fasteners with the closed-form quasi-periodic
+//! Green's function (no rail modes), the Kirchhoff slab with free edges as a Legendre Ritz basis
+//! (rigid-body modes included) on springs to a rigid base, one slab plus its joint gap as one
+//! Floquet cell solved per (ω, β), the time-averaged moving receptance between wheels, the
+//! wheel–rail coupling of Eq. 14 and the support forces of Eqs. 15–17 with time histories.
+//!
+//! Variants: CFST and SFST (Table 4), ordinary track as the paper models it (the same cell with
+//! springs of 10⁶ MN/m ≥ 10⁴ × the fastener stiffness) and, as the check of that limit, the rail
+//! on pads over a rigid base (`Support::RigidBase`).
+//!
+//! Decisions: A_rail is the n = 0 (time-averaged) moving receptance; the slab-passing parametric
+//! harmonics n ≠ 0 are neglected in Eq. 14 (see [`moving`]); the support forces themselves are
+//! exact per cell solve (all spatial harmonics of the cell response are kept through Eq. 16).
+//! The lateral layout is symmetric about the track centre.
+//!
+//! Complexity. One cell solve is a dense complex LU of size n_c = 2 + 2N_r + N_m
+//! (CFST defaults: N_r = 42, N_m ≈ 60 → n_c ≈ 146, ≈ (8/3)n_c³ flops ≈ 8 Mflop) plus
+//! O(N_r) closed-form lattice sums. Eq. 14 costs one β sweep per ω_F (N_β ≈ 2000 solves with the
+//! default quadrature, shared by all 48² wheel pairs) plus a 48×48 solve. The support forces cost
+//! one cell solve per (ω_k, line) with |ω_k − ω_F| ≤ v·β_cut, i.e. ≈ N_ω·(2N_F + 1)·(fraction
+//! inside the cut); memory is N_points·N_time complex + real values (≈ 200 springs × 4096 samples
+//! × 24 B ≈ 20 MB for a 100 m window). All sweeps are rayon-parallel over β or ω_k and
+//! deterministic (results are collected in order).
+
+pub mod cell;
+pub mod coupling;
+pub mod error;
+pub mod linalg;
+pub mod moving;
+pub mod params;
+pub mod plate;
+pub mod quad;
+pub mod rail;
+pub mod support;
+
+pub use cell::{Cell, CellResponse, SlabModes};
+pub use coupling::{RailSide, Wheel, WheelForces, WheelReceptance};
+pub use error::TrackError;
+pub use moving::{BetaQuadrature, MovingReceptance};
+pub use params::{RailParams, SlabMass, SlabParams, Support, TrackParams};
+pub use support::{FrequencyGrid, SupportForces, SupportKind, SupportOptions, SupportPoint, TrackWindow};
+
+use crate::model::C64;
+use plate::PlateRitz;
+use rail::critical_speed;
+use std::f64::consts::PI;
+
+/// A track model ready to evaluate (slab modes precomputed).
+#[derive(Debug, Clone)]
+pub struct TrackModel {
+    params: TrackParams,
+    cell: Cell,
+    quad: BetaQuadrature,
+}
+
+impl TrackModel {
+    /// Build from validated parameters.
+    pub fn new(params: TrackParams) -> Result<Self, TrackError> {
+        params.rail.validate()?;
+        let rp = &params.rail;
+        let rail = rp.rail();
+        let cell = match &params.support {
+            Support::RigidBase => Cell {
+                rail,
+                kr: rp.fastener_stiffness_n_m,
+                cr: rp.fastener_damping_n_s_m,
+                period: rp.fastener_spacing_m,
+                fastener_y: vec![0.0],
+                fastener_spacing: rp.fastener_spacing_m,
+                spring_y: Vec::new(),
+                rail_x: rp.rail_half_spacing_m,
+                spring_x: 0.0,
+                slab: None,
+            },
+            Support::FloatingSlab(s) => {
+                let (nr, ns) = s.validate(rp)?;
+                let fastener_y: Vec<f64> =
+                    (0..nr).map(|a| s.first_fastener_offset_m + a as f64 * rp.fastener_spacing_m).collect();
+                let spring_y: Vec<f64> =
+                    (0..ns).map(|b| s.first_spring_offset_m + b as f64 * s.spring_spacing_m).collect();
+                let plate = Self::plate(s);
+                let modes = SlabModes::build(
+                    &plate,
+                    s.loss_factor,
+                    s.mode_cutoff_hz,
+                    &fastener_y,
+                    rp.rail_half_spacing_m,
+                    &spring_y,
+                    s.spring_half_spacing_m,
+                    s.spring_stiffness_n_m,
+                    s.spring_damping_n_s_m,
+                )?;
+                Cell {
+                    rail,
+                    kr: rp.fastener_stiffness_n_m,
+                    cr: rp.fastener_damping_n_s_m,
+                    period: s.cell_length(),
+                    fastener_y,
+                    fastener_spacing: rp.fastener_spacing_m,
+                    spring_y,
+                    rail_x: rp.rail_half_spacing_m,
+                    spring_x: s.spring_half_spacing_m,
+                    slab: Some(modes),
+                }
+            }
+        };
+        let quad = BetaQuadrature::for_cell(cell.period, cell.fastener_spacing);
+        Ok(TrackModel { params, cell, quad })
+    }
+
+    fn plate(s: &SlabParams) -> PlateRitz {
+        let d = s.youngs_modulus_pa * s.thickness_m.powi(3) / (12.0 * (1.0 - s.poisson_ratio.powi(2)));
+        PlateRitz::new(s.length_m, s.width_m, d, s.density() * s.thickness_m, s.poisson_ratio, s.ritz_along, s.ritz_across)
+    }
+
+    /// Replace the β quadrature of the moving receptance.
+    pub fn with_quadrature(mut self, quad: BetaQuadrature) -> Self {
+        self.quad = quad;
+        self
+    }
+
+    /// Parameters.
+    pub fn params(&self) -> &TrackParams {
+        &self.params
+    }
+    /// The Floquet cell.
+    pub fn cell(&self) -> &Cell {
+        &self.cell
+    }
+    /// The β quadrature in use.
+    pub fn quadrature(&self) -> &BetaQuadrature {
+        &self.quad
+    }
+
+    /// Lowest critical speed: rail on the fasteners (k_r/L) and slab on the springs
+    /// ((4KEI_s/m²)^{1/4}, K = 2k_s/d, m = ρBh + 2m_r), m/s.
+    pub fn critical_speed(&self) -> (f64, &'static str) {
+        let rp = &self.params.rail;
+        let vr = critical_speed(rp.bending_stiffness_n_m2, rp.mass_kg_m, rp.fastener_stiffness_n_m / rp.fastener_spacing_m);
+        match &self.params.support {
+            Support::RigidBase => (vr, "rail on fasteners"),
+            Support::FloatingSlab(s) => {
+                let ei = s.youngs_modulus_pa * s.width_m * s.thickness_m.powi(3) / 12.0;
+                let m = s.density() * s.width_m * s.thickness_m + 2.0 * rp.mass_kg_m;
+                let vs = critical_speed(ei, m, 2.0 * s.spring_stiffness_n_m / s.spring_spacing_m);
+                if vs < vr {
+                    (vs, "slab on springs")
+                } else {
+                    (vr, "rail on fasteners")
+                }
+            }
+        }
+    }
+
+    fn check_speed(&self, v: f64) -> Result<(), TrackError> {
+        error::positive("speed_m_s", v, "train speed")?;
+        let (vc, which) = self.critical_speed();
+        if v >= vc {
+            return Err(TrackError::AboveCriticalSpeed { speed_m_s: v, critical_m_s: vc, which });
+        }
+        Ok(())
+    }
+
+    /// Natural frequency of the slab on its springs (the bounce mode of the Ritz model, rails
+    /// not included), Hz; None on a rigid base.
+    pub fn natural_frequency_hz(&self) -> Result<Option<f64>, TrackError> {
+        let Support::FloatingSlab(s) = &self.params.support else { return Ok(None) };
+        let plate = Self::plate(s);
+        let mut springs = Vec::new();
+        for &y in &self.cell.spring_y {
+            springs.push((s.spring_stiffness_n_m, -s.spring_half_spacing_m, y));
+            springs.push((s.spring_stiffness_n_m, s.spring_half_spacing_m, y));
+        }
+        let (om, shapes) = plate.modes(&springs)?;
+        let n = plate.size();
+        // bounce: the mode with the largest uniform-translation coefficient (basis index 0)
+        let best = (0..n.min(12))
+            .max_by(|&a, &b| shapes[a].abs().partial_cmp(&shapes[b].abs()).unwrap_or(std::cmp::Ordering::Equal))
+            .unwrap_or(0);
+        Ok(Some(om[best] / (2.0 * PI)))
+    }
+
+    /// Stationary point receptance of the rail (m/N) at ω: over the pad (rigid base) or over the
+    /// fastener nearest the slab centre (FST), by the Floquet integral over the Brillouin zone.
+    pub fn rail_receptance_point(&self, omega: f64) -> Result<C64, TrackError> {
+        let y = match &self.params.support {
+            Support::RigidBase => 0.0,
+            Support::FloatingSlab(s) => {
+                let mid = s.length_m / 2.0;
+                self.cell
+                    .fastener_y
+                    .iter()
+                    .copied()
+                    .min_by(|a, b| (a - mid).abs().partial_cmp(&(b - mid).abs()).unwrap_or(std::cmp::Ordering::Equal))
+                    .unwrap_or(mid)
+            }
+        };
+        self.rail_receptance_at(omega, y, 16, 8)
+    }
+
+    /// Stationary receptance at cell position `y_m` by (L_s/2π)∫_{−π/L_s}^{π/L_s} u_β(y) dβ with
+    /// `panels` × `order` Gauss points.
+    pub fn rail_receptance_at(&self, omega: f64, y_m: f64, panels: usize, order: usize) -> Result<C64, TrackError> {
+        let ls = self.cell.period;
+        let (bs, ws) = quad::composite(-PI / ls, PI / ls, panels, order);
+        use rayon::prelude::*;
+        let vals: Result<Vec<C64>, TrackError> =
+            bs.par_iter().zip(ws.par_iter()).map(|(&b, &w)| Ok(self.cell.solve_point(omega, b, y_m)?.s_loaded * w)).collect();
+        Ok(vals?.iter().sum::<C64>() * ls / (2.0 * PI))
+    }
+
+    /// Cell-0 response to the unit moving Floquet load e^{−iβy} on the left rail (the compact
+    /// per-(ω, β) form; cell n is e^{−iβnL_s} times it).
+    pub fn cell_response(&self, omega: f64, beta: f64) -> Result<CellResponse, TrackError> {
+        self.cell.solve_moving(omega, beta)
+    }
+
+    /// Time-averaged moving receptances ᾱ(s) (m/N) at offsets s = y_receiver − y_source, both
+    /// rails, for excitation ω_F at speed v.
+    pub fn moving_receptance(&self, omega_f: f64, v: f64, offsets_m: &[f64]) -> Result<MovingReceptance, TrackError> {
+        self.check_speed(v)?;
+        moving::moving_receptance(&self.cell, omega_f, v, offsets_m, &self.quad)
+    }
+
+    /// Eq. 14 for all wheels at each ω_F (> 0). See [`coupling::couple`].
+    pub fn couple(
+        &self,
+        v: f64,
+        wheels: &[Wheel],
+        omega_f: &[f64],
+        wheel_receptance: &dyn WheelReceptance,
+        hertz_n_m: &[f64],
+        roughness: &[Vec<C64>],
+    ) -> Result<WheelForces, TrackError> {
+        self.check_speed(v)?;
+        coupling::couple(&self.cell, v, wheels, omega_f, wheel_receptance, hertz_n_m, roughness, &self.quad)
+    }
+
+    /// Support forces (Eqs. 15–17) over a window: spectra and time histories.
+    #[allow(clippy::too_many_arguments)]
+    pub fn support_forces(
+        &self,
+        v: f64,
+        wheels: &[Wheel],
+        static_loads_n: &[f64],
+        forces: &WheelForces,
+        grid: &FrequencyGrid,
+        window: &TrackWindow,
+        opts: &SupportOptions,
+    ) -> Result<SupportForces, TrackError> {
+        self.check_speed(v)?;
+        support::support_forces(&self.cell, v, wheels, static_loads_n, forces, grid, window, opts)
+    }
+}

@@ -1,0 +1,143 @@
+//! Small dense complex LU with partial pivoting and row equilibration, used for the cell
+//! (2 + 2N_r + N_m unknowns) and Eq. 14 (N wheels) solves. A pivot ratio below
+//! [`PIVOT_RATIO_MIN`] is reported as [`TrackError::Singular`], never as a NaN.
+
+use super::error::TrackError;
+use crate::model::C64;
+
+/// Smallest admissible ratio of smallest to largest pivot modulus (after row equilibration).
+pub const PIVOT_RATIO_MIN: f64 = 1e-14;
+
+/// LU factors of a row-equilibrated square matrix (row-major).
+#[derive(Debug, Clone)]
+pub struct Lu {
+    n: usize,
+    a: Vec<C64>,
+    piv: Vec<usize>,
+    row_scale: Vec<f64>,
+}
+
+/// Factor the row-major n×n matrix `a`; `context`, `omega`, `beta` label errors.
+pub fn lu_factor(
+    n: usize,
+    mut a: Vec<C64>,
+    context: &'static str,
+    omega: f64,
+    beta: f64,
+) -> Result<Lu, TrackError> {
+    if a.len() != n * n {
+        return Err(TrackError::Dimension { what: "lu_factor matrix", expected: n * n, got: a.len() });
+    }
+    let mut row_scale = vec![1.0; n];
+    for i in 0..n {
+        let m = a[i * n..(i + 1) * n].iter().map(|z| z.norm()).fold(0.0, f64::max);
+        if !m.is_finite() {
+            return Err(TrackError::NonFinite { context, omega, beta });
+        }
+        if m == 0.0 {
+            return Err(TrackError::Singular { context, omega, beta, pivot_ratio: 0.0 });
+        }
+        row_scale[i] = 1.0 / m;
+        for z in &mut a[i * n..(i + 1) * n] {
+            *z *= 1.0 / m;
+        }
+    }
+    let mut piv: Vec<usize> = (0..n).collect();
+    let (mut pmax, mut pmin) = (0.0f64, f64::INFINITY);
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].norm();
+        for i in k + 1..n {
+            let v = a[i * n + k].norm();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+            piv.swap(k, p);
+            row_scale.swap(k, p);
+        }
+        pmax = pmax.max(best);
+        pmin = pmin.min(best);
+        if best == 0.0 || pmin < PIVOT_RATIO_MIN * pmax {
+            return Err(TrackError::Singular { context, omega, beta, pivot_ratio: pmin / pmax });
+        }
+        let inv = a[k * n + k].inv();
+        let (top, rest) = a.split_at_mut((k + 1) * n);
+        let rowk = &top[k * n..(k + 1) * n];
+        for i in 0..(n - k - 1) {
+            let row = &mut rest[i * n..(i + 1) * n];
+            let f = row[k] * inv;
+            row[k] = f;
+            if f != C64::new(0.0, 0.0) {
+                for j in k + 1..n {
+                    row[j] -= f * rowk[j];
+                }
+            }
+        }
+    }
+    Ok(Lu { n, a, piv, row_scale })
+}
+
+impl Lu {
+    /// Dimension.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Solve A x = b for one right-hand side (b in original row order).
+    pub fn solve(&self, b: &[C64]) -> Vec<C64> {
+        let n = self.n;
+        // rows were permuted after scaling: row k of the factor is original row piv[k] scaled by
+        // row_scale[k].
+        let mut x: Vec<C64> = (0..n).map(|k| b[self.piv[k]] * self.row_scale[k]).collect();
+        for i in 0..n {
+            let mut s = x[i];
+            for j in 0..i {
+                s -= self.a[i * n + j] * x[j];
+            }
+            x[i] = s;
+        }
+        for i in (0..n).rev() {
+            let mut s = x[i];
+            for j in i + 1..n {
+                s -= self.a[i * n + j] * x[j];
+            }
+            x[i] = s / self.a[i * n + i];
+        }
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn solves_and_detects_singular() {
+        let n = 4;
+        let mut a = vec![C64::new(0.0, 0.0); 16];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] = C64::new(1.0 / (1.0 + i as f64 + j as f64), 0.1 * (i as f64 - j as f64));
+            }
+            a[i * n + i] += C64::new(2.0, 0.0);
+        }
+        let x0: Vec<C64> = (0..n).map(|i| C64::new(i as f64, 1.0)).collect();
+        let b: Vec<C64> =
+            (0..n).map(|i| (0..n).map(|j| a[i * n + j] * x0[j]).sum()).collect();
+        let lu = lu_factor(n, a.clone(), "test", 0.0, 0.0).expect("regular");
+        let x = lu.solve(&b);
+        for (u, v) in x.iter().zip(&x0) {
+            assert!((u - v).norm() < 1e-12);
+        }
+        let mut s = a;
+        for j in 0..n {
+            s[3 * n + j] = s[2 * n + j] * 2.0;
+        }
+        assert!(matches!(lu_factor(n, s, "test", 0.0, 0.0), Err(TrackError::Singular { .. })));
+    }
+}
