@@ -40,6 +40,8 @@ pub struct SlabModes {
     pub phi_sl: Vec<f64>,
     /// Right springs.
     pub phi_sr: Vec<f64>,
+    /// Σ_b over both spring rows of φ(s_b)φ(s_b)ᵀ, [m·N_m + n] (β- and ω-independent).
+    pub spring_gram: Vec<f64>,
     /// Spring stiffness k_s, N/m.
     pub ks: f64,
     /// Spring damping c_s, N·s/m.
@@ -127,7 +129,19 @@ impl SlabModes {
             phi_sl.extend(eval(-spring_x, y));
             phi_sr.extend(eval(spring_x, y));
         }
+        let mut spring_gram = vec![0.0; nm * nm];
+        for phis in [&phi_sl, &phi_sr] {
+            for b in 0..spring_y.len() {
+                let pb = &phis[b * nm..(b + 1) * nm];
+                for m in 0..nm {
+                    for k in 0..nm {
+                        spring_gram[m * nm + k] += pb[m] * pb[k];
+                    }
+                }
+            }
+        }
         Ok(SlabModes {
+            spring_gram,
             omega: keep.iter().map(|&m| om[m]).collect(),
             modal_mass: plate.rho_h * plate.length * plate.width,
             eta,
@@ -227,14 +241,8 @@ impl Cell {
                 let row = q0 + m;
                 let km = C64::new(s.omega[m].powi(2), s.omega[m].powi(2) * s.eta * sg) - omega * omega;
                 a[row * n + row] += km * s.modal_mass / k0;
-                for (phis, _) in [(&s.phi_sl, 0), (&s.phi_sr, 1)] {
-                    for b in 0..self.spring_y.len() {
-                        let pb = &phis[b * nm..(b + 1) * nm];
-                        let f = ksst * pb[m];
-                        for (nn, pn) in pb.iter().enumerate() {
-                            a[row * n + q0 + nn] += f * *pn;
-                        }
-                    }
+                for nn in 0..nm {
+                    a[row * n + q0 + nn] += ksst * s.spring_gram[m * nm + nn];
                 }
                 for aa in 0..nr {
                     a[row * n + nb + aa] = C64::new(-s.phi_fl[aa * nm + m], 0.0);

@@ -1,19 +1,20 @@
-//! Small dense complex LU with partial pivoting and row equilibration, used for the cell
+//! Dense complex LU (faer, partial pivoting) with row equilibration, used for the cell
 //! (2 + 2N_r + N_m unknowns) and Eq. 14 (N wheels) solves. A pivot ratio below
 //! [`PIVOT_RATIO_MIN`] is reported as [`TrackError::Singular`], never as a NaN.
 
 use super::error::TrackError;
 use crate::model::C64;
+use faer::linalg::solvers::{PartialPivLu, SolveCore as _, Solve as _};
+use faer::Mat;
 
 /// Smallest admissible ratio of smallest to largest pivot modulus (after row equilibration).
 pub const PIVOT_RATIO_MIN: f64 = 1e-14;
 
-/// LU factors of a row-equilibrated square matrix (row-major).
-#[derive(Debug, Clone)]
+/// LU factors of a row-equilibrated square matrix (faer partial-pivoting LU).
+#[derive(Debug)]
 pub struct Lu {
     n: usize,
-    a: Vec<C64>,
-    piv: Vec<usize>,
+    lu: PartialPivLu<C64>,
     row_scale: Vec<f64>,
 }
 
@@ -42,45 +43,22 @@ pub fn lu_factor(
             *z *= 1.0 / m;
         }
     }
-    let mut piv: Vec<usize> = (0..n).collect();
+    let mat = Mat::<C64>::from_fn(n, n, |i, j| a[i * n + j]);
+    let lu = PartialPivLu::new(mat.as_ref());
+    let u = lu.U();
     let (mut pmax, mut pmin) = (0.0f64, f64::INFINITY);
     for k in 0..n {
-        let mut p = k;
-        let mut best = a[k * n + k].norm();
-        for i in k + 1..n {
-            let v = a[i * n + k].norm();
-            if v > best {
-                best = v;
-                p = i;
-            }
+        let p = u[(k, k)].norm();
+        if !p.is_finite() {
+            return Err(TrackError::NonFinite { context, omega, beta });
         }
-        if p != k {
-            for j in 0..n {
-                a.swap(k * n + j, p * n + j);
-            }
-            piv.swap(k, p);
-            row_scale.swap(k, p);
-        }
-        pmax = pmax.max(best);
-        pmin = pmin.min(best);
-        if best == 0.0 || pmin < PIVOT_RATIO_MIN * pmax {
-            return Err(TrackError::Singular { context, omega, beta, pivot_ratio: pmin / pmax });
-        }
-        let inv = a[k * n + k].inv();
-        let (top, rest) = a.split_at_mut((k + 1) * n);
-        let rowk = &top[k * n..(k + 1) * n];
-        for i in 0..(n - k - 1) {
-            let row = &mut rest[i * n..(i + 1) * n];
-            let f = row[k] * inv;
-            row[k] = f;
-            if f != C64::new(0.0, 0.0) {
-                for j in k + 1..n {
-                    row[j] -= f * rowk[j];
-                }
-            }
-        }
+        pmax = pmax.max(p);
+        pmin = pmin.min(p);
     }
-    Ok(Lu { n, a, piv, row_scale })
+    if n > 0 && (pmin == 0.0 || pmin < PIVOT_RATIO_MIN * pmax) {
+        return Err(TrackError::Singular { context, omega, beta, pivot_ratio: pmin / pmax });
+    }
+    Ok(Lu { n, lu, row_scale })
 }
 
 impl Lu {
@@ -89,27 +67,11 @@ impl Lu {
         self.n
     }
 
-    /// Solve A x = b for one right-hand side (b in original row order).
+    /// Solve A x = b for one right-hand side.
     pub fn solve(&self, b: &[C64]) -> Vec<C64> {
-        let n = self.n;
-        // rows were permuted after scaling: row k of the factor is original row piv[k] scaled by
-        // row_scale[k].
-        let mut x: Vec<C64> = (0..n).map(|k| b[self.piv[k]] * self.row_scale[k]).collect();
-        for i in 0..n {
-            let mut s = x[i];
-            for j in 0..i {
-                s -= self.a[i * n + j] * x[j];
-            }
-            x[i] = s;
-        }
-        for i in (0..n).rev() {
-            let mut s = x[i];
-            for j in i + 1..n {
-                s -= self.a[i * n + j] * x[j];
-            }
-            x[i] = s / self.a[i * n + i];
-        }
-        x
+        let mut rhs = Mat::<C64>::from_fn(self.n, 1, |i, _| b[i] * self.row_scale[i]);
+        self.lu.solve_in_place(rhs.as_mut());
+        (0..self.n).map(|i| rhs[(i, 0)]).collect()
     }
 }
 
