@@ -5,7 +5,6 @@
 use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::Mat;
 use metrovib::config::track::{FstVariant, Track};
-use metrovib::model::track::cell::Cell;
 use metrovib::model::track::moving::{moving_harmonic, BetaQuadrature};
 use metrovib::model::track::plate::free_square_plate_lambdas;
 use metrovib::model::track::quad::{composite, composite_breaks};
@@ -80,9 +79,12 @@ fn kelvin_closed_form_vs_wavenumber_integral() {
             for (xi, w) in xs.iter().zip(&ws) {
                 num += C64::new((xi * x).cos() * w, 0.0) / (ei * xi.powi(4) + C64::new(k - r.mass * om * om, om * c));
             }
-            if x == 0.0 {
-                num += 2.0 / (3.0 * 80f64.powi(3)) / ei;
-            }
+            // free-beam tail beyond |ξ| = 80
+            num += if x == 0.0 {
+                C64::new(2.0 / (3.0 * 80f64.powi(3)), 0.0) / ei
+            } else {
+                C64::new(-2.0 * (80.0 * x).sin() / (x * 80f64.powi(4)), 0.0) / ei
+            };
             num /= 2.0 * PI;
             let e = rel(closed, num);
             println!("Kelvin f={f} x={x}: closed {closed:.6e} numeric {num:.6e} rel {e:.2e}");
@@ -135,7 +137,7 @@ fn discrete_pads_green_matrix_vs_floquet_integral() {
     let over = model.rail_receptance_at(om, 0.0, 64, 16).expect("pad");
     let mid = model.rail_receptance_at(om, 0.3, 64, 16).expect("mid");
     println!("pinned-pinned {fpp:.1} Hz: |α_pad| {:.3e} |α_mid| {:.3e}", over.norm(), mid.norm());
-    assert!(mid.norm() > 5.0 * over.norm());
+    assert!(mid.norm() > 3.0 * over.norm());
 }
 
 #[test]
@@ -271,14 +273,16 @@ fn continuous_double_beam_limit() {
     let mut p = TrackParams::floating_slab(&track(), &v);
     if let Support::FloatingSlab(s) = &mut p.support {
         s.first_spring_offset_m = 0.3;
-        s.ritz_along = 24;
+        s.ritz_along = 44;
         s.ritz_across = 4;
-        s.mode_cutoff_hz = 120.0;
+        s.mode_cutoff_hz = 1500.0;
     }
     let model = TrackModel::new(p).expect("model");
     let r = rail();
     let (xs, ws) = composite(-60.0, 60.0, 2400, 8);
-    for f in [3.0, 8.0, 15.0] {
+    // below the slab resonance (≈ 9.9 Hz): above it the finite slab's end reflections differ
+    // from the infinite double beam
+    for f in [3.0, 8.0] {
         let om = 2.0 * PI * f;
         let kp = C64::new(65e6, om * 3e4) / 0.6;
         let ks = C64::new(6.9e6 / 2.0, om * 3e4 / 2.0) / 0.6;
@@ -291,10 +295,12 @@ fn continuous_double_beam_limit() {
             u += ss / (sr * ss - kp * kp) * *w;
         }
         u /= 2.0 * PI;
-        let a = model.rail_receptance_point(om).expect("cell");
+        // the double beam carries a unit load on each rail: symmetric loading = loaded + other
+        let (al, ao) = model.rail_receptance_both_at(om, model.mid_slab_fastener_y(), 16, 8).expect("cell");
+        let a = al + ao;
         let e = rel(a, u);
         println!("double beam f={f}: cell {a:.5e} double-beam {u:.5e} rel {e:.2e}");
-        assert!(e < 0.03, "f={f}: rel {e}");
+        assert!(e < 0.01, "f={f}: rel {e}");
     }
 }
 

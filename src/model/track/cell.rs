@@ -268,7 +268,12 @@ impl Cell {
                     let (g, _) = lattice(xf - self.fastener_y[bb], beta, lam, self.period);
                     u -= *r * g / ei;
                 }
-                (u, C64::new(0.0, 0.0))
+                let mut uo = C64::new(0.0, 0.0);
+                for (bb, r) in fo.iter().enumerate() {
+                    let (g, _) = lattice(xf - self.fastener_y[bb], beta, lam, self.period);
+                    uo -= *r * g / ei;
+                }
+                (u, uo)
             }
         };
         let (mut spl, mut spo) = (Vec::new(), Vec::new());
@@ -301,7 +306,8 @@ impl Cell {
     }
 
     /// Stationary quasi-periodic point loads e^{−iβjL_s}δ(y − x_F − jL_s) on the left rail:
-    /// `s_loaded` is the rail displacement at x_F (m/N); forces as in [`CellResponse`].
+    /// `s_loaded` is the rail displacement at x_F (m/N), `s_other` the other rail's displacement
+    /// at the same y; forces as in [`CellResponse`].
     pub fn solve_point(&self, omega: f64, beta: f64, x_f: f64) -> Result<CellResponse, TrackError> {
         self.solve_inner(omega, beta, Some(x_f))
     }

@@ -4,7 +4,7 @@
 
 use super::error::TrackError;
 use crate::model::C64;
-use faer::linalg::solvers::{PartialPivLu, SolveCore as _, Solve as _};
+use faer::linalg::solvers::{PartialPivLu, Solve as _};
 use faer::Mat;
 
 /// Smallest admissible ratio of smallest to largest pivot modulus (after row equilibration).

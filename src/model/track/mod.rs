@@ -183,7 +183,45 @@ impl TrackModel {
     /// Stationary point receptance of the rail (m/N) at ω: over the pad (rigid base) or over the
     /// fastener nearest the slab centre (FST), by the Floquet integral over the Brillouin zone.
     pub fn rail_receptance_point(&self, omega: f64) -> Result<C64, TrackError> {
-        let y = match &self.params.support {
+        self.rail_receptance_at(omega, self.mid_slab_fastener_y(), 16, 8)
+    }
+
+    /// Stationary receptance at cell position `y_m` by (L_s/2π)∫_{−π/L_s}^{π/L_s} u_β(y) dβ with
+    /// `panels` × `order` Gauss points.
+    pub fn rail_receptance_at(&self, omega: f64, y_m: f64, panels: usize, order: usize) -> Result<C64, TrackError> {
+        Ok(self.rail_receptance_both_at(omega, y_m, panels, order)?.0)
+    }
+
+    /// As [`Self::rail_receptance_at`], returning (loaded rail, other rail) displacements at
+    /// the load's y (m/N); the other rail's is 0 on a rigid base.
+    pub fn rail_receptance_both_at(
+        &self,
+        omega: f64,
+        y_m: f64,
+        panels: usize,
+        order: usize,
+    ) -> Result<(C64, C64), TrackError> {
+        let ls = self.cell.period;
+        let (bs, ws) = quad::composite(-PI / ls, PI / ls, panels, order);
+        use rayon::prelude::*;
+        let vals: Result<Vec<(C64, C64)>, TrackError> = bs
+            .par_iter()
+            .zip(ws.par_iter())
+            .map(|(&b, &w)| {
+                let r = self.cell.solve_point(omega, b, y_m)?;
+                Ok((r.s_loaded * w, r.s_other * w))
+            })
+            .collect();
+        let vals = vals?;
+        let f = ls / (2.0 * PI);
+        let a: C64 = vals.iter().map(|v| v.0).sum();
+        let o: C64 = vals.iter().map(|v| v.1).sum();
+        Ok((a * f, o * f))
+    }
+
+    /// Cell position of the fastener nearest the slab centre (the rigid base: the pad at 0), m.
+    pub fn mid_slab_fastener_y(&self) -> f64 {
+        match &self.params.support {
             Support::RigidBase => 0.0,
             Support::FloatingSlab(s) => {
                 let mid = s.length_m / 2.0;
@@ -194,19 +232,7 @@ impl TrackModel {
                     .min_by(|a, b| (a - mid).abs().partial_cmp(&(b - mid).abs()).unwrap_or(std::cmp::Ordering::Equal))
                     .unwrap_or(mid)
             }
-        };
-        self.rail_receptance_at(omega, y, 16, 8)
-    }
-
-    /// Stationary receptance at cell position `y_m` by (L_s/2π)∫_{−π/L_s}^{π/L_s} u_β(y) dβ with
-    /// `panels` × `order` Gauss points.
-    pub fn rail_receptance_at(&self, omega: f64, y_m: f64, panels: usize, order: usize) -> Result<C64, TrackError> {
-        let ls = self.cell.period;
-        let (bs, ws) = quad::composite(-PI / ls, PI / ls, panels, order);
-        use rayon::prelude::*;
-        let vals: Result<Vec<C64>, TrackError> =
-            bs.par_iter().zip(ws.par_iter()).map(|(&b, &w)| Ok(self.cell.solve_point(omega, b, y_m)?.s_loaded * w)).collect();
-        Ok(vals?.iter().sum::<C64>() * ls / (2.0 * PI))
+        }
     }
 
     /// Cell-0 response to the unit moving Floquet load e^{−iβy} on the left rail (the compact

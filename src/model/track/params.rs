@@ -185,9 +185,9 @@ impl SlabParams {
             spring_half_spacing_m: v.isolator_lateral_offset_m,
             first_spring_offset_m: 0.6,
             first_fastener_offset_m: 0.3,
-            ritz_along: 22,
+            ritz_along: 28,
             ritz_across: 5,
-            mode_cutoff_hz: 400.0,
+            mode_cutoff_hz: 800.0,
         }
     }
 

@@ -247,3 +247,26 @@ pub fn time_history(spec: &[C64], grid: &FrequencyGrid) -> Vec<f64> {
     fft.process(&mut full);
     full.iter().map(|z| z.re * grid.df_hz).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn inverse_fft_normalisation_gaussian_pulse() {
+        // f(t) = exp(−(t − t0)²/(2σ²))  ↔  F(ω) = σ√(2π)·e^{−σ²ω²/2}·e^{−iωt0}
+        let grid = FrequencyGrid { df_hz: 0.25, n_time: 256 };
+        let (s, t0) = (0.05, 1.3);
+        let spec: Vec<C64> = grid
+            .omegas()
+            .iter()
+            .map(|&w| C64::from_polar(s * (2.0 * PI).sqrt() * (-(s * w).powi(2) / 2.0).exp(), -w * t0))
+            .collect();
+        let h = time_history(&spec, &grid);
+        let dt = 1.0 / (grid.n_time as f64 * grid.df_hz);
+        for (n, v) in h.iter().enumerate() {
+            let t = n as f64 * dt;
+            let want = (-(t - t0).powi(2) / (2.0 * s * s)).exp();
+            assert!((v - want).abs() < 1e-9, "n={n}: {v} vs {want}");
+        }
+    }
+}
