@@ -77,7 +77,8 @@ fn kelvin_closed_form_vs_wavenumber_integral() {
             let closed = kelvin_receptance(&r, k, c, om, x);
             let mut num = C64::new(0.0, 0.0);
             for (xi, w) in xs.iter().zip(&ws) {
-                num += C64::new((xi * x).cos() * w, 0.0) / (ei * xi.powi(4) + C64::new(k - r.mass * om * om, om * c));
+                num += C64::new((xi * x).cos() * w, 0.0)
+                    / (ei * xi.powi(4) + C64::new(k - r.mass * om * om, om * c));
             }
             // free-beam tail beyond |ξ| = 80
             num += if x == 0.0 {
@@ -148,7 +149,13 @@ fn moving_load_on_continuous_foundation_vs_numerical_integral() {
     t.fastener_stiffness_n_m = 65e6 / 0.6 * l;
     t.fastener_damping_n_s_m = 3e4 / 0.6 * l;
     t.fastener_spacing_m = l;
-    let q = BetaQuadrature { inner_limit: 30.0, inner_panel: 0.1, outer_limit: 300.0, outer_panel: 1.0, order: 8 };
+    let q = BetaQuadrature {
+        inner_limit: 30.0,
+        inner_panel: 0.1,
+        outer_limit: 300.0,
+        outer_panel: 1.0,
+        order: 8,
+    };
     let model = TrackModel::new(TrackParams::rigid_base(&t)).expect("model").with_quadrature(q);
     let r = rail();
     let (k, c) = (65e6 / 0.6, 3e4 / 0.6);
@@ -168,7 +175,10 @@ fn moving_load_on_continuous_foundation_vs_numerical_integral() {
         }
         num /= 2.0 * PI;
         let e = rel(mr.same_rail[i], num);
-        println!("moving continuous s={s}: model {:.6e} integral {num:.6e} rel {e:.2e}", mr.same_rail[i]);
+        println!(
+            "moving continuous s={s}: model {:.6e} integral {num:.6e} rel {e:.2e}",
+            mr.same_rail[i]
+        );
         assert!(e < 1e-3, "s={s}: rel {e}");
     }
     // Doppler asymmetry, present in both
@@ -200,7 +210,8 @@ fn impulse_balance_pads_and_springs() {
     let rigid = TrackModel::new(TrackParams::rigid_base(&track())).expect("rigid");
     let r = rigid.cell_response(0.0, 0.0).expect("static");
     assert!(rel(r.fastener_loaded[0], C64::new(0.6, 0.0)) < 1e-10, "{:?}", r.fastener_loaded);
-    let cf = TrackModel::new(small_slab(TrackParams::floating_slab(&track(), &fst("cfst")), 150.0)).expect("cfst");
+    let cf = TrackModel::new(small_slab(TrackParams::floating_slab(&track(), &fst("cfst")), 150.0))
+        .expect("cfst");
     let r = cf.cell_response(0.0, 0.0).expect("static");
     let total: C64 = r.spring_loaded.iter().chain(&r.spring_other).sum();
     println!("Σ spring forces at ω = β = 0: {total} (L_s = {})", cf.cell().period);
@@ -242,7 +253,8 @@ fn supercell_reproduces_single_pad() {
 #[test]
 fn stiff_springs_reproduce_rigid_base_track() {
     let rigid = TrackModel::new(TrackParams::rigid_base(&track())).expect("rigid");
-    let ord = TrackModel::new(small_slab(TrackParams::ordinary(&track(), &fst("cfst")), 150.0)).expect("ordinary");
+    let ord = TrackModel::new(small_slab(TrackParams::ordinary(&track(), &fst("cfst")), 150.0))
+        .expect("ordinary");
     for f in [20.0, 63.0] {
         let om = 2.0 * PI * f;
         let a = rigid.rail_receptance_point(om).expect("rigid");
@@ -256,7 +268,10 @@ fn stiff_springs_reproduce_rigid_base_track() {
         let a = rigid.cell_response(om, beta).expect("rigid");
         let b = ord.cell_response(om, beta).expect("ord");
         let e = rel(b.s_loaded, a.s_loaded);
-        println!("stiff springs moving S f={f} β={beta}: rel {e:.2e}, |S_other/S| {:.2e}", (b.s_other / b.s_loaded).norm());
+        println!(
+            "stiff springs moving S f={f} β={beta}: rel {e:.2e}, |S_other/S| {:.2e}",
+            (b.s_other / b.s_loaded).norm()
+        );
         assert!(e < 2e-3);
         assert!((b.s_other / b.s_loaded).norm() < 1e-3);
     }
@@ -296,7 +311,8 @@ fn continuous_double_beam_limit() {
         }
         u /= 2.0 * PI;
         // the double beam carries a unit load on each rail: symmetric loading = loaded + other
-        let (al, ao) = model.rail_receptance_both_at(om, model.mid_slab_fastener_y(), 16, 8).expect("cell");
+        let (al, ao) =
+            model.rail_receptance_both_at(om, model.mid_slab_fastener_y(), 16, 8).expect("cell");
         let a = al + ao;
         let e = rel(a, u);
         println!("double beam f={f}: cell {a:.5e} double-beam {u:.5e} rel {e:.2e}");
@@ -306,7 +322,9 @@ fn continuous_double_beam_limit() {
 
 #[test]
 fn floquet_mapping_cell_n_equals_phase_times_cell_0() {
-    let model = TrackModel::new(small_slab(TrackParams::floating_slab(&track(), &fst("sfst")), 150.0)).expect("sfst");
+    let model =
+        TrackModel::new(small_slab(TrackParams::floating_slab(&track(), &fst("sfst")), 150.0))
+            .expect("sfst");
     let c0 = model.cell().clone();
     for n in [1i64, -2, 3] {
         let mut cn = c0.clone();
@@ -335,7 +353,9 @@ fn floquet_mapping_cell_n_equals_phase_times_cell_0() {
 
 #[test]
 fn real_signal_symmetry() {
-    let model = TrackModel::new(small_slab(TrackParams::floating_slab(&track(), &fst("cfst")), 150.0)).expect("cfst");
+    let model =
+        TrackModel::new(small_slab(TrackParams::floating_slab(&track(), &fst("cfst")), 150.0))
+            .expect("cfst");
     for &(f, beta) in &[(9.0, 0.3), (31.0, -1.7), (0.4, 0.02)] {
         let om = 2.0 * PI * f;
         let a = model.cell_response(om, beta).expect("+");
@@ -414,7 +434,8 @@ fn coupling_single_wheel_matches_closed_form_and_rail_matrix_is_asymmetric() {
     let q = model.quadrature().clone();
     let a = coupling::rail_matrix(model.cell(), &pair, 2.0 * PI * 20.0, 15.0, &q).expect("A_R");
     let asym = rel(a[1], a[2]);
-    let slow = coupling::rail_matrix(model.cell(), &pair, 2.0 * PI * 20.0, 0.05, &q).expect("A_R slow");
+    let slow =
+        coupling::rail_matrix(model.cell(), &pair, 2.0 * PI * 20.0, 0.05, &q).expect("A_R slow");
     let asym_slow = rel(slow[1], slow[2]);
     println!("A_R asymmetry: v=15 {asym:.3e}, v=0.05 {asym_slow:.3e}");
     assert!(asym > 1e-2 && asym_slow < asym / 10.0);
@@ -422,7 +443,9 @@ fn coupling_single_wheel_matches_closed_form_and_rail_matrix_is_asymmetric() {
         model.couple(v, &wheels, &[0.0], &aw, &[kh], &[vec![C64::new(0.0, 0.0)]]),
         Err(TrackError::ZeroExcitationFrequency { .. })
     ));
-    let empty = model.couple(v, &[], &wfs, &|_w: f64| Mat::<C64>::zeros(0, 0), &[], &[vec![], vec![]]).expect("empty");
+    let empty = model
+        .couple(v, &[], &wfs, &|_w: f64| Mat::<C64>::zeros(0, 0), &[], &[vec![], vec![]])
+        .expect("empty");
     assert!(empty.forces.iter().all(|f| f.is_empty()));
 }
 
@@ -447,7 +470,10 @@ fn parameter_errors_name_the_key() {
         s.mass = SlabMass::PerMetre { density_kg_m3: 2500.0, mass_kg_m: 2500.0 };
     }
     let e = TrackModel::new(p).expect_err("density as mass per metre");
-    assert!(matches!(&e, TrackError::DensityForMassPerMetre { area_m2, .. } if (area_m2 - 1.2).abs() < 1e-12), "{e}");
+    assert!(
+        matches!(&e, TrackError::DensityForMassPerMetre { area_m2, .. } if (area_m2 - 1.2).abs() < 1e-12),
+        "{e}"
+    );
     let mut p = TrackParams::floating_slab(&track(), &fst("cfst"));
     if let Support::FloatingSlab(s) = &mut p.support {
         s.joint_gap_m = 0.0;
@@ -458,7 +484,11 @@ fn parameter_errors_name_the_key() {
     t.fastener_stiffness_n_m = -1.0;
     let e = TrackModel::new(TrackParams::rigid_base(&t)).expect_err("negative k");
     assert!(e.to_string().contains("rail.fastener_stiffness_n_m"), "{e}");
-    let cf = TrackModel::new(small_slab(TrackParams::floating_slab(&track(), &fst("cfst")), 100.0)).expect("cfst");
+    let cf = TrackModel::new(small_slab(TrackParams::floating_slab(&track(), &fst("cfst")), 100.0))
+        .expect("cfst");
     let (vc, _) = cf.critical_speed();
-    assert!(matches!(cf.moving_receptance(1.0, vc * 1.01, &[0.0]), Err(TrackError::AboveCriticalSpeed { .. })));
+    assert!(matches!(
+        cf.moving_receptance(1.0, vc * 1.01, &[0.0]),
+        Err(TrackError::AboveCriticalSpeed { .. })
+    ));
 }

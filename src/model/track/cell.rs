@@ -171,7 +171,13 @@ impl Cell {
 
     /// Toeplitz table of the fastener–fastener kernel k0·K(mL)/EI*, index m + N_r − 1; `prime`
     /// selects G' (moving, bordered) or G (point load).
-    fn kernel_table(&self, omega: f64, beta: f64, prime: bool, k0: f64) -> Result<Vec<C64>, TrackError> {
+    fn kernel_table(
+        &self,
+        omega: f64,
+        beta: f64,
+        prime: bool,
+        k0: f64,
+    ) -> Result<Vec<C64>, TrackError> {
         let nr = self.nr();
         let lam = self.rail.lambda(omega);
         let ei = self.rail.ei_star(omega);
@@ -189,7 +195,12 @@ impl Cell {
 
     /// Assemble and solve; `point` = Some(x_F) for a stationary quasi-periodic point-load array
     /// at x_F + jL_s (returns the response in `s_loaded` = u(x_F)), None for the moving load.
-    fn solve_inner(&self, omega: f64, beta: f64, point: Option<f64>) -> Result<CellResponse, TrackError> {
+    fn solve_inner(
+        &self,
+        omega: f64,
+        beta: f64,
+        point: Option<f64>,
+    ) -> Result<CellResponse, TrackError> {
         let nr = self.nr();
         let k0 = self.kr;
         let krs = C64::new(self.kr, omega * self.cr);
@@ -197,7 +208,15 @@ impl Cell {
         let lam = self.rail.lambda(omega);
         let bordered = point.is_none();
         let kt = self.kernel_table(omega, beta, bordered, k0)?;
-        let nb = if bordered { if self.slab.is_some() { 2 } else { 1 } } else { 0 };
+        let nb = if bordered {
+            if self.slab.is_some() {
+                2
+            } else {
+                1
+            }
+        } else {
+            0
+        };
         let nrails = if self.slab.is_some() { 2 } else { 1 };
         let nm = self.slab.as_ref().map_or(0, |s| s.len());
         let n = nb + nrails * nr + nm;
@@ -209,7 +228,8 @@ impl Cell {
         for rho in 0..nrails {
             let r0 = nb + rho * nr;
             if bordered {
-                a[rho * n + rho] = (ei * beta.powi(4) - self.rail.mass * omega * omega) * (lsp / k0);
+                a[rho * n + rho] =
+                    (ei * beta.powi(4) - self.rail.mass * omega * omega) * (lsp / k0);
                 for aa in 0..nr {
                     a[rho * n + r0 + aa] = ph_in[aa] / nr as f64;
                 }
@@ -239,7 +259,8 @@ impl Cell {
             let sg = sgn(omega);
             for m in 0..nm {
                 let row = q0 + m;
-                let km = C64::new(s.omega[m].powi(2), s.omega[m].powi(2) * s.eta * sg) - omega * omega;
+                let km =
+                    C64::new(s.omega[m].powi(2), s.omega[m].powi(2) * s.eta * sg) - omega * omega;
                 a[row * n + row] += km * s.modal_mass / k0;
                 for nn in 0..nm {
                     a[row * n + q0 + nn] += ksst * s.spring_gram[m * nm + nn];

@@ -10,10 +10,10 @@
 //! vehicle model. Cost per ω_F: one β sweep of cell solves (shared by all wheel pairs) plus one
 //! N×N complex solve (N = 48 for the six-car train).
 
+use super::cell::Cell;
 use super::error::TrackError;
 use super::linalg::lu_factor;
 use super::moving::{moving_receptance, BetaQuadrature};
-use super::cell::Cell;
 use crate::model::C64;
 use faer::Mat;
 
@@ -103,17 +103,28 @@ pub fn couple(
 ) -> Result<WheelForces, TrackError> {
     let n = wheels.len();
     if hertz_n_m.len() != n {
-        return Err(TrackError::Dimension { what: "hertz stiffness per wheel", expected: n, got: hertz_n_m.len() });
+        return Err(TrackError::Dimension {
+            what: "hertz stiffness per wheel",
+            expected: n,
+            got: hertz_n_m.len(),
+        });
     }
     if roughness.len() != omega_f.len() {
-        return Err(TrackError::Dimension { what: "roughness lines", expected: omega_f.len(), got: roughness.len() });
+        return Err(TrackError::Dimension {
+            what: "roughness lines",
+            expected: omega_f.len(),
+            got: roughness.len(),
+        });
     }
     for (i, k) in hertz_n_m.iter().enumerate() {
         super::error::positive(&format!("hertz_n_m[{i}]"), *k, "linearised Hertz stiffness")?;
     }
     let mut out = Vec::with_capacity(omega_f.len());
     if n == 0 {
-        return Ok(WheelForces { omega_f: omega_f.to_vec(), forces: vec![Vec::new(); omega_f.len()] });
+        return Ok(WheelForces {
+            omega_f: omega_f.to_vec(),
+            forces: vec![Vec::new(); omega_f.len()],
+        });
     }
     for (f, &wf) in omega_f.iter().enumerate() {
         if !(wf.is_finite() && wf > 0.0) {
@@ -121,11 +132,19 @@ pub fn couple(
         }
         let r = &roughness[f];
         if r.len() != n {
-            return Err(TrackError::Dimension { what: "roughness amplitudes per wheel", expected: n, got: r.len() });
+            return Err(TrackError::Dimension {
+                what: "roughness amplitudes per wheel",
+                expected: n,
+                got: r.len(),
+            });
         }
         let aw = wheel_receptance.wheel_receptance(wf);
         if aw.nrows() != n || aw.ncols() != n {
-            return Err(TrackError::Dimension { what: "wheel receptance matrix", expected: n, got: aw.nrows() });
+            return Err(TrackError::Dimension {
+                what: "wheel receptance matrix",
+                expected: n,
+                got: aw.nrows(),
+            });
         }
         let mut a = rail_matrix(cell, wheels, wf, v, quad)?;
         for j in 0..n {

@@ -49,7 +49,9 @@ pub enum TrackError {
         reason: String,
     },
     /// The train speed is not below the critical speed of the track.
-    #[error("speed {speed_m_s} m/s is not below the critical speed {critical_m_s:.1} m/s ({which})")]
+    #[error(
+        "speed {speed_m_s} m/s is not below the critical speed {critical_m_s:.1} m/s ({which})"
+    )]
     AboveCriticalSpeed {
         /// Requested speed, m/s.
         speed_m_s: f64,

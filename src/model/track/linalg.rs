@@ -27,7 +27,11 @@ pub fn lu_factor(
     beta: f64,
 ) -> Result<Lu, TrackError> {
     if a.len() != n * n {
-        return Err(TrackError::Dimension { what: "lu_factor matrix", expected: n * n, got: a.len() });
+        return Err(TrackError::Dimension {
+            what: "lu_factor matrix",
+            expected: n * n,
+            got: a.len(),
+        });
     }
     let mut row_scale = vec![1.0; n];
     for i in 0..n {
@@ -84,13 +88,13 @@ mod tests {
         let mut a = vec![C64::new(0.0, 0.0); 16];
         for i in 0..n {
             for j in 0..n {
-                a[i * n + j] = C64::new(1.0 / (1.0 + i as f64 + j as f64), 0.1 * (i as f64 - j as f64));
+                a[i * n + j] =
+                    C64::new(1.0 / (1.0 + i as f64 + j as f64), 0.1 * (i as f64 - j as f64));
             }
             a[i * n + i] += C64::new(2.0, 0.0);
         }
         let x0: Vec<C64> = (0..n).map(|i| C64::new(i as f64, 1.0)).collect();
-        let b: Vec<C64> =
-            (0..n).map(|i| (0..n).map(|j| a[i * n + j] * x0[j]).sum()).collect();
+        let b: Vec<C64> = (0..n).map(|i| (0..n).map(|j| a[i * n + j] * x0[j]).sum()).collect();
         let lu = lu_factor(n, a.clone(), "test", 0.0, 0.0).expect("regular");
         let x = lu.solve(&b);
         for (u, v) in x.iter().zip(&x0) {

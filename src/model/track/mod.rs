@@ -38,7 +38,9 @@ pub use coupling::{RailSide, Wheel, WheelForces, WheelReceptance};
 pub use error::TrackError;
 pub use moving::{BetaQuadrature, MovingReceptance};
 pub use params::{RailParams, SlabMass, SlabParams, Support, TrackParams};
-pub use support::{FrequencyGrid, SupportForces, SupportKind, SupportOptions, SupportPoint, TrackWindow};
+pub use support::{
+    FrequencyGrid, SupportForces, SupportKind, SupportOptions, SupportPoint, TrackWindow,
+};
 
 use crate::model::C64;
 use plate::PlateRitz;
@@ -74,10 +76,12 @@ impl TrackModel {
             },
             Support::FloatingSlab(s) => {
                 let (nr, ns) = s.validate(rp)?;
-                let fastener_y: Vec<f64> =
-                    (0..nr).map(|a| s.first_fastener_offset_m + a as f64 * rp.fastener_spacing_m).collect();
-                let spring_y: Vec<f64> =
-                    (0..ns).map(|b| s.first_spring_offset_m + b as f64 * s.spring_spacing_m).collect();
+                let fastener_y: Vec<f64> = (0..nr)
+                    .map(|a| s.first_fastener_offset_m + a as f64 * rp.fastener_spacing_m)
+                    .collect();
+                let spring_y: Vec<f64> = (0..ns)
+                    .map(|b| s.first_spring_offset_m + b as f64 * s.spring_spacing_m)
+                    .collect();
                 let plate = Self::plate(s);
                 let modes = SlabModes::build(
                     &plate,
@@ -109,8 +113,17 @@ impl TrackModel {
     }
 
     fn plate(s: &SlabParams) -> PlateRitz {
-        let d = s.youngs_modulus_pa * s.thickness_m.powi(3) / (12.0 * (1.0 - s.poisson_ratio.powi(2)));
-        PlateRitz::new(s.length_m, s.width_m, d, s.density() * s.thickness_m, s.poisson_ratio, s.ritz_along, s.ritz_across)
+        let d =
+            s.youngs_modulus_pa * s.thickness_m.powi(3) / (12.0 * (1.0 - s.poisson_ratio.powi(2)));
+        PlateRitz::new(
+            s.length_m,
+            s.width_m,
+            d,
+            s.density() * s.thickness_m,
+            s.poisson_ratio,
+            s.ritz_along,
+            s.ritz_across,
+        )
     }
 
     /// Replace the β quadrature of the moving receptance.
@@ -136,7 +149,11 @@ impl TrackModel {
     /// ((4KEI_s/m²)^{1/4}, K = 2k_s/d, m = ρBh + 2m_r), m/s.
     pub fn critical_speed(&self) -> (f64, &'static str) {
         let rp = &self.params.rail;
-        let vr = critical_speed(rp.bending_stiffness_n_m2, rp.mass_kg_m, rp.fastener_stiffness_n_m / rp.fastener_spacing_m);
+        let vr = critical_speed(
+            rp.bending_stiffness_n_m2,
+            rp.mass_kg_m,
+            rp.fastener_stiffness_n_m / rp.fastener_spacing_m,
+        );
         match &self.params.support {
             Support::RigidBase => (vr, "rail on fasteners"),
             Support::FloatingSlab(s) => {
@@ -175,7 +192,9 @@ impl TrackModel {
         let n = plate.size();
         // bounce: the mode with the largest uniform-translation coefficient (basis index 0)
         let best = (0..n.min(12))
-            .max_by(|&a, &b| shapes[a].abs().partial_cmp(&shapes[b].abs()).unwrap_or(std::cmp::Ordering::Equal))
+            .max_by(|&a, &b| {
+                shapes[a].abs().partial_cmp(&shapes[b].abs()).unwrap_or(std::cmp::Ordering::Equal)
+            })
             .unwrap_or(0);
         Ok(Some(om[best] / (2.0 * PI)))
     }
@@ -188,7 +207,13 @@ impl TrackModel {
 
     /// Stationary receptance at cell position `y_m` by (L_s/2π)∫_{−π/L_s}^{π/L_s} u_β(y) dβ with
     /// `panels` × `order` Gauss points.
-    pub fn rail_receptance_at(&self, omega: f64, y_m: f64, panels: usize, order: usize) -> Result<C64, TrackError> {
+    pub fn rail_receptance_at(
+        &self,
+        omega: f64,
+        y_m: f64,
+        panels: usize,
+        order: usize,
+    ) -> Result<C64, TrackError> {
         Ok(self.rail_receptance_both_at(omega, y_m, panels, order)?.0)
     }
 
@@ -229,7 +254,12 @@ impl TrackModel {
                     .fastener_y
                     .iter()
                     .copied()
-                    .min_by(|a, b| (a - mid).abs().partial_cmp(&(b - mid).abs()).unwrap_or(std::cmp::Ordering::Equal))
+                    .min_by(|a, b| {
+                        (a - mid)
+                            .abs()
+                            .partial_cmp(&(b - mid).abs())
+                            .unwrap_or(std::cmp::Ordering::Equal)
+                    })
                     .unwrap_or(mid)
             }
         }
@@ -243,7 +273,12 @@ impl TrackModel {
 
     /// Time-averaged moving receptances ᾱ(s) (m/N) at offsets s = y_receiver − y_source, both
     /// rails, for excitation ω_F at speed v.
-    pub fn moving_receptance(&self, omega_f: f64, v: f64, offsets_m: &[f64]) -> Result<MovingReceptance, TrackError> {
+    pub fn moving_receptance(
+        &self,
+        omega_f: f64,
+        v: f64,
+        offsets_m: &[f64],
+    ) -> Result<MovingReceptance, TrackError> {
         self.check_speed(v)?;
         moving::moving_receptance(&self.cell, omega_f, v, offsets_m, &self.quad)
     }
@@ -259,7 +294,16 @@ impl TrackModel {
         roughness: &[Vec<C64>],
     ) -> Result<WheelForces, TrackError> {
         self.check_speed(v)?;
-        coupling::couple(&self.cell, v, wheels, omega_f, wheel_receptance, hertz_n_m, roughness, &self.quad)
+        coupling::couple(
+            &self.cell,
+            v,
+            wheels,
+            omega_f,
+            wheel_receptance,
+            hertz_n_m,
+            roughness,
+            &self.quad,
+        )
     }
 
     /// Support forces (Eqs. 15–17) over a window: spectra and time histories.

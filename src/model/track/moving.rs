@@ -132,15 +132,31 @@ pub fn moving_receptance(
         other.push(o / (2.0 * PI));
     }
     if same.iter().chain(&other).any(|z| !z.re.is_finite() || !z.im.is_finite()) {
-        return Err(TrackError::NonFinite { context: "moving receptance", omega: omega_f, beta: 0.0 });
+        return Err(TrackError::NonFinite {
+            context: "moving receptance",
+            omega: omega_f,
+            beta: 0.0,
+        });
     }
-    Ok(MovingReceptance { omega_f, speed: v, offsets_m: offsets.to_vec(), same_rail: same, other_rail: other })
+    Ok(MovingReceptance {
+        omega_f,
+        speed: v,
+        offsets_m: offsets.to_vec(),
+        same_rail: same,
+        other_rail: other,
+    })
 }
 
 /// Diagnostic: n-th parametric harmonic ᾱ_(n) (track-model §3.5) of the single-pad rigid-base
 /// cell (`cell` must have one fastener per period): the wheel's rail displacement at frequency
 /// Ω − 2πnv/L from a unit load at Ω, time-averaged. n = 0 reproduces [`moving_receptance`].
-pub fn moving_harmonic(cell: &Cell, omega_f: f64, v: f64, n: i64, quad: &BetaQuadrature) -> Result<C64, TrackError> {
+pub fn moving_harmonic(
+    cell: &Cell,
+    omega_f: f64,
+    v: f64,
+    n: i64,
+    quad: &BetaQuadrature,
+) -> Result<C64, TrackError> {
     if cell.fastener_y.len() != 1 || cell.slab.is_some() {
         return Err(TrackError::Invalid {
             key: "moving_harmonic".into(),

@@ -160,7 +160,11 @@ impl RailParams {
         positive("rail.bending_stiffness_n_m2", self.bending_stiffness_n_m2, "rail EI")?;
         positive("rail.loss_factor", self.loss_factor, "rail loss factor (needs damping > 0)")?;
         positive("rail.fastener_stiffness_n_m", self.fastener_stiffness_n_m, "fastener stiffness")?;
-        non_negative("rail.fastener_damping_n_s_m", self.fastener_damping_n_s_m, "fastener damping")?;
+        non_negative(
+            "rail.fastener_damping_n_s_m",
+            self.fastener_damping_n_s_m,
+            "fastener damping",
+        )?;
         positive("rail.fastener_spacing_m", self.fastener_spacing_m, "fastener spacing")?;
         positive("rail.rail_half_spacing_m", self.rail_half_spacing_m, "rail lateral position")?;
         Ok(())
@@ -201,7 +205,11 @@ impl SlabParams {
         positive("slab.spring_stiffness_n_m", self.spring_stiffness_n_m, "spring stiffness")?;
         non_negative("slab.spring_damping_n_s_m", self.spring_damping_n_s_m, "spring damping")?;
         positive("slab.spring_spacing_m", self.spring_spacing_m, "spring spacing")?;
-        positive("slab.spring_half_spacing_m", self.spring_half_spacing_m, "spring lateral position")?;
+        positive(
+            "slab.spring_half_spacing_m",
+            self.spring_half_spacing_m,
+            "spring lateral position",
+        )?;
         positive("slab.loss_factor", self.loss_factor, "slab loss factor (needs damping > 0)")?;
         positive("slab.mode_cutoff_hz", self.mode_cutoff_hz, "mode cut-off")?;
         if !(self.poisson_ratio > 0.0 && self.poisson_ratio < 0.5) {
@@ -236,12 +244,16 @@ impl SlabParams {
                     }
                     return Err(TrackError::Invalid {
                         key: "slab.mass_kg_m".into(),
-                        reason: format!("{mass_kg_m} kg/m disagrees with ρ·B·h = {expected:.1} kg/m"),
+                        reason: format!(
+                            "{mass_kg_m} kg/m disagrees with ρ·B·h = {expected:.1} kg/m"
+                        ),
                     });
                 }
             }
         }
-        if self.spring_half_spacing_m > self.width_m / 2.0 || rail.rail_half_spacing_m > self.width_m / 2.0 {
+        if self.spring_half_spacing_m > self.width_m / 2.0
+            || rail.rail_half_spacing_m > self.width_m / 2.0
+        {
             return Err(TrackError::SlabLayout {
                 key: "slab.spring_half_spacing_m".into(),
                 reason: "springs or rails lie outside the slab width".into(),
@@ -256,26 +268,33 @@ impl SlabParams {
                 rail.fastener_spacing_m
             ),
         })?;
-        let ns = integer_ratio(ls, self.spring_spacing_m).ok_or_else(|| TrackError::SlabLayout {
-            key: "slab.length_m".into(),
-            reason: format!(
+        let ns =
+            integer_ratio(ls, self.spring_spacing_m).ok_or_else(|| TrackError::SlabLayout {
+                key: "slab.length_m".into(),
+                reason: format!(
                 "cell length L_s = length + gap = {ls} m is not an integer multiple of the spring \
                  spacing {} m",
                 self.spring_spacing_m
             ),
-        })?;
+            })?;
         let last_f = self.first_fastener_offset_m + (nr as f64 - 1.0) * rail.fastener_spacing_m;
         let last_s = self.first_spring_offset_m + (ns as f64 - 1.0) * self.spring_spacing_m;
         if self.first_fastener_offset_m < 0.0 || last_f > self.length_m + 1e-9 {
             return Err(TrackError::SlabLayout {
                 key: "slab.first_fastener_offset_m".into(),
-                reason: format!("fasteners span {}–{last_f} m, outside the slab 0–{} m", self.first_fastener_offset_m, self.length_m),
+                reason: format!(
+                    "fasteners span {}–{last_f} m, outside the slab 0–{} m",
+                    self.first_fastener_offset_m, self.length_m
+                ),
             });
         }
         if self.first_spring_offset_m < 0.0 || last_s > self.length_m + 1e-9 {
             return Err(TrackError::SlabLayout {
                 key: "slab.first_spring_offset_m".into(),
-                reason: format!("springs span {}–{last_s} m, outside the slab 0–{} m", self.first_spring_offset_m, self.length_m),
+                reason: format!(
+                    "springs span {}–{last_s} m, outside the slab 0–{} m",
+                    self.first_spring_offset_m, self.length_m
+                ),
             });
         }
         Ok((nr, ns))

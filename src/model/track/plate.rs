@@ -81,7 +81,15 @@ pub struct PlateRitz {
 
 impl PlateRitz {
     /// Assemble the Ritz stiffness of a free plate.
-    pub fn new(length: f64, width: f64, d: f64, rho_h: f64, nu: f64, n_along: usize, n_across: usize) -> Self {
+    pub fn new(
+        length: f64,
+        width: f64,
+        d: f64,
+        rho_h: f64,
+        nu: f64,
+        n_along: usize,
+        n_across: usize,
+    ) -> Self {
         let (ny, nx) = (n_along, n_across);
         let (i1y, i2y, i20y) = beam_integrals(ny);
         let (i1x, i2x, i20x) = beam_integrals(nx);
@@ -98,10 +106,23 @@ impl PlateRitz {
                         let b = kk * nx + l;
                         let djl = if j == l { 1.0 } else { 0.0 };
                         let dik = if i == kk { 1.0 } else { 0.0 };
-                        let mut v = cy.powi(4) * i2y[i * ny + kk] * djl + cx.powi(4) * dik * i2x[j * nx + l];
-                        v += nu * cx * cx * cy * cy
-                            * (i20y[kk * ny + i] * i20x[j * nx + l] + i20y[i * ny + kk] * i20x[l * nx + j]);
-                        v += 2.0 * (1.0 - nu) * cx * cx * cy * cy * i1y[i * ny + kk] * i1x[j * nx + l];
+                        let mut v = cy.powi(4) * i2y[i * ny + kk] * djl
+                            + cx.powi(4) * dik * i2x[j * nx + l];
+                        v += nu
+                            * cx
+                            * cx
+                            * cy
+                            * cy
+                            * (i20y[kk * ny + i] * i20x[j * nx + l]
+                                + i20y[i * ny + kk] * i20x[l * nx + j]);
+                        v += 2.0
+                            * (1.0 - nu)
+                            * cx
+                            * cx
+                            * cy
+                            * cy
+                            * i1y[i * ny + kk]
+                            * i1x[j * nx + l];
                         k[a * n + b] = d * jac * v;
                     }
                 }

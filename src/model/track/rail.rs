@@ -59,7 +59,11 @@ impl Rail {
     pub fn free_green(&self, x: f64, omega: f64) -> Result<C64, TrackError> {
         let lam = self.lambda(omega);
         if lam.norm() == 0.0 {
-            return Err(TrackError::NonFinite { context: "free rail Green's function", omega, beta: 0.0 });
+            return Err(TrackError::NonFinite {
+                context: "free rail Green's function",
+                omega,
+                beta: 0.0,
+            });
         }
         let q = lower_roots(lam);
         let mut g = C64::new(0.0, 0.0);
@@ -76,7 +80,6 @@ pub fn lower_roots(lam: C64) -> [C64; 2] {
     let r = C64::from_polar(lam.norm().powf(0.25), lam.arg() / 4.0);
     let cands = [r, r * C64::i(), -r, -r * C64::i()];
     let mut out = [C64::new(0.0, 0.0); 2];
-    let mut k = 0;
     // sort by imaginary part: the two most negative (ties broken towards Re > 0)
     let mut idx = [0usize, 1, 2, 3];
     idx.sort_by(|&a, &b| {
@@ -85,9 +88,8 @@ pub fn lower_roots(lam: C64) -> [C64; 2] {
         let kb = zb.im - 1e-300 * zb.re.signum();
         ka.partial_cmp(&kb).unwrap_or(std::cmp::Ordering::Equal)
     });
-    for &i in idx.iter().take(2) {
+    for (k, &i) in idx.iter().take(2).enumerate() {
         out[k] = cands[i];
-        k += 1;
     }
     out
 }
@@ -150,7 +152,14 @@ pub fn lattice(x: f64, beta: f64, lam: C64, period: f64) -> (C64, C64) {
 /// Poisson form Ĝ_β(x) = (1/L)Σ_{|n|≤N} Ĥ(β + 2πn/L)e^{−i(β+2πn/L)x} (tests only; converges
 /// like N⁻³ for the truncated sum).
 /// `include_zero = false` gives the Poisson form of Ĝ'_β.
-pub fn lattice_poisson(x: f64, beta: f64, lam: C64, period: f64, nterms: i64, include_zero: bool) -> C64 {
+pub fn lattice_poisson(
+    x: f64,
+    beta: f64,
+    lam: C64,
+    period: f64,
+    nterms: i64,
+    include_zero: bool,
+) -> C64 {
     let mut s = C64::new(0.0, 0.0);
     for n in -nterms..=nterms {
         if n == 0 && !include_zero {

@@ -109,7 +109,8 @@ struct Line {
 }
 
 fn lines(forces: &WheelForces, static_loads: &[f64]) -> Vec<Line> {
-    let mut v = vec![Line { omega_f: 0.0, amp: static_loads.iter().map(|p| C64::new(*p, 0.0)).collect() }];
+    let mut v =
+        vec![Line { omega_f: 0.0, amp: static_loads.iter().map(|p| C64::new(*p, 0.0)).collect() }];
     for (wf, f) in forces.omega_f.iter().zip(&forces.forces) {
         v.push(Line { omega_f: *wf, amp: f.clone() });
         v.push(Line { omega_f: -*wf, amp: f.iter().map(|z| z.conj()).collect() });
@@ -126,7 +127,8 @@ pub fn window_points(cell: &Cell, kind: SupportKind, window: &TrackWindow) -> Ve
         SupportKind::Springs => (&cell.spring_y, cell.spring_x),
         SupportKind::Fasteners => (&cell.fastener_y, cell.rail_x),
     };
-    let sides: &[RailSide] = if cell.slab.is_some() { &[RailSide::Left, RailSide::Right] } else { &[RailSide::Left] };
+    let sides: &[RailSide] =
+        if cell.slab.is_some() { &[RailSide::Left, RailSide::Right] } else { &[RailSide::Left] };
     let mut pts = Vec::new();
     for n in n0..=n1 {
         for &side in sides {
@@ -161,18 +163,37 @@ pub fn support_forces(
 ) -> Result<SupportForces, TrackError> {
     let nw = wheels.len();
     if static_loads_n.len() != nw {
-        return Err(TrackError::Dimension { what: "static loads per wheel", expected: nw, got: static_loads_n.len() });
+        return Err(TrackError::Dimension {
+            what: "static loads per wheel",
+            expected: nw,
+            got: static_loads_n.len(),
+        });
     }
     for f in &forces.forces {
         if f.len() != nw {
-            return Err(TrackError::Dimension { what: "wheel forces per line", expected: nw, got: f.len() });
+            return Err(TrackError::Dimension {
+                what: "wheel forces per line",
+                expected: nw,
+                got: f.len(),
+            });
         }
     }
     if opts.kind == SupportKind::Springs && cell.slab.is_none() {
-        return Err(TrackError::Invalid { key: "support.kind".into(), reason: "a rigid base has no springs; use Fasteners".into() });
+        return Err(TrackError::Invalid {
+            key: "support.kind".into(),
+            reason: "a rigid base has no springs; use Fasteners".into(),
+        });
     }
-    if grid.n_time < 2 || grid.n_time % 2 != 0 || !(grid.df_hz > 0.0) {
-        return Err(TrackError::Invalid { key: "grid".into(), reason: "n_time must be even ≥ 2 and df_hz > 0".into() });
+    if grid.n_time < 2
+        || grid.n_time % 2 != 0
+        || grid.df_hz.is_nan()
+        || grid.df_hz <= 0.0
+        || grid.df_hz.is_infinite()
+    {
+        return Err(TrackError::Invalid {
+            key: "grid".into(),
+            reason: "n_time must be even ≥ 2 and df_hz > 0".into(),
+        });
     }
     let points = window_points(cell, opts.kind, window);
     let omegas = grid.omegas();
@@ -227,7 +248,13 @@ pub fn support_forces(
         }
     }
     let histories = spectra.par_iter().map(|s| time_history(s, grid)).collect::<Vec<_>>();
-    Ok(SupportForces { omega: omegas, points, spectra, dt_s: 1.0 / (grid.n_time as f64 * grid.df_hz), histories })
+    Ok(SupportForces {
+        omega: omegas,
+        points,
+        spectra,
+        dt_s: 1.0 / (grid.n_time as f64 * grid.df_hz),
+        histories,
+    })
 }
 
 /// Real time history from the one-sided spectrum X_k = F(2πkΔf), k = 0..N/2 (N·s):
@@ -259,7 +286,9 @@ mod tests {
         let spec: Vec<C64> = grid
             .omegas()
             .iter()
-            .map(|&w| C64::from_polar(s * (2.0 * PI).sqrt() * (-(s * w).powi(2) / 2.0).exp(), -w * t0))
+            .map(|&w| {
+                C64::from_polar(s * (2.0 * PI).sqrt() * (-(s * w).powi(2) / 2.0).exp(), -w * t0)
+            })
             .collect();
         let h = time_history(&spec, &grid);
         let dt = 1.0 / (grid.n_time as f64 * grid.df_hz);
