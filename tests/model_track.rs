@@ -492,3 +492,80 @@ fn parameter_errors_name_the_key() {
         Err(TrackError::AboveCriticalSpeed { .. })
     ));
 }
+
+#[test]
+fn support_forces_window_follows_floquet_mapping_and_zero_roughness_gives_no_dynamic_force() {
+    let model =
+        TrackModel::new(small_slab(TrackParams::floating_slab(&track(), &fst("cfst")), 150.0))
+            .expect("cfst");
+    let v = 15.0;
+    let wheels =
+        [Wheel { y_m: -50.0, side: RailSide::Right }, Wheel { y_m: -47.8, side: RailSide::Right }];
+    // Eq. 14 with zero roughness: no dynamic force
+    let wfs = [2.0 * PI * 4.0];
+    let aw = |w: f64| {
+        Mat::<C64>::from_fn(2, 2, |i, j| {
+            if i == j {
+                C64::new(-1.0 / (850.0 * w * w), 0.0)
+            } else {
+                C64::new(0.0, 0.0)
+            }
+        })
+    };
+    let zero = model
+        .couple(v, &wheels, &wfs, &aw, &[1.2e9, 1.2e9], &[vec![C64::new(0.0, 0.0); 2]])
+        .expect("couple");
+    assert!(zero.forces[0].iter().all(|z| z.norm() == 0.0));
+    let grid = FrequencyGrid { df_hz: 0.25, n_time: 64 };
+    let win = TrackWindow { centre_m: 12.6, half_length_m: 50.0 };
+    let opts = SupportOptions { kind: SupportKind::Springs, beta_cut: 10.0 };
+    let sf =
+        model.support_forces(v, &wheels, &[7e4, 7e4], &zero, &grid, &win, &opts).expect("support");
+    let ls = model.cell().period;
+    assert!(
+        sf.points.iter().any(|p| p.y_m <= 12.6 - 50.0)
+            && sf.points.iter().any(|p| p.y_m >= 12.6 + 50.0 - ls)
+    );
+    // static line only: F_{b,n}(ω) = e^{−iβnL_s}F_{b,0}(ω), β = ω/v
+    let find = |cell: i64, idx: usize| {
+        sf.points
+            .iter()
+            .position(|p| p.cell == cell && p.index == idx && p.side == RailSide::Right)
+            .expect("point")
+    };
+    for idx in [0usize, 10, 20] {
+        let p0 = find(0, idx);
+        for n in [-2i64, 1, 2] {
+            let pn = find(n, idx);
+            for (k, om) in sf.omega.iter().enumerate().skip(1) {
+                let beta = om / v;
+                let want = sf.spectra[p0][k] * C64::new(0.0, -beta * n as f64 * ls).exp();
+                assert!(
+                    (sf.spectra[pn][k] - want).norm()
+                        <= 1e-9 * sf.spectra[p0][k].norm().max(1e-300)
+                );
+            }
+        }
+    }
+    // springs on the loaded (right) side carry more than the far side at ω = 0
+    let right: f64 = sf
+        .points
+        .iter()
+        .zip(&sf.spectra)
+        .filter(|(p, _)| p.cell == 0 && p.side == RailSide::Right)
+        .map(|(_, s)| s[0].re)
+        .sum();
+    let left: f64 = sf
+        .points
+        .iter()
+        .zip(&sf.spectra)
+        .filter(|(p, _)| p.cell == 0 && p.side == RailSide::Left)
+        .map(|(_, s)| s[0].re)
+        .sum();
+    assert!(right > left && (right + left - 2.0 * 7e4 * ls / v).abs() < 1e-6 * right);
+    // histories are real and sum back to the zero-frequency bin: Δt·Σ f(t_n) = F(0)
+    for (h, s) in sf.histories.iter().zip(&sf.spectra).take(5) {
+        let integral: f64 = h.iter().sum::<f64>() * sf.dt_s;
+        assert!((integral - s[0].re).abs() < 1e-9 * s[0].re.abs().max(1.0));
+    }
+}

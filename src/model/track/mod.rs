@@ -21,6 +21,16 @@
 //! inside the cut); memory is N_points·N_time complex + real values (≈ 200 springs × 4096 samples
 //! × 24 B ≈ 20 MB for a 100 m window). All sweeps are rayon-parallel over β or ω_k and
 //! deterministic (results are collected in order).
+//!
+//! Measured (dev/test profile, where faer's generic LU is instantiated at opt-level 0 in this
+//! crate, so these are pessimistic): CFST default cell n_c = 160 (N_m = 74 modes below 800 Hz),
+//! one solve ≈ 27 ms, one ᾱ sweep (2154 β nodes) ≈ 55 s on 2 shared cores. In release the LU
+//! is ≈ 1–2 ms, i.e. ≈ 2 s per ω_F for Eq. 14: the 30 s target for the six-car passage is not yet
+//! met. Planned reductions: (i) evaluate ᾱ on the support-force grid β = (ω_k − ω_F)/v so that one
+//! set of cell solves serves both Eq. 14 and Eqs. 15–17; (ii) condense the slab once per ω (the
+//! slab block depends on ω only, the rail block on (ω, β)); (iii) coarser/adaptive β panels with
+//! a convergence check; (iv) fewer slab modes (the double-beam test shows the local slab
+//! flexibility needs ≈ 40 Legendre terms per 50 m for 0.6 %).
 
 pub mod cell;
 pub mod coupling;
