@@ -569,3 +569,33 @@ fn support_forces_window_follows_floquet_mapping_and_zero_roughness_gives_no_dyn
         assert!((integral - s[0].re).abs() < 1e-9 * s[0].re.abs().max(1.0));
     }
 }
+
+#[test]
+fn vanishing_springs_give_an_error_value_not_nan_and_results_are_deterministic() {
+    let mut p = small_slab(TrackParams::floating_slab(&track(), &fst("cfst")), 100.0);
+    if let Support::FloatingSlab(s) = &mut p.support {
+        s.spring_stiffness_n_m = 1e-9;
+        s.spring_damping_n_s_m = 0.0;
+    }
+    let m = TrackModel::new(p).expect("model");
+    match m.cell_response(0.0, 0.0) {
+        Err(TrackError::Singular { .. }) | Err(TrackError::NonFinite { .. }) => {}
+        Ok(r) => {
+            panic!("expected an error for a free slab at ω = 0, got {:?}", r.spring_loaded.first())
+        }
+        Err(e) => panic!("unexpected error {e}"),
+    }
+    // bit-identical across thread counts
+    let rigid = TrackModel::new(TrackParams::rigid_base(&track())).expect("rigid");
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        pool.install(|| {
+            rigid.moving_receptance(2.0 * PI * 33.0, 15.0, &[0.0, 2.2, -2.2]).expect("ᾱ")
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    for (x, y) in a.same_rail.iter().zip(&b.same_rail) {
+        assert_eq!(x.re.to_bits(), y.re.to_bits());
+        assert_eq!(x.im.to_bits(), y.im.to_bits());
+    }
+}
