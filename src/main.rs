@@ -4,8 +4,9 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use metrovib::app::{analyze, replay};
+use metrovib::app::{analyze, predict, replay};
 use metrovib::config::{AnalysisMethod, Site};
+use metrovib::model::passage::{PassageOptions, TrackVariant};
 use metrovib::report::{html, table};
 use metrovib::sample::Axis;
 use metrovib::source::accel_unit::AccelUnit;
@@ -90,6 +91,9 @@ enum Command {
         #[arg(default_value = DEFAULT_SITE)]
         site: PathBuf,
     },
+    /// Predict with the physics model of the reference paper.
+    #[command(subcommand)]
+    Predict(PredictCommand),
     /// List the criteria catalogue (ids usable in site.toml).
     #[command(after_help = "Example:\n  metrovib criteria")]
     Criteria,
@@ -134,6 +138,53 @@ enum ImportCommand {
         #[arg(long, default_value = "zstd")]
         compression: String,
     },
+}
+
+#[derive(Subcommand)]
+enum PredictCommand {
+    /// Train–floating-slab-track model: FST natural frequency, receptances, wheel–rail forces,
+    /// support-force time histories and 1/3-octave levels, insertion loss of CFST and SFST.
+    #[command(
+        after_help = "Examples:\n  metrovib predict track --track cfst --json out/track.json --report out/track.html\n  \
+                            metrovib predict track --track sfst --speed 20 --lines-per-band 2 --receptance-freqs 10,50,100"
+    )]
+    Track {
+        #[arg(long, default_value = DEFAULT_SITE)]
+        site: PathBuf,
+        /// ordinary, cfst or sfst (the three are always computed for the insertion loss; this
+        /// one is shown in detail).
+        #[arg(long, value_enum, default_value = "cfst")]
+        track: TrackArg,
+        /// Train speed, m/s (default: the site's, 54 km/h).
+        #[arg(long)]
+        speed: Option<f64>,
+        /// Excitation lines per 1/3-octave band (cost grows linearly).
+        #[arg(long, default_value_t = 1)]
+        lines_per_band: usize,
+        /// Lowest band, nominal Hz.
+        #[arg(long, default_value_t = 1.0)]
+        band_lo: f64,
+        /// Highest band, nominal Hz.
+        #[arg(long, default_value_t = 100.0)]
+        band_hi: f64,
+        /// Half length of the support window around the receiver, m.
+        #[arg(long, default_value_t = 50.0)]
+        window_half_length: f64,
+        /// Frequencies (Hz) of the reported point and moving receptances.
+        #[arg(long, value_delimiter = ',', default_value = "10,31.5,63")]
+        receptance_freqs: Vec<f64>,
+        #[arg(long)]
+        json: Option<PathBuf>,
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TrackArg {
+    Ordinary,
+    Cfst,
+    Sfst,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -279,6 +330,65 @@ fn run(cli: Cli) -> Result<()> {
                 txt += &format!("  warning: {}: {}\n", w.path, w.message);
             }
             stdout_write(&txt)?;
+        }
+        Command::Predict(PredictCommand::Track {
+            site,
+            track,
+            speed,
+            lines_per_band,
+            band_lo,
+            band_hi,
+            window_half_length,
+            receptance_freqs,
+            json,
+            report,
+        }) => {
+            let track = match track {
+                TrackArg::Ordinary => TrackVariant::Ordinary,
+                TrackArg::Cfst => TrackVariant::Fst("cfst"),
+                TrackArg::Sfst => TrackVariant::Fst("sfst"),
+            };
+            let passage = PassageOptions {
+                speed_m_s: speed,
+                band_lo_hz: band_lo,
+                band_hi_hz: band_hi,
+                lines_per_band,
+                window_half_length_m: window_half_length,
+                ..PassageOptions::default()
+            };
+            let (doc, html) = predict::run(&predict::PredictOptions {
+                site,
+                track,
+                passage,
+                receptance_freqs_hz: receptance_freqs,
+            })?;
+            let mut txt = format!(
+                "track {} at {:.2} m/s: natural frequency {}\n  band (Hz)  total force ordinary/cfst/sfst (dB re 1 N)  IL cfst  IL sfst\n",
+                doc.track,
+                doc.speed_m_s,
+                doc.natural_frequency_hz.map_or("-".to_string(), |f| format!("{f:.2} Hz"))
+            );
+            for (i, il) in doc.insertion_loss_bands.iter().enumerate() {
+                let l = |k: usize| doc.variants[k].total_force_bands[i].level_db;
+                txt += &format!(
+                    "  {:>8} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1}\n",
+                    il.nominal_hz,
+                    l(0),
+                    l(1),
+                    l(2),
+                    il.cfst_db,
+                    il.sfst_db
+                );
+            }
+            stdout_write(&txt)?;
+            if let Some(p) = json {
+                write_file(&p, &serde_json::to_string_pretty(&doc)?)?;
+                eprintln!("wrote {}", p.display());
+            }
+            if let Some(p) = report {
+                write_file(&p, &html)?;
+                eprintln!("wrote {}", p.display());
+            }
         }
         Command::Criteria => {
             let mut txt = String::new();

@@ -325,3 +325,56 @@ fn missing_file_is_a_clear_error() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no/such/file.mcap"), "{err}");
 }
+
+#[test]
+fn predict_track_json_has_the_documented_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("track.json");
+    let html = dir.path().join("track.html");
+    let out = ok(&[
+        "predict",
+        "track",
+        "--track",
+        "sfst",
+        "--band-lo",
+        "8",
+        "--band-hi",
+        "10",
+        "--window-half-length",
+        "8",
+        "--receptance-freqs",
+        "10,50",
+        "--json",
+        json.to_str().unwrap(),
+        "--report",
+        html.to_str().unwrap(),
+    ]);
+    assert!(out.contains("track sfst"), "{out}");
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(doc["schema"], "metrovib.predict-track/1");
+    let f0 = doc["natural_frequency_hz"].as_f64().unwrap();
+    assert!((f0 / 7.57 - 1.0).abs() < 0.02, "{f0}");
+    let rec = doc["receptance"].as_array().unwrap();
+    assert_eq!(rec.len(), 4);
+    for r in rec {
+        for k in ["freq_hz", "kind", "offset_m", "re", "im"] {
+            assert!(!r[k].is_null(), "{k} missing in {r}");
+        }
+        // A passive track: the imaginary part of a point or moving receptance at the load is
+        // negative under e^{+iωt} (energy flows into the track).
+        assert!(r["im"].as_f64().unwrap() < 0.0, "{r}");
+    }
+    assert_eq!(rec[0]["kind"], "point");
+    assert_eq!(rec[1]["kind"], "moving");
+    let bands = doc["support_force_bands"].as_array().unwrap();
+    assert_eq!(bands.len(), 2);
+    assert!(bands
+        .iter()
+        .all(|b| b["nominal_hz"].is_f64() && b["level_db"].as_f64().unwrap().is_finite()));
+    let il = doc["insertion_loss_bands"].as_array().unwrap();
+    assert_eq!(il.len(), 2);
+    assert!(il.iter().all(|b| b["cfst_db"].is_f64() && b["sfst_db"].is_f64()));
+    assert!(doc["time_history"]["force_n"].as_array().unwrap().len() > 100);
+    let h = std::fs::read_to_string(&html).unwrap();
+    assert_eq!(h.matches("<svg").count(), 4);
+}

@@ -5,6 +5,7 @@
 pub mod analyze;
 pub mod combine;
 pub mod convert;
+pub mod predict;
 pub mod read;
 pub mod replay;
 pub mod segments;

@@ -15,6 +15,7 @@
 //!   moving receptances, wheel–rail coupling (Eq. 14) and support forces (Eqs. 15–17).
 
 pub mod irregularity;
+pub mod passage;
 pub mod track;
 pub mod vehicle;
 

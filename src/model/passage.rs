@@ -1,0 +1,304 @@
+//! One train passage through the coupled model: the six-car train (`vehicle`), the track
+//! irregularity (`irregularity`) and the track (`track`) composed into wheel–rail forces
+//! (Eq. 14) and support forces (Eqs. 15–17), plus their 1/3-octave band levels.
+//!
+//! Owns the choice of excitation lines: per 1/3-octave band of the requested range,
+//! `lines_per_band` irregularity components at the band's wavelengths (λ = v/f), each with the
+//! amplitude √(2S(Ω)ΔΩ) of its share of the band, so every band is represented however coarse
+//! the line count (a single linear Ω grid would starve the low bands). Band b's phases use the
+//! seed `seed + b`, so adding bands does not change the others. Pure and deterministic.
+//!
+//! Band levels of the support forces are the energetic mean over the reported supports of the
+//! mean-square force in the band over the record (period T = 1/Δf), in dB re 1 N:
+//! ⟨f²⟩_band = 2·Σ_{k ∈ band} |Δf·X_k|² (one-sided Fourier-series power).
+
+use super::irregularity::{
+    Components, FraVertical, IrregularityError, PhaseModel, Rail, SynthesisBand, SynthesisSettings,
+    Wheel as IrrWheel,
+};
+use super::track::{
+    FrequencyGrid, RailSide, SupportForces, SupportKind, SupportOptions, TrackError, TrackModel,
+    TrackParams, TrackWindow, Wheel, WheelForces,
+};
+use super::vehicle::{self, TrainModel, VehicleError};
+use super::C64;
+use crate::config::ModelSite;
+use crate::dsp::octave::Band;
+use faer::Mat;
+use std::f64::consts::PI;
+
+/// Errors of a passage: the stage that failed, with its own error.
+#[derive(Debug, thiserror::Error)]
+pub enum PassageError {
+    #[error("track: {0}")]
+    Track(#[from] TrackError),
+    #[error("vehicle: {0}")]
+    Vehicle(#[from] VehicleError),
+    #[error("irregularity: {0}")]
+    Irregularity(#[from] IrregularityError),
+    #[error("{key}: {reason}")]
+    Invalid { key: &'static str, reason: String },
+}
+
+/// Which track the passage runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrackVariant {
+    /// Ordinary track as the paper models it: the slab on springs 10⁴ × stiffer than the
+    /// fasteners (the CFST geometry); support forces are the fastener forces.
+    Ordinary,
+    /// A floating slab variant by its `model.fst[].id` (`cfst`, `sfst`); support forces are the
+    /// steel-spring forces.
+    Fst(&'static str),
+}
+
+impl TrackVariant {
+    pub fn name(self) -> &'static str {
+        match self {
+            TrackVariant::Ordinary => "ordinary",
+            TrackVariant::Fst(id) => id,
+        }
+    }
+}
+
+/// Settings of a passage. Defaults: 1–100 Hz (the paper's range), 2 lines per band, a 100 m
+/// window centred on the receiver (the paper's ground model), Δf = 1/32 Hz (a 32 s record
+/// covers the 114 m train plus the window at 15 m/s), β cut 2 rad/m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassageOptions {
+    /// Train speed, m/s (None: the site's).
+    pub speed_m_s: Option<f64>,
+    /// Nominal band range of the excitation, Hz.
+    pub band_lo_hz: f64,
+    pub band_hi_hz: f64,
+    pub lines_per_band: usize,
+    /// Half length of the support window, m.
+    pub window_half_length_m: f64,
+    pub df_hz: f64,
+    /// Floquet wavenumbers above this are dropped from the support forces, rad/m.
+    pub beta_cut_rad_m: f64,
+    /// Seed of the phases (None: the site's).
+    pub seed: Option<u64>,
+}
+
+impl Default for PassageOptions {
+    fn default() -> Self {
+        PassageOptions {
+            speed_m_s: None,
+            band_lo_hz: 1.0,
+            band_hi_hz: 100.0,
+            lines_per_band: 2,
+            window_half_length_m: 50.0,
+            df_hz: 1.0 / 32.0,
+            beta_cut_rad_m: 2.0,
+            seed: None,
+        }
+    }
+}
+
+/// The result of a passage.
+#[derive(Debug, Clone)]
+pub struct Passage {
+    pub variant: TrackVariant,
+    pub speed_m_s: f64,
+    /// Slab-on-springs natural frequency (None for ordinary track), Hz.
+    pub natural_frequency_hz: Option<f64>,
+    /// Wheel positions at t = 0 (m) and rails, in force order.
+    pub wheels: Vec<Wheel>,
+    /// Excitation lines and the wheel–rail force amplitudes, N.
+    pub wheel_forces: WheelForces,
+    /// Irregularity amplitude per line (wheel 0), m, for plots.
+    pub roughness_m: Vec<f64>,
+    pub support: SupportForces,
+    /// Support-force band levels, dB re 1 N, per band of the excitation range: the energetic
+    /// mean over the supports in the window.
+    pub support_force_bands: Vec<(Band, f64)>,
+    /// Band levels of the total force the supports in the window pass to the base (the
+    /// coherent sum of their spectra), dB re 1 N: comparable between ordinary track (fasteners)
+    /// and FST (springs), hence the basis of the insertion loss.
+    pub total_force_bands: Vec<(Band, f64)>,
+}
+
+fn side(s: vehicle::RailSide) -> (RailSide, Rail) {
+    match s {
+        vehicle::RailSide::Left => (RailSide::Left, Rail::Left),
+        vehicle::RailSide::Right => (RailSide::Right, Rail::Right),
+    }
+}
+
+/// Builds the track model of a variant.
+pub fn track_model(site: &ModelSite, variant: TrackVariant) -> Result<TrackModel, PassageError> {
+    let cfst = site.fst_variant("cfst").or(site.fst.first()).ok_or(PassageError::Invalid {
+        key: "model.fst",
+        reason: "no floating slab variant configured (ordinary track uses its geometry)".into(),
+    })?;
+    let params = match variant {
+        TrackVariant::Ordinary => TrackParams::ordinary(&site.track, cfst),
+        TrackVariant::Fst(id) => {
+            let v = site.fst_variant(id).ok_or(PassageError::Invalid {
+                key: "model.fst",
+                reason: format!("no variant with id {id:?}"),
+            })?;
+            TrackParams::floating_slab(&site.track, v)
+        }
+    };
+    Ok(TrackModel::new(params)?)
+}
+
+/// Simulates one passage.
+pub fn simulate(
+    site: &ModelSite,
+    variant: TrackVariant,
+    opts: &PassageOptions,
+) -> Result<Passage, PassageError> {
+    let v = opts.speed_m_s.unwrap_or_else(|| site.train.speed_m_s());
+    let track = track_model(site, variant)?;
+    let train = TrainModel::from_config(&site.train, &site.track)?;
+    let coords = train.wheels();
+    // The train's leading wheel starts one window half-length (plus a car) before the receiver
+    // at y = 0, so the whole passage lies inside the record.
+    let y_start = -opts.window_half_length_m - 20.0;
+    let wheels: Vec<Wheel> =
+        coords.iter().map(|c| Wheel { y_m: c.y_m + y_start, side: side(c.side).0 }).collect();
+    let irr_wheels: Vec<IrrWheel> =
+        coords.iter().map(|c| IrrWheel { rail: side(c.side).1, y0_m: c.y_m + y_start }).collect();
+    let settings = SynthesisSettings::try_from(&site.irregularity)?;
+    let seed = opts.seed.unwrap_or(settings.seed);
+    let (n_lo, n_hi) = crate::dsp::octave::band_range(opts.band_lo_hz, opts.band_hi_hz).ok_or(
+        PassageError::Invalid {
+            key: "band range",
+            reason: format!("{}–{} Hz are not nominal bands", opts.band_lo_hz, opts.band_hi_hz),
+        },
+    )?;
+    if opts.lines_per_band == 0 {
+        return Err(PassageError::Invalid {
+            key: "lines_per_band", reason: "must be ≥ 1".into()
+        });
+    }
+    let (omega_f, roughness, rough0) = excitation_lines(
+        &settings.spectrum,
+        settings.phase_model,
+        &irr_wheels,
+        v,
+        n_lo,
+        n_hi,
+        opts,
+        seed,
+    )?;
+    // Vehicle receptances at every line, computed up front so errors propagate.
+    let recs: Vec<Mat<C64>> =
+        omega_f.iter().map(|&w| train.wheel_receptance(w)).collect::<Result<_, _>>()?;
+    let lookup = |w: f64| -> Mat<C64> {
+        let i = omega_f
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - w).abs().total_cmp(&(b.1 - w).abs()))
+            .map_or(0, |(i, _)| i);
+        recs[i].clone()
+    };
+    let loads = train.static_wheel_loads_n(vehicle::GRAVITY_M_S2)?;
+    let hertz: Vec<f64> = loads
+        .iter()
+        .map(|p| vehicle::hertz_stiffness(*p, vehicle::PAPER_CONTACT_CONSTANT_M_N23))
+        .collect();
+    let wheel_forces = track.couple(v, &wheels, &omega_f, &lookup, &hertz, &roughness)?;
+    let f_hi = Band::new(n_hi).upper_hz + v * opts.beta_cut_rad_m / (2.0 * PI);
+    let grid = FrequencyGrid::covering(f_hi, opts.df_hz);
+    let window = TrackWindow { centre_m: 0.0, half_length_m: opts.window_half_length_m };
+    let kind = match variant {
+        TrackVariant::Ordinary => SupportKind::Fasteners,
+        TrackVariant::Fst(_) => SupportKind::Springs,
+    };
+    let sopts = SupportOptions { kind, beta_cut: opts.beta_cut_rad_m };
+    let support =
+        track.support_forces(v, &wheels, &loads, &wheel_forces, &grid, &window, &sopts)?;
+    let support_force_bands = band_levels(&support, opts.df_hz, n_lo, n_hi);
+    let total = total_spectrum(&support);
+    let total_force_bands = band_levels_of(&[total], &support.omega, opts.df_hz, n_lo, n_hi);
+    Ok(Passage {
+        variant,
+        speed_m_s: v,
+        natural_frequency_hz: match variant {
+            TrackVariant::Ordinary => None,
+            TrackVariant::Fst(_) => track.natural_frequency_hz()?,
+        },
+        total_force_bands,
+        wheels,
+        wheel_forces,
+        roughness_m: rough0,
+        support,
+        support_force_bands,
+    })
+}
+
+/// Excitation lines: ω_F per line, roughness amplitudes per line and wheel, and |r| at wheel 0.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn excitation_lines(
+    spectrum: &FraVertical,
+    phase_model: PhaseModel,
+    wheels: &[IrrWheel],
+    v: f64,
+    n_lo: i32,
+    n_hi: i32,
+    opts: &PassageOptions,
+    seed: u64,
+) -> Result<(Vec<f64>, Vec<Vec<C64>>, Vec<f64>), PassageError> {
+    let mut omega_f = Vec::new();
+    let mut rough = Vec::new();
+    let mut rough0 = Vec::new();
+    for n in n_lo..=n_hi {
+        let b = Band::new(n);
+        let sb = SynthesisBand::for_frequencies(b.lower_hz, b.upper_hz, v, opts.lines_per_band)?;
+        let comps = Components::new(spectrum, &sb);
+        let profiles = comps.wheel_profiles(wheels, phase_model, seed.wrapping_add(n as u64));
+        for f in 0..comps.len() {
+            omega_f.push(profiles.excitation_rad_s(f, v)?);
+            let amps = profiles.amplitudes(f)?;
+            rough0.push(amps.first().map_or(0.0, |a| a.norm()));
+            rough.push(amps);
+        }
+    }
+    Ok((omega_f, rough, rough0))
+}
+
+/// Energetic mean over supports of the band mean-square force, dB re 1 N.
+pub fn band_levels(s: &SupportForces, df_hz: f64, n_lo: i32, n_hi: i32) -> Vec<(Band, f64)> {
+    band_levels_of(&s.spectra, &s.omega, df_hz, n_lo, n_hi)
+}
+
+/// The coherent sum of all support spectra (the total force on the base), N·s.
+pub fn total_spectrum(s: &SupportForces) -> Vec<C64> {
+    let mut t = vec![C64::new(0.0, 0.0); s.omega.len()];
+    for spec in &s.spectra {
+        for (a, b) in t.iter_mut().zip(spec) {
+            *a += b;
+        }
+    }
+    t
+}
+
+/// Energetic mean over `spectra` (on the grid `omega`, rad/s) of the band mean square
+/// 2·Σ|Δf·X_k|², dB re 1 N.
+pub fn band_levels_of(
+    spectra: &[Vec<C64>],
+    omega: &[f64],
+    df_hz: f64,
+    n_lo: i32,
+    n_hi: i32,
+) -> Vec<(Band, f64)> {
+    (n_lo..=n_hi)
+        .map(|n| {
+            let b = Band::new(n);
+            let mut total = 0.0;
+            for spec in spectra {
+                for (x, w) in spec.iter().zip(omega) {
+                    let f = w / (2.0 * PI);
+                    if f > b.lower_hz && f <= b.upper_hz {
+                        total += 2.0 * (x * df_hz).norm_sqr();
+                    }
+                }
+            }
+            let ms = total / spectra.len().max(1) as f64;
+            (b, 10.0 * ms.max(1e-30).log10())
+        })
+        .collect()
+}
