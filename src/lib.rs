@@ -39,7 +39,12 @@
 //!   report with SVG plots.
 //! - `model` (pure): `irregularity` (FRA/German/measured spectra, temporal PSD, seeded
 //!   synthesis, Eqs. 8–9), `vehicle` (17-DOF car, 48-wheel train receptance, Hertz), `track`
-//!   (rails, slab, Floquet cell, coupling, support forces).
+//!   (rails, slab, Floquet cell, coupling, support forces), `passage` (the three composed into
+//!   one train passage: wheel–rail forces, support forces, band levels).
+//!   Support-force representation for the ground model: per-support spectra (and time
+//!   histories) over a window centred on the receiver, on the grid ω_k = 2πkΔf; the compact
+//!   per-(ω, β) cell-0 solve (`TrackModel::cell_response`, any cell n by e^{−iβnL_s}, Eq. 16)
+//!   is exposed for consumers that integrate over β themselves.
 //! - `app` (binary-side wiring, `anyhow` allowed): `replay`, `analyze`, `import`.
 //!
 //! # Invariants
