@@ -19,6 +19,9 @@
 //! `cargo test --all-targets` each bench runs once on a 3-minute recording;
 //! `METROVIB_BENCH_HOURS` overrides the length in both modes.
 
+mod common;
+
+use common::{hours, signal};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode, Throughput};
 use metrovib::dsp::octave::bands;
 use metrovib::dsp::parallel::{pipeline_triaxial, TriaxialParallel};
@@ -29,7 +32,6 @@ use metrovib::source::mcap_write::{
     CompressionChoice, RecordingWriter, SensorConstants, WriterOptions,
 };
 use metrovib::units::TimestampNs;
-use rand::{Rng, SeedableRng};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
@@ -37,32 +39,6 @@ use std::time::Duration;
 const FS: f64 = 1024.0;
 const BLOCK: usize = 1024;
 const WINDOW_S: f64 = 16.0;
-
-fn hours() -> f64 {
-    if let Some(h) = std::env::var("METROVIB_BENCH_HOURS").ok().and_then(|s| s.parse().ok()) {
-        return h;
-    }
-    if std::env::args().any(|a| a == "--bench") {
-        1.0
-    } else {
-        0.05
-    }
-}
-
-/// Standard normal f32 samples (Box–Muller on a seeded ChaCha8).
-fn normal(r: &mut impl Rng, n: usize) -> Vec<f32> {
-    let mut out = Vec::with_capacity(n + 1);
-    while out.len() < n {
-        let u1: f64 = 1.0 - r.gen::<f64>();
-        let u2: f64 = r.gen();
-        let rad = (-2.0 * u1.ln()).sqrt();
-        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
-        out.push((rad * c) as f32);
-        out.push((rad * s) as f32);
-    }
-    out.truncate(n);
-    out
-}
 
 fn write_recording(path: &Path, x: &[Vec<f32>; 3], compression: CompressionChoice) {
     let opts = WriterOptions { compression, ..Default::default() };
@@ -132,8 +108,7 @@ fn decode_all(path: &Path) -> [Vec<f32>; 3] {
 
 fn e2e(c: &mut Criterion) {
     let n = (hours() * 3600.0 * FS) as usize;
-    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(42);
-    let x = [normal(&mut r, n), normal(&mut r, n), normal(&mut r, n)];
+    let x = signal(n);
     let dir = tempfile::tempdir().expect("temp dir");
     let bl = bands(0, 24);
 
