@@ -378,3 +378,11 @@ fn predict_track_json_has_the_documented_fields() {
     let h = std::fs::read_to_string(&html).unwrap();
     assert_eq!(h.matches("<svg").count(), 4);
 }
+
+#[test]
+fn predict_track_rejects_a_speed_above_the_critical_speed() {
+    let out = run(&["predict", "track", "--speed", "400", "--band-lo", "10", "--band-hi", "10"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("critical") && err.contains("400"), "{err}");
+}

@@ -120,6 +120,17 @@ pub fn run(opts: &PredictOptions) -> Result<(PredictTrackDoc, String)> {
     let site =
         Site::load(&opts.site).with_context(|| format!("loading site {}", opts.site.display()))?;
     let variants = [TrackVariant::Ordinary, TrackVariant::Fst("cfst"), TrackVariant::Fst("sfst")];
+    // Check every variant's critical speed before any expensive run, so bad input fails fast.
+    let speed = opts.passage.speed_m_s.unwrap_or_else(|| site.model.train.speed_m_s());
+    for v in variants {
+        let (vc, which) = track_model(&site.model, v)?.critical_speed();
+        if speed >= vc {
+            anyhow::bail!(
+                "--speed {speed} m/s is above the critical speed {vc:.1} m/s of the {} track ({which})",
+                v.name()
+            );
+        }
+    }
     let mut runs = Vec::new();
     for v in variants {
         runs.push(
