@@ -28,7 +28,8 @@ const DEFAULT_SITE: &str = "calibration/tianjin-line3";
     after_help = "Examples:\n  metrovib replay recordings/munich-bridge.mcap --report out/report.html --json out/replay.json\n  \
                   metrovib analyze recordings/munich-bridge.mcap --json\n  \
                   metrovib import csv export.csv.zip --out rec.mcap --sensor acc01\n  \
-                  metrovib check-site calibration/tianjin-line3\n  metrovib criteria"
+                  metrovib check-site calibration/tianjin-line3\n  metrovib criteria\n  \
+                  metrovib predict track --track sfst --report out/track.html"
 )]
 struct Cli {
     #[command(subcommand)]
