@@ -16,6 +16,7 @@
 
 pub mod irregularity;
 pub mod passage;
+pub mod source_term;
 pub mod track;
 pub mod vehicle;
 

@@ -78,6 +78,11 @@ pub struct PassageOptions {
     pub beta_cut_rad_m: f64,
     /// Seed of the phases (None: the site's).
     pub seed: Option<u64>,
+    /// Include the static axle loads (the ω_F = 0 moving load) in the support forces. Off for
+    /// the dynamic-only source term, which must scale with the irregularity.
+    pub include_static_loads: bool,
+    /// Override of the FRA safety factor k (None: the site's), e.g. to scale the irregularity.
+    pub fra_k: Option<f64>,
 }
 
 impl Default for PassageOptions {
@@ -91,6 +96,8 @@ impl Default for PassageOptions {
             df_hz: 1.0 / 32.0,
             beta_cut_rad_m: 2.0,
             seed: None,
+            include_static_loads: true,
+            fra_k: None,
         }
     }
 }
@@ -161,6 +168,7 @@ pub fn simulate(
         coords.iter().map(|c| Wheel { y_m: c.y_m + y_start, side: side(c.side).0 }).collect();
     let irr_wheels: Vec<IrrWheel> =
         coords.iter().map(|c| IrrWheel { rail: side(c.side).1, y0_m: c.y_m + y_start }).collect();
+    let spectrum = site_spectrum(site, opts)?;
     let settings = SynthesisSettings::try_from(&site.irregularity)?;
     let seed = opts.seed.unwrap_or(settings.seed);
     let (n_lo, n_hi) = crate::dsp::octave::band_range(opts.band_lo_hz, opts.band_hi_hz).ok_or(
@@ -174,16 +182,8 @@ pub fn simulate(
             key: "lines_per_band", reason: "must be ≥ 1".into()
         });
     }
-    let (omega_f, roughness, rough0) = excitation_lines(
-        &settings.spectrum,
-        settings.phase_model,
-        &irr_wheels,
-        v,
-        n_lo,
-        n_hi,
-        opts,
-        seed,
-    )?;
+    let (omega_f, roughness, rough0) =
+        excitation_lines(&spectrum, settings.phase_model, &irr_wheels, v, n_lo, n_hi, opts, seed)?;
     // Vehicle receptances at every line, computed up front so errors propagate.
     let recs: Vec<Mat<C64>> =
         omega_f.iter().map(|&w| train.wheel_receptance(w)).collect::<Result<_, _>>()?;
@@ -227,6 +227,15 @@ pub fn simulate(
         roughness_m: rough0,
         support,
         support_force_bands,
+    })
+}
+
+/// The site's irregularity spectrum, with the FRA k overridden if asked.
+pub fn site_spectrum(site: &ModelSite, opts: &PassageOptions) -> Result<FraVertical, PassageError> {
+    let s = SynthesisSettings::try_from(&site.irregularity)?.spectrum;
+    Ok(match opts.fra_k {
+        Some(k) => s.with_k(k)?,
+        None => s,
     })
 }
 
