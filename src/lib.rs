@@ -40,7 +40,8 @@
 //! - `model` (pure): `irregularity` (FRA/German/measured spectra, temporal PSD, seeded
 //!   synthesis, Eqs. 8–9), `vehicle` (17-DOF car, 48-wheel train receptance, Hertz), `track`
 //!   (rails, slab, Floquet cell, coupling, support forces), `passage` (the three composed into
-//!   one train passage: wheel–rail forces, support forces, band levels).
+//!   one train passage: wheel–rail forces, support forces, band levels), `source_term` (the
+//!   band-wise transfer from irregularity level to support-force level, for calibration).
 //!   Support-force representation for the ground model: per-support spectra (and time
 //!   histories) over a window centred on the receiver, on the grid ω_k = 2πkΔf; the compact
 //!   per-(ω, β) cell-0 solve (`TrackModel::cell_response`, any cell n by e^{−iβnL_s}, Eq. 16)
