@@ -12,14 +12,13 @@ Usage: pip install acoustic-toolbox; python3 tests/bench/acoustics_third_octaves
        [--hours 1.0] [--repeat 1] [--window 16]
 Prints samples per second (3 axes x samples / wall time) of the best repeat. Single-threaded.
 """
-import argparse
 import os
-import time
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from acoustic_toolbox.signal import third_octaves  # noqa: E402
+from numpy_welch import best_time, peer_args, test_signal  # noqa: E402 (same directory)
 
 CENTRES = np.array([10.0 ** (n / 10.0) for n in range(0, 25)])
 
@@ -42,20 +41,11 @@ def analyse(x, fs, seg_s, overlap=0.5):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--hours", type=float, default=1.0)
-    ap.add_argument("--repeat", type=int, default=1)
-    ap.add_argument("--window", type=float, default=16.0, help="Welch window, s")
-    a = ap.parse_args()
+    a = peer_args(1)
     fs = 1024.0
-    n = int(a.hours * 3600 * fs)
-    rng = np.random.default_rng(42)
-    x = rng.standard_normal((3, n)).astype(np.float32)
-    best = float("inf")
-    for _ in range(a.repeat):
-        t0 = time.perf_counter()
-        bands = analyse(x, fs, a.window)
-        best = min(best, time.perf_counter() - t0)
+    x = test_signal(a.hours, fs)
+    n = x.shape[1]
+    best, bands = best_time(a.repeat, lambda: analyse(x, fs, a.window))
     print(f"acoustic-toolbox third_octaves: {3 * n / best / 1e6:.2f} million samples/s "
           f"({a.hours} h triaxial at 1024 Hz, {a.window:g} s Welch windows, best of {a.repeat}: {best:.2f} s); "
           f"band sum check {bands.sum():.4f}")

@@ -49,22 +49,38 @@ def analyse(x, fs, seg_s=16.0, overlap=0.5, w=None):
     return np.array(out)
 
 
-def main():
+def peer_args(default_repeat):
+    """The command line shared by the peer scripts: --hours, --repeat, --window."""
     ap = argparse.ArgumentParser()
     ap.add_argument("--hours", type=float, default=1.0)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=default_repeat)
     ap.add_argument("--window", type=float, default=16.0, help="Welch window, s")
-    a = ap.parse_args()
-    fs = 1024.0
-    n = int(a.hours * 3600 * fs)
+    return ap.parse_args()
+
+
+def test_signal(hours, fs=1024.0):
+    """The benches' signal: triaxial standard normal, seed 42, float32."""
     rng = np.random.default_rng(42)
-    x = rng.standard_normal((3, n)).astype(np.float32)
-    w = band_weights(fs, int(a.window * fs))
-    best = float("inf")
-    for _ in range(a.repeat):
+    return rng.standard_normal((3, int(hours * 3600 * fs))).astype(np.float32)
+
+
+def best_time(repeat, fn):
+    """Best wall time of `repeat` calls of fn(), and the last result."""
+    best, out = float("inf"), None
+    for _ in range(repeat):
         t0 = time.perf_counter()
-        bands = analyse(x, fs, seg_s=a.window, w=w)
+        out = fn()
         best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def main():
+    a = peer_args(3)
+    fs = 1024.0
+    x = test_signal(a.hours, fs)
+    n = x.shape[1]
+    w = band_weights(fs, int(a.window * fs))
+    best, bands = best_time(a.repeat, lambda: analyse(x, fs, seg_s=a.window, w=w))
     print(f"numpy welch 1/3-octave: {3 * n / best / 1e6:.1f} million samples/s "
           f"({a.hours} h triaxial at 1024 Hz, {a.window:g} s windows, best of {a.repeat}: {best:.2f} s); "
           f"band sum check {bands.sum():.4f}")
