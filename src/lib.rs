@@ -71,5 +71,6 @@ pub mod dsp;
 pub mod model;
 pub mod report;
 pub mod sample;
+pub mod sink;
 pub mod source;
 pub mod units;

@@ -13,6 +13,7 @@
 //! * [`accel_block`]: the `metrovib_msgs/msg/AccelBlock` message (schema text, CDR codec). The
 //!   ROS-style definition lives in `msg/AccelBlock.msg` at the repository root (usable as is in a
 //!   ROS 2 package `metrovib_msgs`) and is `include_str!`-ed into the schema text.
+//! * [`live`]: the event type live transports hand the daemon's pipeline.
 //! * [`imu`]: decoding `sensor_msgs/msg/Imu` into one acceleration sample.
 //! * [`assembler`]: single samples → blocks, with rate, jitter and gap estimation.
 //! * [`mcap_raw`]: the raw-message layer (linear walk with byte offsets, indexed read, fallback).
@@ -31,6 +32,7 @@ pub mod csv_import;
 pub mod csv_time;
 pub mod error;
 pub mod imu;
+pub mod live;
 pub mod mcap_raw;
 pub mod mcap_read;
 pub mod mcap_write;
