@@ -14,9 +14,20 @@
 //! Data flows one way:
 //!
 //! ```text
-//!   source ──SampleBlock──▶ dsp ──BandSpectrum──▶ detect / criteria ──▶ report (later: sink)
-//!      ▲                                                    ▲
+//!   source ──SampleBlock──▶ dsp ──BandSpectrum──▶ detect / criteria ──▶ report
+//!      ▲                                                    ▲      └──▶ alert ──Notification──▶ sink
 //!   config (Site: sensors, analysis, detection, criteria) ──┘        model, calibrate beside
+//! ```
+//!
+//! The daemon (`metrovib serve`, `app::serve`) runs the same chain continuously:
+//!
+//! ```text
+//!  replay / live source ──LiveEvent──▶ pipeline task: per-sensor analysis (quality, intervals,
+//!    (bounded: replay blocks,          detector, event analysis) ──▶ alert engine (pure)
+//!     live drops oldest, counted)        │ one SQLite transaction per batch (rows, notifications
+//!                                        ▼ → outbox, engine state, resume points)
+//!                                  sqlite writer thread ──doorbell──▶ one thread per AlertSink
+//!  HTTP (axum): /healthz /metrics /api/* status page ◀── shared status + read-only SQLite
 //! ```
 //!
 //! # Code map
@@ -46,11 +57,19 @@
 //!   histories) over a window centred on the receiver, on the grid ω_k = 2πkΔf; the compact
 //!   per-(ω, β) cell-0 solve (`TrackModel::cell_response`, any cell n by e^{−iβnL_s}, Eq. 16)
 //!   is exposed for consumers that integrate over β themselves.
-//! - `app` (binary-side wiring, `anyhow` allowed): `replay`, `analyze`, `import`.
+//! - `alert` (pure): the alert rule engine: per sensor × criterion (× band) warning/alarm
+//!   levels with hysteresis and hold time, system-health rules, one `Notification` per state
+//!   change with a persisted `seq`; its state is serde-serialisable.
+//! - `sink`: the alert contract (`Notification`, `AlertSink`), the dispatcher (thread per sink,
+//!   durable SQLite outbox, retry with backoff), the structured-log sink, the SQLite history
+//!   (`sink::sqlite`: WAL, single writer, retention, queries) and the MCAP event recordings.
+//! - `app` (binary-side wiring, `anyhow` allowed): `replay`, `analyze`, `import`, and `serve`
+//!   (the daemon: config, replay source and pacing, pipeline, HTTP, metrics, status page,
+//!   sd-notify/watchdog, SIGHUP reload, shutdown).
 //!
 //! # Invariants
 //!
-//! 1. `dsp`, `detect` and `criteria` do no IO, never `.await` and never read the clock.
+//! 1. `dsp`, `detect`, `criteria` and `alert` do no IO, never `.await` and never read the clock.
 //! 2. Only `source` knows recording wire formats (MCAP, CDR, DAQ CSV). The one other parser is
 //!    `model::irregularity::parse_srni_csv`, which reads a model *input table* (measured rail
 //!    roughness) from text the caller supplies; it does no IO.
@@ -62,7 +81,13 @@
 //! 5. Output maps are sorted (sensors by id, bands ascending): outputs are deterministic.
 //! 6. Library errors are `thiserror` enums naming the file, field or offset; `anyhow` only in
 //!    `main.rs` and `app`.
+//! 7. The alert engine, like `dsp`/`detect`, is pure: time comes in as `TimestampNs` with each
+//!    observation. Every channel between daemon tasks is bounded and documents what happens
+//!    when it is full. Notifications reach sinks only through the SQLite outbox, committed in
+//!    the same transaction as the engine state: a crash neither loses nor duplicates an alert
+//!    state change (sinks may see a notification twice and de-duplicate by `seq`).
 
+pub mod alert;
 pub mod app;
 pub mod config;
 pub mod criteria;

@@ -4,7 +4,8 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use metrovib::app::{analyze, predict, replay};
+use metrovib::app::serve::config::Pacing;
+use metrovib::app::{analyze, predict, replay, serve};
 use metrovib::config::{AnalysisMethod, Site};
 use metrovib::model::passage::{PassageOptions, TrackVariant};
 use metrovib::report::{html, table};
@@ -98,6 +99,36 @@ enum Command {
     /// List the criteria catalogue (ids usable in site.toml).
     #[command(after_help = "Example:\n  metrovib criteria")]
     Criteria,
+    /// Run the monitoring daemon: replay (or live) sources, interval values, pass-by events,
+    /// alerts, SQLite history, HTTP (/healthz, /metrics, /api/*, status page), systemd notify.
+    #[command(
+        after_help = "Examples:\n  metrovib serve                      # bundled default: replay of recordings/munich-bridge.mcap in real time, http://127.0.0.1:9464/\n  \
+                            metrovib serve --speed 20\n  \
+                            metrovib serve --config /etc/metrovib/metrovib.toml\n  \
+                            metrovib serve --config test.toml --as-fast-as-possible --exit-at-end"
+    )]
+    Serve {
+        /// The configuration file (TOML); default: the bundled one
+        /// (calibration/tianjin-line3/serve.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Replay pacing: N times real time (overrides the config).
+        #[arg(long, conflicts_with = "as_fast_as_possible")]
+        speed: Option<f64>,
+        /// Replay as fast as the analysis goes (overrides the config).
+        #[arg(long)]
+        as_fast_as_possible: bool,
+        /// Shut down (as on SIGTERM) once every replay source has ended.
+        #[arg(long)]
+        exit_at_end: bool,
+    },
+    /// Validate a `serve` configuration and print the effective configuration (defaults filled
+    /// in). Every problem is reported at once with its key path.
+    #[command(after_help = "Example:\n  metrovib check-config systemd/metrovib.toml.example")]
+    CheckConfig {
+        /// The configuration file.
+        file: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -390,6 +421,22 @@ fn run(cli: Cli) -> Result<()> {
                 write_file(&p, &html)?;
                 eprintln!("wrote {}", p.display());
             }
+        }
+        Command::Serve { config, speed, as_fast_as_possible, exit_at_end } => {
+            let pacing = match (speed, as_fast_as_possible) {
+                (_, true) => Some(Pacing::Fast),
+                (Some(s), false) if s.is_finite() && s > 0.0 => Some(Pacing::Realtime { speed: s }),
+                (Some(s), false) => anyhow::bail!("--speed {s}: must be a positive number"),
+                (None, false) => None,
+            };
+            serve::run(serve::ServeOptions { config, pacing, exit_at_end })?;
+        }
+        Command::CheckConfig { file } => {
+            let effective = serve::check_config(&file)?;
+            stdout_write(&format!(
+                "# {}: valid; effective configuration:\n{effective}",
+                file.display()
+            ))?;
         }
         Command::Criteria => {
             let mut txt = String::new();

@@ -9,3 +9,4 @@ pub mod predict;
 pub mod read;
 pub mod replay;
 pub mod segments;
+pub mod serve;

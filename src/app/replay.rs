@@ -179,8 +179,8 @@ fn total_len(segs: &[AxisSegment]) -> usize {
     segs.iter().map(|s| s.x.len()).sum()
 }
 
-/// Analyses one detected event window.
-fn event_doc(
+/// Analyses one detected event window (also used by the daemon, `app::serve::analysis`).
+pub fn event_doc(
     id: u32,
     d: &Detection,
     seg: &AxisSegment,

@@ -167,7 +167,7 @@ const MAX_SCHEMA_PROBLEMS: usize = 200;
 /// Deserialize `value` as `T`, recording every unknown key (and mistyped value) with its path.
 /// Offending keys are removed and deserialization retried; returns `None` if a problem cannot
 /// be removed (e.g. a missing required key), after recording it.
-fn deserialize_collecting<T: DeserializeOwned>(
+pub(crate) fn deserialize_collecting<T: DeserializeOwned>(
     mut value: toml::Value,
     ck: &mut Checker,
 ) -> Option<T> {

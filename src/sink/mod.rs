@@ -100,3 +100,8 @@ pub trait AlertSink: Send {
         Ok(())
     }
 }
+
+pub mod dispatch;
+pub mod log;
+pub mod mcap_events;
+pub mod sqlite;

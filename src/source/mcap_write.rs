@@ -258,6 +258,49 @@ impl<W: Write + Seek> RecordingWriter<W> {
         self.write_block(ch, &ab)
     }
 
+    /// Adds a JSON channel with a JSON Schema (derived topics for Foxglove: band levels, stats,
+    /// alerts); returns its channel id for [`RecordingWriter::write_json`].
+    pub fn add_json_channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        json_schema: &str,
+    ) -> Result<u16, SourceError> {
+        let werr = |what: String| {
+            let path = self.name.clone();
+            move |source| SourceError::Write { path, what, source }
+        };
+        let sid = self
+            .w
+            .add_schema(schema_name, "jsonschema", json_schema.as_bytes())
+            .map_err(werr(format!("adding schema {schema_name}")))?;
+        self.w
+            .add_channel(sid, topic, "json", &BTreeMap::new())
+            .map_err(werr(format!("adding channel {topic}")))
+    }
+
+    /// Writes one JSON message on a channel from [`RecordingWriter::add_json_channel`].
+    pub fn write_json(
+        &mut self,
+        channel_id: u16,
+        log_time_ns: u64,
+        json: &[u8],
+    ) -> Result<(), SourceError> {
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: self.messages as u32,
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
+        };
+        self.w.write_to_known_channel(&header, json).map_err(|source| SourceError::Write {
+            path: self.name.clone(),
+            what: format!("writing a JSON message on channel {channel_id}"),
+            source,
+        })?;
+        self.messages += 1;
+        Ok(())
+    }
+
     /// Closes the current chunk so that what was written so far survives a crash.
     pub fn flush(&mut self) -> Result<(), SourceError> {
         self.w.flush().map_err(|source| SourceError::Write {

@@ -1,0 +1,398 @@
+//! The daemon's per-sensor analysis: blocks in, interval values, pass-by events and per-block
+//! health findings out. Synchronous and clock-free (time is the blocks' data time), so it runs
+//! the same under a paused test runtime, a replay and a live source.
+//!
+//! It reuses the foundation's pieces rather than re-implementing them: block quality through
+//! `source::quality::check_series` (gaps, overlaps, time jumps, NaN/Inf, the `FLAG_*` bits),
+//! band analysis through `dsp::analyze_axis` with the site's settings (`app::convert`), the
+//! streaming `detect::Detector`, and the replay's event analysis (`app::replay::event_doc`, the
+//! paper's one-window method) with its criteria assessment. Invariant 4 holds: a block with an
+//! issue of its own is never analysed; a break in continuity (gap, overlap, jump, rate change)
+//! ends the segment, so the detector and the interval accumulator restart on the next block.
+//!
+//! Intervals close at the first block boundary at or after `interval_s` of clean samples, so an
+//! interval is a whole number of blocks and its end is where a resumed replay restarts.
+
+use crate::app::convert::{self, profile_criteria};
+use crate::app::replay::event_doc;
+use crate::app::segments::AxisSegment;
+use crate::config::{Axis as SiteAxis, Site};
+use crate::criteria::{self, Assessment, Criterion, Measured};
+use crate::detect::{Detection, Detector, DetectorConfig};
+use crate::dsp::{self, running, AnalysisConfig, BandSpectrum};
+use crate::report::model::EventDoc;
+use crate::sample::{Axis, SampleBlock};
+use crate::source::quality::{check_series, IssueKind};
+use crate::units::TimestampNs;
+use std::collections::VecDeque;
+
+/// Per-block health conditions; each is reported present or absent for every block.
+pub const BLOCK_CONDITIONS: [&str; 5] = ["gap", "non_finite", "clipping", "clock", "selftest"];
+
+/// One interval value of one sensor.
+#[derive(Debug, Clone)]
+pub struct IntervalValue {
+    pub sensor: String,
+    pub start: TimestampNs,
+    pub end: TimestampNs,
+    /// Unweighted RMS acceleration, m/s², and peak |a − mean|, m/s².
+    pub rms: f64,
+    pub peak: f64,
+    /// Maximum 1 s VLz, dB re 1e-6 m/s².
+    pub vlz_db: Option<f64>,
+    pub spectrum: BandSpectrum,
+    /// One per criterion of the sensor, in the profile's order.
+    pub assessments: Vec<Assessment>,
+}
+
+/// One detected and analysed pass-by.
+#[derive(Debug, Clone)]
+pub struct EventValue {
+    pub sensor: String,
+    pub doc: EventDoc,
+    pub start: TimestampNs,
+    pub end: TimestampNs,
+    pub trigger: TimestampNs,
+    /// The raw blocks overlapping the event window (for the event recording).
+    pub blocks: Vec<SampleBlock>,
+    /// The event's band spectrum (for the event recording's derived topics).
+    pub spectrum: Option<BandSpectrum>,
+}
+
+/// A per-block health finding.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HealthFinding {
+    pub sensor: String,
+    pub condition: &'static str,
+    pub active: bool,
+    pub at: TimestampNs,
+    /// Samples concerned (missing, non-finite, flagged).
+    pub count: u64,
+    pub detail: String,
+}
+
+/// What one block produced.
+#[derive(Debug, Clone, Default)]
+pub struct BlockOutput {
+    pub health: Vec<HealthFinding>,
+    pub intervals: Vec<IntervalValue>,
+    pub events: Vec<EventValue>,
+    /// Errors of the analysis itself (logged; the pipeline continues).
+    pub errors: Vec<String>,
+    /// Whether the block was analysed (clean) or excluded.
+    pub analysed: bool,
+}
+
+struct Segment {
+    t0: TimestampNs,
+    fs: f64,
+    first_sample_index: u64,
+    detector: Detector,
+    /// Recent samples; `ring[0]` is segment-relative sample `ring_start`.
+    ring: VecDeque<f32>,
+    ring_start: u64,
+    /// Recent raw blocks (same span as `ring`).
+    blocks: VecDeque<SampleBlock>,
+    interval: Vec<f32>,
+    interval_t0: TimestampNs,
+}
+
+/// The analysis state of one sensor.
+pub struct SensorAnalyzer {
+    /// The sensor id used in outputs (the configured id, else the recording's).
+    pub sensor: String,
+    axis: Option<Axis>,
+    profile_axes: Vec<SiteAxis>,
+    scale: f64,
+    crit: Vec<(Criterion, f64)>,
+    acfg: AnalysisConfig,
+    acfg_event: AnalysisConfig,
+    dcfg: DetectorConfig,
+    interval_s: f64,
+    ring_s: f64,
+    prev: Option<SampleBlock>,
+    seg: Option<Segment>,
+}
+
+fn pick_axis(profile_axes: &[SiteAxis], present: &[Axis]) -> Option<Axis> {
+    let vertical = profile_axes.contains(&SiteAxis::Z) || profile_axes.is_empty();
+    if vertical && present.contains(&Axis::Z) {
+        return Some(Axis::Z);
+    }
+    present.first().copied()
+}
+
+fn condition_of(kind: IssueKind) -> Option<&'static str> {
+    Some(match kind {
+        IssueKind::Gap | IssueKind::Overlap | IssueKind::TimestampJump | IssueKind::RateChange => {
+            "gap"
+        }
+        IssueKind::NonFinite | IssueKind::BadShape => "non_finite",
+        IssueKind::Clipping => "clipping",
+        IssueKind::ClockUnsynced => "clock",
+        IssueKind::SelftestFail => "selftest",
+        IssueKind::IrregularSampling => return None,
+    })
+}
+
+impl SensorAnalyzer {
+    /// The analyser for the sensor carried on `topic` (site sensor or default profile).
+    pub fn new(site: &Site, topic: &str, fallback_id: &str, interval_s: f64) -> SensorAnalyzer {
+        let m = site.sensor_for_topic(topic);
+        let sensor = m.sensor.map(|s| s.id.clone()).unwrap_or_else(|| fallback_id.to_string());
+        let d = &site.detection;
+        SensorAnalyzer {
+            sensor,
+            axis: None,
+            profile_axes: m.profile.axes.clone(),
+            scale: m.profile.scale_to_si,
+            crit: profile_criteria(m.profile),
+            acfg: convert::analysis_config(&site.analysis, None),
+            acfg_event: convert::analysis_config(&site.analysis, None),
+            dcfg: convert::detector_config(d),
+            interval_s,
+            ring_s: d.pre_roll_s + d.max_duration_s + d.post_roll_s + 2.0 * interval_s + 5.0,
+            prev: None,
+            seg: None,
+        }
+    }
+
+    /// The criteria (with warning margins) this sensor is assessed against.
+    pub fn criteria(&self) -> &[(Criterion, f64)] {
+        &self.crit
+    }
+
+    /// Feeds one block.
+    pub fn push(&mut self, block: SampleBlock) -> BlockOutput {
+        let mut out = BlockOutput::default();
+        let pair: Vec<SampleBlock> = self.prev.take().into_iter().chain([block]).collect();
+        let rep = check_series(&self.sensor, &pair);
+        let idx = pair.len() - 1;
+        let mut pair = pair;
+        let Some(block) = pair.pop() else { return out };
+        let mut own_bad = false;
+        let mut breaks = false;
+        let mut found: Vec<(&'static str, u64, String)> = Vec::new();
+        for issue in rep.issues.iter().filter(|i| i.block == idx) {
+            let Some(cond) = condition_of(issue.kind) else { continue };
+            if cond == "gap" {
+                breaks = true;
+            } else {
+                own_bad = true;
+            }
+            found.push((cond, issue.count, issue.detail.clone()));
+        }
+        for cond in BLOCK_CONDITIONS {
+            let hit: Vec<&(&str, u64, String)> = found.iter().filter(|f| f.0 == cond).collect();
+            out.health.push(HealthFinding {
+                sensor: self.sensor.clone(),
+                condition: cond,
+                active: !hit.is_empty(),
+                at: block.t0,
+                count: hit.iter().map(|h| h.1).sum(),
+                detail: hit.iter().map(|h| h.2.as_str()).collect::<Vec<_>>().join("; "),
+            });
+        }
+        if self.axis.is_none() {
+            self.axis = pick_axis(&self.profile_axes, &block.present_axes());
+        }
+        let Some(axis) = self.axis else {
+            out.errors.push(format!("sensor {}: no usable axis", self.sensor));
+            self.prev = Some(block);
+            return out;
+        };
+        let rate_ok = self.seg.as_ref().is_none_or(|s| s.fs == block.sample_rate_hz);
+        if breaks || own_bad || !rate_ok || block.is_empty() || block.axis(axis).is_empty() {
+            // Continuity is broken (or the block is unusable): end the segment.
+            if let Some(seg) = self.seg.take() {
+                self.finish_segment(seg, &mut out);
+            }
+        }
+        if !own_bad && !block.is_empty() && !block.axis(axis).is_empty() {
+            self.analyse(axis, &block, &mut out);
+            out.analysed = true;
+        }
+        self.prev = Some(block);
+        out
+    }
+
+    /// Ends the stream (shutdown or end of a replay): a running event is reported truncated.
+    /// The partial interval is dropped (it is shorter than `interval_s`).
+    pub fn finish(&mut self) -> BlockOutput {
+        let mut out = BlockOutput::default();
+        if let Some(seg) = self.seg.take() {
+            self.finish_segment(seg, &mut out);
+        }
+        out
+    }
+
+    fn finish_segment(&self, mut seg: Segment, out: &mut BlockOutput) {
+        let found = seg.detector.finish();
+        self.events_from(&mut seg, found, out);
+    }
+
+    fn analyse(&mut self, axis: Axis, block: &SampleBlock, out: &mut BlockOutput) {
+        let fs = block.sample_rate_hz;
+        let scale = self.scale;
+        let x: Vec<f32> = block
+            .axis(axis)
+            .iter()
+            .map(|v| if scale == 1.0 { *v } else { (f64::from(*v) * scale) as f32 })
+            .collect();
+        let dcfg = self.dcfg.clone();
+        let seg = self.seg.get_or_insert_with(|| Segment {
+            t0: block.t0,
+            fs,
+            first_sample_index: block.first_sample_index,
+            detector: Detector::new(dcfg, fs),
+            ring: VecDeque::new(),
+            ring_start: 0,
+            blocks: VecDeque::new(),
+            interval: Vec::new(),
+            interval_t0: block.t0,
+        });
+        seg.ring.extend(x.iter().copied());
+        seg.blocks.push_back(block.clone());
+        let max_ring = (self.ring_s * fs) as usize;
+        while seg.ring.len() > max_ring {
+            seg.ring.pop_front();
+            seg.ring_start += 1;
+        }
+        let ring_t0 = seg.t0.add_seconds(seg.ring_start as f64 / fs);
+        while seg.blocks.len() > 1 && seg.blocks.get(1).is_some_and(|b| b.t0 <= ring_t0) {
+            seg.blocks.pop_front();
+        }
+        let found = seg.detector.push(&x);
+        if seg.interval.is_empty() {
+            seg.interval_t0 = block.t0;
+        }
+        seg.interval.extend_from_slice(&x);
+        let mut seg = match self.seg.take() {
+            Some(s) => s,
+            None => return,
+        };
+        self.events_from(&mut seg, found, out);
+        let need = (self.interval_s * fs).round().max(2.0) as usize;
+        if seg.interval.len() >= need {
+            let samples = std::mem::take(&mut seg.interval);
+            let start = seg.interval_t0;
+            let end = block.t0.add_seconds(block.duration_s());
+            match self.interval_value(&samples, fs, start, end) {
+                Ok(v) => out.intervals.push(v),
+                Err(e) => out.errors.push(format!(
+                    "sensor {}: interval at {} not analysed: {e}",
+                    self.sensor,
+                    start.to_utc_string()
+                )),
+            }
+        }
+        self.seg = Some(seg);
+    }
+
+    fn events_from(&self, seg: &mut Segment, found: Vec<Detection>, out: &mut BlockOutput) {
+        for d in found {
+            let fs = seg.fs;
+            let lo = d.window_start.max(seg.ring_start);
+            let hi = d.window_end.min(seg.ring_start + seg.ring.len() as u64);
+            if hi <= lo + 1 {
+                continue;
+            }
+            let shift = |i: u64| i.saturating_sub(seg.ring_start);
+            let x: Vec<f32> =
+                seg.ring.range(shift(lo) as usize..shift(hi) as usize).copied().collect();
+            let axseg = AxisSegment {
+                t0: seg.t0.add_seconds(lo as f64 / fs),
+                fs,
+                first_sample_index: seg.first_sample_index + lo,
+                x,
+            };
+            let local = Detection {
+                window_start: 0,
+                window_end: hi - lo,
+                trigger: d.trigger.saturating_sub(lo),
+                release: d.release.saturating_sub(lo),
+                ..d.clone()
+            };
+            let start = axseg.t0;
+            let end = seg.t0.add_seconds(hi as f64 / fs);
+            match event_doc(0, &local, &axseg, start, &self.acfg_event, &self.crit) {
+                Ok(doc) => {
+                    let blocks = seg
+                        .blocks
+                        .iter()
+                        .filter(|b| b.t0.add_seconds(b.duration_s()) > start && b.t0 < end)
+                        .cloned()
+                        .collect();
+                    let spectrum = dsp::analyze_axis(
+                        &axseg.x,
+                        fs,
+                        &AnalysisConfig { window_s: axseg.x.len() as f64 / fs, ..self.acfg_event },
+                    )
+                    .ok()
+                    .map(|a| a.spectrum);
+                    out.events.push(EventValue {
+                        sensor: self.sensor.clone(),
+                        doc,
+                        start,
+                        end,
+                        trigger: seg.t0.add_seconds(d.trigger as f64 / fs),
+                        blocks,
+                        spectrum,
+                    });
+                }
+                Err(e) => out.errors.push(format!(
+                    "sensor {}: event at {} not analysed: {e}",
+                    self.sensor,
+                    start.to_utc_string()
+                )),
+            }
+        }
+    }
+
+    fn interval_value(
+        &self,
+        x: &[f32],
+        fs: f64,
+        start: TimestampNs,
+        end: TimestampNs,
+    ) -> Result<IntervalValue, dsp::DspError> {
+        let a = dsp::analyze_axis(x, fs, &self.acfg)?;
+        let long = x.len() as f64 >= fs;
+        let needs = |q: criteria::LevelQuantity| {
+            self.crit.iter().any(|(c, _)| {
+                matches!(&c.kind, criteria::CriterionKind::SingleLevel { quantity, .. } if *quantity == q)
+            })
+        };
+        let jgj = if long && needs(criteria::LevelQuantity::JgjVlMax) {
+            Some(running::jgj_vlmax(x, fs, 1.0, 0.25)?.level.value)
+        } else {
+            None
+        };
+        let vdb = if long && needs(criteria::LevelQuantity::VdbMax) {
+            Some(running::vdb_max(x, fs, 1.0, 0.25)?.value)
+        } else {
+            None
+        };
+        let vlz = a.overall.vlz_db.map(|d| d.value);
+        let measured = Measured {
+            spectrum: &a.spectrum,
+            vlz_max_db: vlz,
+            vlz_weighting: Some(a.overall.vlz_weighting.name()),
+            jgj_vlmax_db: jgj,
+            vdb_max: vdb,
+            z_level_db: None,
+        };
+        let assessments =
+            self.crit.iter().map(|(c, wm)| criteria::assess(c, &measured, *wm)).collect();
+        Ok(IntervalValue {
+            sensor: self.sensor.clone(),
+            start,
+            end,
+            rms: a.overall.accel_rms,
+            peak: a.overall.peak,
+            vlz_db: vlz,
+            spectrum: a.spectrum,
+            assessments,
+        })
+    }
+}

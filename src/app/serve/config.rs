@@ -1,0 +1,382 @@
+//! The `metrovib serve` configuration: TOML schema (every table `deny_unknown_fields`, every key
+//! optional with a documented default), validation that reports every problem at once with its
+//! key path (the same collector as `site.toml`), and the resolved form the daemon runs with.
+//!
+//! Relative paths are resolved against the directory of the config file (the bundled default:
+//! the working directory). `state_dir` defaults to `$STATE_DIRECTORY` (set by systemd's
+//! `StateDirectory=`), else `./state`. Sources and sinks are tables of their own so that further
+//! kinds (`[sources.zenoh]`, `[sinks.alertmanager]`, `[sinks.zenoh]`) slot in beside them.
+
+use crate::alert::{HealthRules, LevelRules};
+use crate::config::problem::Checker;
+use crate::config::site::deserialize_collecting;
+use crate::config::Problem;
+use serde::{Deserialize, Serialize};
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+
+/// The bundled default: replay of the bundled recording in real time with the bundled site.
+pub const DEFAULT_CONFIG: &str = include_str!("../../../calibration/tianjin-line3/serve.toml");
+
+/// The whole file. Every field has a default, so an empty file is valid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ServeConfig {
+    /// Site directory (or its site.toml): sensors, criteria, analysis, detection.
+    pub site: PathBuf,
+    /// Where the SQLite database, event recordings and runtime files go.
+    pub state_dir: Option<PathBuf>,
+    /// Length of one interval value, s.
+    pub interval_s: f64,
+    /// Shutdown grace time: SIGTERM to exit at most this long, s.
+    pub grace_s: f64,
+    pub http: HttpConfig,
+    pub sources: SourcesConfig,
+    pub alerts: AlertsConfig,
+    pub health: HealthConfig,
+    pub retention: RetentionConfig,
+    pub events: EventsConfig,
+    pub sinks: SinksConfig,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HttpConfig {
+    /// Listen address; loopback by default. Port 0 picks a free port (written to
+    /// `<state_dir>/http.addr`).
+    pub listen: String,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SourcesConfig {
+    /// MCAP replay sources, `[[sources.replay]]`.
+    pub replay: Vec<ReplayConfig>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReplayConfig {
+    /// An MCAP file, or a directory whose `*.mcap` files are replayed in name order.
+    pub path: PathBuf,
+    /// `realtime` (paced by log time × `speed`) or `fast` (as fast as the analysis goes).
+    pub pacing: String,
+    /// Speed factor for `realtime` pacing (2 = twice real time).
+    pub speed: f64,
+    /// At the end: `stop` (the daemon keeps serving) or `loop` (start again, times shifted).
+    pub at_end: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AlertsConfig {
+    /// Clear when the margin is this far above the raise threshold, dB.
+    pub hysteresis_db: f64,
+    /// Interval alerts must persist (and clear) for this long, s.
+    pub hold_s: f64,
+    pub on_intervals: bool,
+    pub on_events: bool,
+    /// One alert per band for per-band criteria.
+    pub per_band: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HealthConfig {
+    /// Sensor offline after this long without data, s.
+    pub offline_s: f64,
+    /// Health alerts clear after the condition has been absent this long, s.
+    pub clear_after_s: f64,
+    /// Disk alert below this much free space on the state directory, MB.
+    pub disk_min_free_mb: f64,
+    /// Optional cap on the state directory's size, MB: free space counts as at most
+    /// cap − used (for small dedicated budgets, and to test the disk alert).
+    pub state_cap_mb: Option<f64>,
+    /// Lag alert when the analysis runs this far behind its input, s.
+    pub lag_max_s: f64,
+    /// How often the periodic checks (offline, disk, lag) run, s.
+    pub check_every_s: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RetentionConfig {
+    pub intervals_days: f64,
+    pub events_days: f64,
+    pub alerts_days: f64,
+    pub health_days: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EventsConfig {
+    /// Write an MCAP file per pass-by event (raw blocks pre- to post-trigger + derived topics).
+    pub record_mcap: bool,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SinksConfig {
+    pub log: LogSinkConfig,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LogSinkConfig {
+    pub enabled: bool,
+}
+
+impl Default for ServeConfig {
+    fn default() -> Self {
+        ServeConfig {
+            site: PathBuf::from("calibration/tianjin-line3"),
+            state_dir: None,
+            interval_s: 10.0,
+            grace_s: 10.0,
+            http: HttpConfig::default(),
+            sources: SourcesConfig::default(),
+            alerts: AlertsConfig::default(),
+            health: HealthConfig::default(),
+            retention: RetentionConfig::default(),
+            events: EventsConfig::default(),
+            sinks: SinksConfig::default(),
+        }
+    }
+}
+
+impl Default for HttpConfig {
+    fn default() -> Self {
+        HttpConfig { listen: "127.0.0.1:9464".into() }
+    }
+}
+
+impl Default for ReplayConfig {
+    fn default() -> Self {
+        ReplayConfig {
+            path: PathBuf::new(),
+            pacing: "realtime".into(),
+            speed: 1.0,
+            at_end: "stop".into(),
+        }
+    }
+}
+
+impl Default for AlertsConfig {
+    fn default() -> Self {
+        let l = LevelRules::default();
+        AlertsConfig {
+            hysteresis_db: l.hysteresis_db,
+            hold_s: l.hold_s,
+            on_intervals: l.on_intervals,
+            on_events: l.on_events,
+            per_band: l.per_band,
+        }
+    }
+}
+
+impl Default for HealthConfig {
+    fn default() -> Self {
+        let h = HealthRules::default();
+        HealthConfig {
+            offline_s: h.offline_s,
+            clear_after_s: h.clear_after_s,
+            disk_min_free_mb: (h.disk_min_free_bytes >> 20) as f64,
+            state_cap_mb: None,
+            lag_max_s: h.lag_max_s,
+            check_every_s: 1.0,
+        }
+    }
+}
+
+impl Default for RetentionConfig {
+    fn default() -> Self {
+        RetentionConfig {
+            intervals_days: 30.0,
+            events_days: 365.0,
+            alerts_days: 365.0,
+            health_days: 90.0,
+        }
+    }
+}
+
+impl Default for EventsConfig {
+    fn default() -> Self {
+        EventsConfig { record_mcap: true }
+    }
+}
+
+impl Default for LogSinkConfig {
+    fn default() -> Self {
+        LogSinkConfig { enabled: true }
+    }
+}
+
+/// Why a serve configuration was rejected.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeConfigError {
+    #[error("cannot read serve configuration {}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("serve configuration {} is not valid toml: {message}", path.display())]
+    Syntax { path: PathBuf, message: String },
+    #[error("invalid serve configuration {}: {} problem(s):\n{}", path.display(), problems.len(),
+        problems.iter().map(|p| format!("  {p}")).collect::<Vec<_>>().join("\n"))]
+    Invalid { path: PathBuf, problems: Vec<Problem> },
+}
+
+/// Replay pacing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pacing {
+    /// Log time × speed.
+    Realtime { speed: f64 },
+    /// As fast as the pipeline takes blocks.
+    Fast,
+}
+
+impl ServeConfig {
+    /// Parses and validates `text`; `file` names it in messages.
+    pub fn parse(text: &str, file: &Path) -> Result<ServeConfig, ServeConfigError> {
+        let value: toml::Value = toml::from_str(text).map_err(|e| ServeConfigError::Syntax {
+            path: file.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let mut ck = Checker::default();
+        let cfg: Option<ServeConfig> = deserialize_collecting(value, &mut ck);
+        if let Some(c) = &cfg {
+            c.check(&mut ck);
+        }
+        match cfg {
+            Some(c) if ck.problems.is_empty() => Ok(c),
+            _ => Err(ServeConfigError::Invalid { path: file.to_path_buf(), problems: ck.problems }),
+        }
+    }
+
+    /// Reads, parses and validates a file; relative paths are resolved against its directory.
+    pub fn load(path: &Path) -> Result<ServeConfig, ServeConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ServeConfigError::Io { path: path.to_path_buf(), source })?;
+        let cfg = ServeConfig::parse(&text, path)?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Ok(cfg.resolved(&base))
+    }
+
+    /// The bundled default, with paths relative to the working directory.
+    pub fn bundled() -> Result<ServeConfig, ServeConfigError> {
+        Ok(ServeConfig::parse(DEFAULT_CONFIG, Path::new("<bundled serve.toml>"))?
+            .resolved(Path::new("")))
+    }
+
+    /// Relative paths joined to `base`; the state directory filled in from the environment.
+    pub fn resolved(mut self, base: &Path) -> ServeConfig {
+        let join = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { base.join(p) };
+        self.site = join(&self.site);
+        self.state_dir = Some(match &self.state_dir {
+            Some(d) => join(d),
+            None => std::env::var_os("STATE_DIRECTORY")
+                .map(|s| {
+                    // systemd may pass several colon-separated directories; the first is ours.
+                    let s = s.to_string_lossy().to_string();
+                    PathBuf::from(s.split(':').next().unwrap_or_default())
+                })
+                .unwrap_or_else(|| PathBuf::from("state")),
+        });
+        for r in &mut self.sources.replay {
+            r.path = join(&r.path);
+        }
+        self
+    }
+
+    fn check(&self, ck: &mut Checker) {
+        ck.positive("interval_s", self.interval_s);
+        ck.positive("grace_s", self.grace_s);
+        if self.http.listen.parse::<SocketAddr>().is_err() {
+            ck.err(
+                "http.listen",
+                format!("{:?} is not an address like 127.0.0.1:9464", self.http.listen),
+            );
+        }
+        for (i, r) in self.sources.replay.iter().enumerate() {
+            let p = format!("sources.replay[{i}]");
+            if r.path.as_os_str().is_empty() {
+                ck.err(&format!("{p}.path"), "must name an MCAP file or a directory");
+            }
+            ck.one_of(&format!("{p}.pacing"), &r.pacing, &["realtime", "fast"]);
+            ck.positive(&format!("{p}.speed"), r.speed);
+            ck.one_of(&format!("{p}.at_end"), &r.at_end, &["stop", "loop"]);
+        }
+        ck.non_negative("alerts.hysteresis_db", self.alerts.hysteresis_db);
+        ck.non_negative("alerts.hold_s", self.alerts.hold_s);
+        ck.positive("health.offline_s", self.health.offline_s);
+        ck.non_negative("health.clear_after_s", self.health.clear_after_s);
+        ck.non_negative("health.disk_min_free_mb", self.health.disk_min_free_mb);
+        if let Some(c) = self.health.state_cap_mb {
+            ck.positive("health.state_cap_mb", c);
+        }
+        ck.positive("health.lag_max_s", self.health.lag_max_s);
+        ck.positive("health.check_every_s", self.health.check_every_s);
+        for (k, v) in [
+            ("retention.intervals_days", self.retention.intervals_days),
+            ("retention.events_days", self.retention.events_days),
+            ("retention.alerts_days", self.retention.alerts_days),
+            ("retention.health_days", self.retention.health_days),
+        ] {
+            ck.positive(k, v);
+        }
+    }
+
+    /// The state directory (always set after [`ServeConfig::resolved`]).
+    pub fn state_dir(&self) -> PathBuf {
+        self.state_dir.clone().unwrap_or_else(|| PathBuf::from("state"))
+    }
+
+    /// The listen address (validated).
+    pub fn listen(&self) -> SocketAddr {
+        self.http.listen.parse().unwrap_or_else(|_| SocketAddr::from(([127, 0, 0, 1], 9464)))
+    }
+
+    pub fn level_rules(&self) -> LevelRules {
+        LevelRules {
+            hysteresis_db: self.alerts.hysteresis_db,
+            hold_s: self.alerts.hold_s,
+            on_intervals: self.alerts.on_intervals,
+            on_events: self.alerts.on_events,
+            per_band: self.alerts.per_band,
+        }
+    }
+
+    pub fn health_rules(&self) -> HealthRules {
+        HealthRules {
+            offline_s: self.health.offline_s,
+            clear_after_s: self.health.clear_after_s,
+            disk_min_free_bytes: (self.health.disk_min_free_mb * 1048576.0) as u64,
+            lag_max_s: self.health.lag_max_s,
+        }
+    }
+
+    /// Overrides the pacing of every replay source (`--speed N`, `--as-fast-as-possible`).
+    pub fn override_pacing(&mut self, p: Pacing) {
+        for r in &mut self.sources.replay {
+            match p {
+                Pacing::Fast => r.pacing = "fast".into(),
+                Pacing::Realtime { speed } => {
+                    r.pacing = "realtime".into();
+                    r.speed = speed;
+                }
+            }
+        }
+    }
+
+    /// The effective configuration as TOML (defaults filled in).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# cannot render: {e}\n"))
+    }
+}
+
+impl ReplayConfig {
+    pub fn pacing(&self) -> Pacing {
+        if self.pacing == "fast" {
+            Pacing::Fast
+        } else {
+            Pacing::Realtime { speed: self.speed }
+        }
+    }
+}

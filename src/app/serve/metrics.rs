@@ -1,0 +1,330 @@
+//! `/metrics`: the Prometheus text exposition format (version 0.0.4), rendered by hand from
+//! the shared status. Families are sorted by name, samples by their label set, every family
+//! has `# HELP` and `# TYPE`, label values are escaped (`\\`, `\"`, `\n`). Deterministic output.
+
+use super::status::Shared;
+use crate::sink::Severity;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::sync::atomic::Ordering;
+
+struct Family {
+    help: &'static str,
+    kind: &'static str,
+    samples: BTreeMap<String, f64>,
+}
+
+#[derive(Default)]
+struct Registry {
+    families: BTreeMap<&'static str, Family>,
+}
+
+fn escape(v: &str) -> String {
+    v.replace('\\', "\\\\").replace('"', "\\\"").replace('\n', "\\n")
+}
+
+fn labels(pairs: &[(&str, &str)]) -> String {
+    if pairs.is_empty() {
+        return String::new();
+    }
+    let mut sorted: Vec<&(&str, &str)> = pairs.iter().collect();
+    sorted.sort();
+    let inner: Vec<String> = sorted.iter().map(|(k, v)| format!("{k}=\"{}\"", escape(v))).collect();
+    format!("{{{}}}", inner.join(","))
+}
+
+impl Registry {
+    fn add(
+        &mut self,
+        name: &'static str,
+        kind: &'static str,
+        help: &'static str,
+        l: &[(&str, &str)],
+        v: f64,
+    ) {
+        self.families
+            .entry(name)
+            .or_insert_with(|| Family { help, kind, samples: BTreeMap::new() })
+            .samples
+            .insert(labels(l), v);
+    }
+    fn counter(&mut self, name: &'static str, help: &'static str, v: u64) {
+        self.add(name, "counter", help, &[], v as f64);
+    }
+    fn gauge(&mut self, name: &'static str, help: &'static str, l: &[(&str, &str)], v: f64) {
+        self.add(name, "gauge", help, l, v);
+    }
+    fn render(&self) -> String {
+        let mut out = String::new();
+        for (name, f) in &self.families {
+            let _ = writeln!(out, "# HELP {name} {}", f.help);
+            let _ = writeln!(out, "# TYPE {name} {}", f.kind);
+            for (l, v) in &f.samples {
+                let v = if v.is_finite() {
+                    format!("{v}")
+                } else if v.is_nan() {
+                    "NaN".into()
+                } else if *v > 0.0 {
+                    "+Inf".into()
+                } else {
+                    "-Inf".into()
+                };
+                let _ = writeln!(out, "{name}{l} {v}");
+            }
+        }
+        out
+    }
+}
+
+/// Renders every metric.
+pub fn render(shared: &Shared) -> String {
+    let mut r = Registry::default();
+    let sinks = shared.sink_stats();
+    {
+        let st = shared.lock();
+        let c = &st.counters;
+        r.counter("metrovib_blocks_total", "Sample blocks received by the pipeline.", c.blocks);
+        r.counter("metrovib_samples_total", "Samples received (per axis).", c.samples);
+        r.counter(
+            "metrovib_blocks_excluded_total",
+            "Blocks excluded from analysis (NaN/Inf, clipping, clock, self-test flags).",
+            c.blocks_excluded,
+        );
+        r.counter(
+            "metrovib_blocks_resume_skipped_total",
+            "Blocks skipped because a previous run already committed them.",
+            c.blocks_resumed_skip,
+        );
+        r.counter(
+            "metrovib_dropped_samples_total",
+            "Samples dropped before analysis (data loss).",
+            c.dropped,
+        );
+        r.counter(
+            "metrovib_gaps_total",
+            "Gaps, overlaps and time jumps in sample continuity.",
+            c.gaps,
+        );
+        r.counter(
+            "metrovib_malformed_total",
+            "Payloads or records that could not be decoded.",
+            c.malformed,
+        );
+        r.counter("metrovib_intervals_total", "Interval values computed.", c.intervals);
+        r.counter("metrovib_events_total", "Pass-by events detected.", c.events);
+        r.counter("metrovib_notifications_total", "Alert notifications produced.", c.notifications);
+        r.counter(
+            "metrovib_analysis_errors_total",
+            "Analysis steps that failed.",
+            c.analysis_errors,
+        );
+        r.counter(
+            "metrovib_event_recordings_total",
+            "MCAP event recordings written.",
+            c.event_recordings,
+        );
+        r.counter(
+            "metrovib_event_recording_errors_total",
+            "MCAP event recordings that failed.",
+            c.event_recording_errors,
+        );
+        r.gauge(
+            "metrovib_pipeline_lag_seconds",
+            "Delay from source release to analysis of the last item.",
+            &[],
+            st.lag_s,
+        );
+        r.gauge(
+            "metrovib_pipeline_max_lag_seconds",
+            "Largest pipeline lag seen.",
+            &[],
+            st.max_lag_s,
+        );
+        r.gauge(
+            "metrovib_source_queue_items",
+            "Items waiting in the source channel.",
+            &[],
+            st.queue_len as f64,
+        );
+        r.gauge(
+            "metrovib_sources_done",
+            "1 when every replay source has ended.",
+            &[],
+            f64::from(u8::from(st.sources_done)),
+        );
+        r.gauge(
+            "metrovib_config_reloads",
+            "Successful configuration reloads (SIGHUP).",
+            &[],
+            st.reloads as f64,
+        );
+        if let Some(f) = st.disk_free_bytes {
+            r.gauge(
+                "metrovib_disk_free_bytes",
+                "Free space for the state directory.",
+                &[],
+                f as f64,
+            );
+        }
+        for (id, s) in &st.sensors {
+            r.gauge(
+                "metrovib_sensor_blocks",
+                "Blocks received per sensor.",
+                &[("sensor", id)],
+                s.blocks as f64,
+            );
+            r.gauge(
+                "metrovib_sensor_gaps",
+                "Continuity breaks per sensor.",
+                &[("sensor", id)],
+                s.gaps as f64,
+            );
+            r.gauge(
+                "metrovib_sensor_events",
+                "Pass-by events per sensor.",
+                &[("sensor", id)],
+                s.events as f64,
+            );
+            if let Some(online) = s.online {
+                r.gauge(
+                    "metrovib_sensor_online",
+                    "Liveliness of the sensor (1 online).",
+                    &[("sensor", id)],
+                    f64::from(u8::from(online)),
+                );
+            }
+            if let Some(v) = s.rms {
+                r.gauge(
+                    "metrovib_interval_rms_m_s2",
+                    "RMS acceleration of the latest interval, m/s².",
+                    &[("sensor", id)],
+                    v,
+                );
+            }
+            if let Some(v) = s.peak {
+                r.gauge(
+                    "metrovib_interval_peak_m_s2",
+                    "Peak acceleration of the latest interval, m/s².",
+                    &[("sensor", id)],
+                    v,
+                );
+            }
+            if let Some(v) = s.vlz_db {
+                r.gauge(
+                    "metrovib_interval_vlz_db",
+                    "Max 1 s VLz of the latest interval, dB re 1e-6 m/s².",
+                    &[("sensor", id)],
+                    v,
+                );
+            }
+            for b in &s.bands {
+                let band = format!("{}", b.nominal_hz);
+                r.gauge(
+                    "metrovib_band_velocity_m_s",
+                    "RMS velocity per 1/3-octave band of the latest interval, m/s.",
+                    &[("sensor", id), ("band", &band)],
+                    b.velocity_rms,
+                );
+                r.gauge(
+                    "metrovib_band_accel_db",
+                    "Acceleration level per 1/3-octave band of the latest interval, dB re 1e-6 m/s².",
+                    &[("sensor", id), ("band", &band)],
+                    b.accel_db,
+                );
+            }
+            for m in &s.margins {
+                if let Some(w) = m.worst_margin_db {
+                    r.gauge(
+                        "metrovib_margin_db",
+                        "Worst margin (limit − level) of the latest interval per criterion, dB.",
+                        &[("sensor", id), ("criterion", &m.criterion)],
+                        w,
+                    );
+                }
+            }
+        }
+        let mut by_sev: BTreeMap<&str, f64> =
+            [Severity::Warning, Severity::Alarm, Severity::Health]
+                .iter()
+                .map(|s| (s.as_str(), 0.0))
+                .collect();
+        for a in &st.active_alerts {
+            *by_sev.entry(a.severity.as_str()).or_insert(0.0) += 1.0;
+            r.gauge(
+                "metrovib_alert_active",
+                "1 for every raised alert.",
+                &[
+                    ("sensor", &a.sensor),
+                    ("criterion", &a.criterion),
+                    ("band", a.band.as_deref().unwrap_or("")),
+                    ("severity", a.severity.as_str()),
+                    ("basis", a.labels.get("basis").map(String::as_str).unwrap_or("")),
+                ],
+                1.0,
+            );
+        }
+        for (sev, n) in by_sev {
+            r.gauge(
+                "metrovib_alerts_active",
+                "Raised alerts by severity.",
+                &[("severity", sev)],
+                n,
+            );
+        }
+    }
+    for s in sinks {
+        let l = [("sink", s.name.as_str())];
+        r.gauge(
+            "metrovib_sink_queued",
+            "Notifications waiting in the sink's outbox.",
+            &l,
+            s.queued.load(Ordering::Relaxed) as f64,
+        );
+        r.add(
+            "metrovib_sink_delivered_total",
+            "counter",
+            "Notifications delivered by the sink.",
+            &l,
+            s.delivered.load(Ordering::Relaxed) as f64,
+        );
+        r.add(
+            "metrovib_sink_retries_total",
+            "counter",
+            "Transient delivery failures retried.",
+            &l,
+            s.retries.load(Ordering::Relaxed) as f64,
+        );
+        r.add(
+            "metrovib_sink_failures_total",
+            "counter",
+            "Permanent delivery failures (dropped).",
+            &l,
+            s.failures.load(Ordering::Relaxed) as f64,
+        );
+    }
+    r.counter(
+        "metrovib_sqlite_commits_total",
+        "SQLite transactions committed.",
+        shared.writer.commits.load(Ordering::Relaxed),
+    );
+    r.counter(
+        "metrovib_sqlite_errors_total",
+        "SQLite writes that failed.",
+        shared.writer.errors.load(Ordering::Relaxed),
+    );
+    r.gauge(
+        "metrovib_uptime_seconds",
+        "Seconds since the daemon started.",
+        &[],
+        shared.started.elapsed().as_secs_f64(),
+    );
+    if let Some(rss) = super::health::rss_bytes() {
+        r.gauge(
+            "metrovib_resident_memory_bytes",
+            "Resident set size of the daemon.",
+            &[],
+            rss as f64,
+        );
+    }
+    r.render()
+}

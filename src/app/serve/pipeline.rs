@@ -1,0 +1,645 @@
+//! The analysis pipeline task: source events in, analysis, alerting and storage batches out.
+//!
+//! One task owns the per-sensor analysers ([`SensorAnalyzer`]), the alert engine and the batch
+//! being built; it consumes [`SourceItem`]s (replay and live alike), runs the periodic health
+//! checks (offline, disk, lag, malformed, dropped) every `check_every`, and hands committed work to
+//! the SQLite writer. Commit policy: immediately when a batch holds notifications (alert latency),
+//! else at the latest [`COMMIT_EVERY`] after its first row, so a `kill -9` loses at most that
+//! much (less than one interval). Every batch carries the engine state and the per-sensor resume
+//! points, so the engine, the outbox and the resume points are always consistent.
+//!
+//! On restart, blocks older than a sensor's resume point (end of its last committed interval)
+//! are skipped: a resumed replay does not analyse (or alert on) the same data twice.
+
+use super::analysis::{BlockOutput, EventValue, IntervalValue, SensorAnalyzer};
+use super::config::ServeConfig;
+use super::observe;
+use super::replay_source::SourceItem;
+use super::status::{BandValue, MarginValue, Shared};
+use crate::alert::{rules, AlertEngine, EngineState, HealthObservation};
+use crate::app::convert;
+use crate::config::Site;
+use crate::sink::mcap_events::{self, BandLevel, EventRecording, EventStats};
+use crate::sink::sqlite::writer::WriterCmd;
+use crate::sink::sqlite::{Batch, EventRow, HealthRow, IntervalRow, Retention};
+use crate::sink::Notification;
+use crate::source::live::LiveEvent;
+use crate::units::{Decibel, LevelRef, TimestampNs};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::{mpsc, watch};
+use tokio::time::Instant;
+use tokio_util::sync::CancellationToken;
+
+/// Longest time a batch without notifications waits before it is committed.
+pub const COMMIT_EVERY: Duration = Duration::from_millis(250);
+
+/// The sensor name used for daemon-wide health conditions.
+pub const DAEMON: &str = "daemon";
+
+/// Settings the pipeline takes from the configuration (reloadable ones are re-read on SIGHUP).
+#[derive(Debug, Clone)]
+pub struct PipelineSettings {
+    pub interval_s: f64,
+    pub state_dir: PathBuf,
+    pub state_cap_bytes: Option<u64>,
+    pub events_dir: Option<PathBuf>,
+    pub retention: Retention,
+    pub check_every: Duration,
+}
+
+impl PipelineSettings {
+    pub fn from_config(c: &ServeConfig) -> PipelineSettings {
+        let day = 86_400e9;
+        let state_dir = c.state_dir();
+        PipelineSettings {
+            interval_s: c.interval_s,
+            events_dir: c.events.record_mcap.then(|| state_dir.join("events")),
+            state_cap_bytes: c.health.state_cap_mb.map(|m| (m * 1048576.0) as u64),
+            state_dir,
+            retention: Retention {
+                intervals_ns: (c.retention.intervals_days * day) as i64,
+                events_ns: (c.retention.events_days * day) as i64,
+                alerts_ns: (c.retention.alerts_days * day) as i64,
+                health_ns: (c.retention.health_days * day) as i64,
+            },
+            check_every: Duration::from_secs_f64(c.health.check_every_s),
+        }
+    }
+}
+
+/// The pipeline state.
+pub struct Pipeline {
+    site: Arc<Site>,
+    settings: PipelineSettings,
+    analyzers: BTreeMap<String, SensorAnalyzer>,
+    engine: AlertEngine,
+    shared: Arc<Shared>,
+    writer: mpsc::Sender<WriterCmd>,
+    resume: BTreeMap<String, i64>,
+    batch: Batch,
+    batch_since: Option<Instant>,
+    /// Per sensor: end of its last block (data time) and when it arrived.
+    last_data: BTreeMap<String, (TimestampNs, Instant)>,
+    presence: BTreeMap<String, (bool, TimestampNs)>,
+    latest: Option<(TimestampNs, Instant)>,
+    malformed_since_check: u64,
+    dropped_since_check: u64,
+    max_lag_since_check: f64,
+    checks: u64,
+}
+
+impl Pipeline {
+    /// A pipeline resuming from the persisted engine state and resume points.
+    pub fn new(
+        site: Arc<Site>,
+        cfg: &ServeConfig,
+        engine_state: EngineState,
+        resume: BTreeMap<String, i64>,
+        shared: Arc<Shared>,
+        writer: mpsc::Sender<WriterCmd>,
+    ) -> Pipeline {
+        let engine = AlertEngine::new(engine_state, cfg.level_rules(), cfg.health_rules());
+        {
+            let mut st = shared.lock();
+            st.active_alerts = engine.active().into_iter().cloned().collect();
+        }
+        Pipeline {
+            site,
+            settings: PipelineSettings::from_config(cfg),
+            analyzers: BTreeMap::new(),
+            engine,
+            shared,
+            writer,
+            resume,
+            batch: Batch::default(),
+            batch_since: None,
+            last_data: BTreeMap::new(),
+            presence: BTreeMap::new(),
+            latest: None,
+            malformed_since_check: 0,
+            dropped_since_check: 0,
+            max_lag_since_check: 0.0,
+            checks: 0,
+        }
+    }
+
+    /// Applies a reloaded configuration: alert and health thresholds, retention, checks. The
+    /// alert state, the analysers and the sources are kept.
+    pub fn reload(&mut self, cfg: &ServeConfig) {
+        self.engine.set_rules(cfg.level_rules(), cfg.health_rules());
+        let interval_s = self.settings.interval_s;
+        self.settings = PipelineSettings { interval_s, ..PipelineSettings::from_config(cfg) };
+        self.shared.lock().reloads += 1;
+    }
+
+    fn site_id(&self) -> String {
+        self.site.id.clone()
+    }
+
+    /// Handles one source event.
+    pub async fn handle(&mut self, item: SourceItem) {
+        let now = Instant::now();
+        let lag = now.saturating_duration_since(item.sent).as_secs_f64();
+        self.max_lag_since_check = self.max_lag_since_check.max(lag);
+        match item.event {
+            LiveEvent::Block(b) => {
+                let topic = b.channel.clone();
+                let site = self.site.clone();
+                let interval_s = self.settings.interval_s;
+                let an = self.analyzers.entry(topic.clone()).or_insert_with(|| {
+                    SensorAnalyzer::new(&site, &topic, &b.sensor_id, interval_s)
+                });
+                let sensor = an.sensor.clone();
+                let end = b.t0.add_seconds(b.duration_s());
+                let n = b.len() as u64;
+                let skip = self.resume.get(&sensor).is_some_and(|r| b.t0.0 < *r);
+                {
+                    let mut st = self.shared.lock();
+                    st.counters.blocks += 1;
+                    st.counters.samples += n;
+                    st.lag_s = lag;
+                    st.max_lag_s = st.max_lag_s.max(lag);
+                    st.last_progress = Some(std::time::Instant::now());
+                    let s = st.sensors.entry(sensor.clone()).or_default();
+                    if s.sensor.is_empty() || s.curves.is_empty() {
+                        s.sensor = sensor.clone();
+                        s.topic = topic.clone();
+                        s.curves = convert::velocity_curves(an.criteria());
+                    }
+                    s.blocks += 1;
+                    s.samples += n;
+                    s.last_block_ns = Some(end.0);
+                    if skip {
+                        st.counters.blocks_resumed_skip += 1;
+                    }
+                }
+                self.last_data.insert(sensor.clone(), (end, now));
+                if self.latest.is_none_or(|(t, _)| end > t) {
+                    self.latest = Some((end, now));
+                }
+                if skip {
+                    return;
+                }
+                let out = an.push(b);
+                self.absorb(&sensor, out);
+            }
+            LiveEvent::Presence { sensor, online, at } => {
+                self.presence.insert(sensor.clone(), (online, at));
+                self.shared.lock().sensors.entry(sensor.clone()).or_default().online = Some(online);
+                if let Some(s) = self.shared.lock().sensors.get_mut(&sensor) {
+                    if s.sensor.is_empty() {
+                        s.sensor = sensor.clone();
+                    }
+                }
+                tracing::info!(sensor, online, "sensor presence changed");
+            }
+            LiveEvent::Malformed { key, reason, at } => {
+                self.malformed_since_check += 1;
+                self.shared.lock().counters.malformed += 1;
+                tracing::warn!(key, reason, "malformed input (counted, not analysed)");
+                self.batch.health.push(HealthRow {
+                    sensor: key.clone(),
+                    condition: "malformed".into(),
+                    at_ns: at.0,
+                    count: 1,
+                    detail: reason.clone(),
+                });
+                let site = self.site_id();
+                let at = self.now_data(Instant::now()).unwrap_or(at);
+                let n = self.engine.observe_health(&HealthObservation {
+                    site: &site,
+                    sensor: DAEMON,
+                    condition: "malformed",
+                    active: true,
+                    value: 1.0,
+                    limit: 0.0,
+                    unit: "messages",
+                    detail: &format!("{key}: {reason}"),
+                    at,
+                });
+                self.push_notifications(n.into_iter().collect());
+                self.mark();
+            }
+            LiveEvent::Dropped { count, at } => {
+                self.dropped_since_check += count;
+                self.shared.lock().counters.dropped += count;
+                tracing::error!(count, "samples dropped before analysis (data loss)");
+                self.batch.health.push(HealthRow {
+                    sensor: DAEMON.into(),
+                    condition: "dropped".into(),
+                    at_ns: at.0,
+                    count,
+                    detail: format!("{count} samples dropped by a live source"),
+                });
+                self.mark();
+            }
+        }
+        self.maybe_commit().await;
+    }
+
+    fn mark(&mut self) {
+        self.batch_since.get_or_insert_with(Instant::now);
+    }
+
+    /// Data time "now": the latest data time plus the wall time since it arrived.
+    fn now_data(&self, now: Instant) -> Option<TimestampNs> {
+        self.latest.map(|(t, at)| t.add_seconds(now.saturating_duration_since(at).as_secs_f64()))
+    }
+
+    fn push_notifications(&mut self, ns: Vec<Notification>) {
+        if ns.is_empty() {
+            return;
+        }
+        {
+            let mut st = self.shared.lock();
+            st.counters.notifications += ns.len() as u64;
+            st.active_alerts = self.engine.active().into_iter().cloned().collect();
+        }
+        self.batch.notifications.extend(ns);
+        self.mark();
+    }
+
+    fn absorb(&mut self, sensor: &str, out: BlockOutput) {
+        let site = self.site_id();
+        let mut notes = Vec::new();
+        for h in &out.health {
+            if h.active {
+                self.batch.health.push(HealthRow {
+                    sensor: h.sensor.clone(),
+                    condition: h.condition.to_string(),
+                    at_ns: h.at.0,
+                    count: h.count,
+                    detail: h.detail.clone(),
+                });
+                self.mark();
+                let mut st = self.shared.lock();
+                if h.condition == "gap" {
+                    st.counters.gaps += 1;
+                    if let Some(s) = st.sensors.get_mut(sensor) {
+                        s.gaps += 1;
+                    }
+                }
+            }
+            notes.extend(self.engine.observe_health(&HealthObservation {
+                site: &site,
+                sensor: &h.sensor,
+                condition: h.condition,
+                active: h.active,
+                value: h.count as f64,
+                limit: 0.0,
+                unit: "samples",
+                detail: &h.detail,
+                at: h.at,
+            }));
+        }
+        if !out.analysed {
+            self.shared.lock().counters.blocks_excluded += 1;
+        }
+        for e in &out.errors {
+            tracing::warn!(sensor, error = %e, "analysis error");
+        }
+        if !out.errors.is_empty() {
+            self.shared.lock().counters.analysis_errors += out.errors.len() as u64;
+        }
+        for ev in out.events {
+            let ns = if self.engine.level_rules().on_events {
+                observe::on_event(&mut self.engine, &site, sensor, ev.end, &ev.doc.assessments)
+            } else {
+                Vec::new()
+            };
+            self.event(ev, &ns);
+            notes.extend(ns);
+        }
+        for iv in out.intervals {
+            if self.engine.level_rules().on_intervals {
+                notes.extend(observe::on_interval(
+                    &mut self.engine,
+                    &site,
+                    sensor,
+                    iv.end,
+                    &iv.assessments,
+                ));
+            }
+            self.interval(iv);
+        }
+        self.push_notifications(notes);
+    }
+
+    fn interval(&mut self, iv: IntervalValue) {
+        let bands: Vec<BandValue> = (0..iv.spectrum.bands.len())
+            .map(|i| BandValue {
+                nominal_hz: iv.spectrum.bands[i].nominal_hz,
+                center_hz: iv.spectrum.bands[i].center_hz,
+                velocity_rms: iv.spectrum.velocity_rms[i],
+                accel_db: Decibel::from_rms(iv.spectrum.accel_rms[i], LevelRef::Accel1um).value,
+                resolved: iv.spectrum.resolved[i],
+            })
+            .collect();
+        let margins: Vec<MarginValue> = iv
+            .assessments
+            .iter()
+            .map(|a| MarginValue {
+                criterion: a.criterion_id.clone(),
+                status: serde_json::to_value(a.status)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_string))
+                    .unwrap_or_default(),
+                worst_margin_db: a.worst_margin_db,
+                worst_band_hz: a.worst_band_nominal_hz,
+            })
+            .collect();
+        let worst = margins
+            .iter()
+            .filter_map(|m| m.worst_margin_db.map(|w| (w, m.criterion.clone())))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let bands_json = serde_json::json!({ "bands": bands, "assessments": margins }).to_string();
+        self.batch.intervals.push(IntervalRow {
+            sensor: iv.sensor.clone(),
+            start_ns: iv.start.0,
+            end_ns: iv.end.0,
+            rms: iv.rms,
+            peak: iv.peak,
+            vlz_db: iv.vlz_db,
+            worst_margin_db: worst.as_ref().map(|w| w.0),
+            worst_criterion: worst.map(|w| w.1),
+            bands_json,
+        });
+        self.batch.progress.push((iv.sensor.clone(), iv.end.0));
+        self.resume.insert(iv.sensor.clone(), iv.end.0);
+        self.mark();
+        let mut st = self.shared.lock();
+        st.counters.intervals += 1;
+        let s = st.sensors.entry(iv.sensor.clone()).or_default();
+        s.last_interval_end_ns = Some(iv.end.0);
+        s.rms = Some(iv.rms);
+        s.peak = Some(iv.peak);
+        s.vlz_db = iv.vlz_db;
+        s.bands = bands;
+        s.margins = margins;
+    }
+
+    fn event(&mut self, ev: EventValue, alerts: &[Notification]) {
+        let worst = ev
+            .doc
+            .assessments
+            .iter()
+            .filter_map(|a| a.worst_margin_db.map(|m| (m, a.status.clone())))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let mut mcap_file = None;
+        if let Some(dir) = &self.settings.events_dir {
+            let (site_part, sensor_part) = topic_parts(&ev.blocks, &self.site.id, &ev.sensor);
+            let rec = EventRecording {
+                site: &site_part,
+                sensor: &sensor_part,
+                start_ns: ev.start.0,
+                blocks: &ev.blocks,
+                bands: ev
+                    .spectrum
+                    .as_ref()
+                    .map(|s| {
+                        (0..s.bands.len())
+                            .map(|i| BandLevel {
+                                nominal_hz: s.bands[i].nominal_hz,
+                                center_hz: s.bands[i].center_hz,
+                                velocity_um_s: s.velocity_rms[i] * 1e6,
+                                accel_db: Decibel::from_rms(s.accel_rms[i], LevelRef::Accel1um)
+                                    .value,
+                            })
+                            .collect()
+                    })
+                    .unwrap_or_default(),
+                stats: EventStats {
+                    rms: ev.doc.overall.accel_rms,
+                    peak: ev.doc.overall.peak,
+                    vlz_db: ev.doc.overall.vlz_db,
+                    max_level_db: ev.doc.max_level_db,
+                    worst_margin_db: worst.as_ref().map(|w| w.0),
+                    class: ev.doc.class.clone(),
+                },
+                alerts,
+            };
+            match mcap_events::write_event(dir, &rec) {
+                Ok(name) => {
+                    mcap_file = Some(name);
+                    self.shared.lock().counters.event_recordings += 1;
+                }
+                Err(e) => {
+                    self.shared.lock().counters.event_recording_errors += 1;
+                    tracing::error!(sensor = %ev.sensor, error = %e, "event recording failed");
+                }
+            }
+        }
+        self.batch.events.push(EventRow {
+            sensor: ev.sensor.clone(),
+            start_ns: ev.start.0,
+            end_ns: ev.end.0,
+            trigger_ns: ev.trigger.0,
+            class: ev.doc.class.clone(),
+            max_level_db: ev.doc.max_level_db,
+            worst_status: worst.as_ref().map(|w| w.1.clone()),
+            worst_margin_db: worst.map(|w| w.0),
+            mcap_file,
+            doc_json: serde_json::to_string(&ev.doc).unwrap_or_default(),
+        });
+        self.mark();
+        let mut st = self.shared.lock();
+        st.counters.events += 1;
+        st.sensors.entry(ev.sensor.clone()).or_default().events += 1;
+        tracing::info!(sensor = %ev.sensor, start = %ev.start.to_utc_string(),
+            class = %ev.doc.class, max_level_db = ev.doc.max_level_db, "pass-by event");
+    }
+
+    /// The periodic checks: offline sensors, disk space, lag, malformed and dropped input.
+    pub async fn check(&mut self) {
+        let now = Instant::now();
+        self.checks += 1;
+        let site = self.site_id();
+        let rules = self.engine.health_rules().clone();
+        let Some(t) = self.now_data(now) else {
+            self.shared.lock().last_progress = Some(std::time::Instant::now());
+            return;
+        };
+        let mut notes = Vec::new();
+        let mut sensors: Vec<String> = self.last_data.keys().cloned().collect();
+        sensors.extend(self.presence.keys().cloned());
+        sensors.sort();
+        sensors.dedup();
+        for s in &sensors {
+            let last = self.last_data.get(s).map(|d| d.0);
+            let p = self.presence.get(s);
+            let (off, silent_s) =
+                rules::offline(last, p.map(|p| p.0), p.map(|p| p.1), t, rules.offline_s);
+            notes.extend(self.engine.observe_health(&HealthObservation {
+                site: &site,
+                sensor: s,
+                condition: "offline",
+                active: off,
+                value: silent_s,
+                limit: rules.offline_s,
+                unit: "s",
+                detail: &format!("no data for {silent_s:.1} s"),
+                at: t,
+            }));
+        }
+        let free =
+            super::health::free_bytes(&self.settings.state_dir, self.settings.state_cap_bytes);
+        match free {
+            Ok(free) => {
+                self.shared.lock().disk_free_bytes = Some(free);
+                notes.extend(self.engine.observe_health(&HealthObservation {
+                    site: &site,
+                    sensor: DAEMON,
+                    condition: "disk",
+                    active: rules::disk_low(free, &rules),
+                    value: free as f64,
+                    limit: rules.disk_min_free_bytes as f64,
+                    unit: "bytes",
+                    detail: &format!(
+                        "{:.1} MB free on {}",
+                        free as f64 / 1048576.0,
+                        self.settings.state_dir.display()
+                    ),
+                    at: t,
+                }));
+            }
+            Err(e) => tracing::warn!(error = %e, "statvfs on the state directory failed"),
+        }
+        let lag = std::mem::take(&mut self.max_lag_since_check);
+        notes.extend(self.engine.observe_health(&HealthObservation {
+            site: &site,
+            sensor: DAEMON,
+            condition: "lag",
+            active: rules::lag_high(lag, &rules),
+            value: lag,
+            limit: rules.lag_max_s,
+            unit: "s",
+            detail: &format!("analysis {lag:.2} s behind its input"),
+            at: t,
+        }));
+        for (cond, n) in [
+            ("malformed", std::mem::take(&mut self.malformed_since_check)),
+            ("dropped", std::mem::take(&mut self.dropped_since_check)),
+        ] {
+            notes.extend(self.engine.observe_health(&HealthObservation {
+                site: &site,
+                sensor: DAEMON,
+                condition: cond,
+                active: n > 0,
+                value: n as f64,
+                limit: 0.0,
+                unit: "count",
+                detail: &format!("{n} since the last check"),
+                at: t,
+            }));
+        }
+        self.push_notifications(notes);
+        if self.checks % 600 == 1 {
+            let _ = self
+                .writer
+                .send(WriterCmd::Retention { now_ns: t.0, retention: self.settings.retention })
+                .await;
+        }
+        self.shared.lock().last_progress = Some(std::time::Instant::now());
+        self.maybe_commit().await;
+    }
+
+    async fn maybe_commit(&mut self) {
+        let due = !self.batch.notifications.is_empty()
+            || self.batch_since.is_some_and(|s| s.elapsed() >= COMMIT_EVERY);
+        if due {
+            self.commit().await;
+        }
+    }
+
+    /// Commits the current batch (with the engine state) now.
+    pub async fn commit(&mut self) {
+        if self.batch.is_empty() {
+            return;
+        }
+        let mut b = std::mem::take(&mut self.batch);
+        self.batch_since = None;
+        b.engine_state_json = serde_json::to_string(self.engine.state()).ok();
+        if self.writer.send(WriterCmd::Batch(Box::new(b))).await.is_err() {
+            tracing::error!("sqlite writer is gone; batch lost");
+        }
+    }
+
+    /// Ends the streams (shutdown or end of replay): running events are reported, the last
+    /// batch is committed.
+    pub async fn finish(&mut self) {
+        let topics: Vec<String> = self.analyzers.keys().cloned().collect();
+        for t in topics {
+            let Some(an) = self.analyzers.get_mut(&t) else { continue };
+            let sensor = an.sensor.clone();
+            let out = an.finish();
+            self.absorb(&sensor, out);
+        }
+        self.commit().await;
+    }
+
+    /// The engine's state (tests).
+    pub fn engine(&self) -> &AlertEngine {
+        &self.engine
+    }
+}
+
+/// Site and sensor parts of the event recording's topic: taken from the block's topic
+/// `/vib/<site>/<sensor>/accel` when it has that shape.
+fn topic_parts(
+    blocks: &[crate::sample::SampleBlock],
+    site: &str,
+    sensor: &str,
+) -> (String, String) {
+    if let Some(b) = blocks.first() {
+        let parts: Vec<&str> = b.channel.trim_matches('/').split('/').collect();
+        if parts.len() == 4 && parts[0] == "vib" && parts[3] == "accel" {
+            return (parts[1].to_string(), parts[2].to_string());
+        }
+    }
+    (site.to_string(), sensor.replace('/', "_"))
+}
+
+/// Runs the pipeline until the source channel closes (all sources ended or were stopped),
+/// then finishes it. Reloaded configs arrive on `reload`.
+pub async fn run(
+    mut p: Pipeline,
+    mut rx: mpsc::Receiver<SourceItem>,
+    mut reload: watch::Receiver<Arc<ServeConfig>>,
+    cancel: CancellationToken,
+) -> Pipeline {
+    let mut tick = tokio::time::interval(p.settings.check_every);
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let mut reload_open = true;
+    let mut commit_tick = tokio::time::interval(COMMIT_EVERY);
+    commit_tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    loop {
+        tokio::select! {
+            item = rx.recv() => match item {
+                Some(item) => {
+                    p.handle(item).await;
+                    p.shared.lock().queue_len = rx.len();
+                }
+                None => break,
+            },
+            _ = tick.tick() => p.check().await,
+            _ = commit_tick.tick() => p.maybe_commit().await,
+            r = reload.changed(), if reload_open => match r {
+                Ok(()) => {
+                    let cfg = reload.borrow_and_update().clone();
+                    p.reload(&cfg);
+                    tracing::info!("configuration reloaded (alert, health, retention settings)");
+                }
+                // The reload sender is gone (tests, or shutdown): no more reloads.
+                Err(_) => reload_open = false,
+            },
+            // Shutdown: sources stop and drop their senders; keep draining until the channel
+            // is closed, so nothing already read is lost.
+            _ = cancel.cancelled(), if !rx.is_closed() => rx.close(),
+        }
+    }
+    p.finish().await;
+    p
+}

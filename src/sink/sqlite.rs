@@ -1,0 +1,349 @@
+//! The SQLite history and the durable alert outbox (rusqlite, bundled SQLite).
+//!
+//! One database file per daemon (`<state_dir>/metrovib.sqlite`), WAL journal with
+//! `synchronous=NORMAL`: a commit is durable against a process crash (`kill -9`) at once and
+//! against power loss at the next checkpoint. Exactly one thread writes ([`writer`]): every
+//! analysis batch (the interval values, events, health findings and alert notifications of one
+//! step, the serialised alert-engine state and the per-sensor resume points) is one
+//! transaction, so a crash loses at most the batch being built (the current interval) and never
+//! leaves alerts without the engine state that produced them (no duplicates on restart).
+//!
+//! Tables: `schema_version`, `intervals`, `events`, `alerts` (the alert history, one row per
+//! notification, `seq` unique), `health`, `alert_state` (one row, JSON), `outbox` (one row per
+//! notification × sink, deleted when that sink delivered it), `progress` (resume point per
+//! sensor). Retention deletes rows older than a configured age (data time). Read-side queries
+//! for the HTTP API and the dispatcher live in [`query`]; they open their own connections
+//! (WAL readers never block the writer).
+
+pub mod query;
+pub mod writer;
+
+use super::Notification;
+use rusqlite::{params, Connection, OpenFlags};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The schema version this code writes.
+pub const SCHEMA_VERSION: i64 = 1;
+
+/// The database file name inside the state directory.
+pub const DB_FILE: &str = "metrovib.sqlite";
+
+const SCHEMA: &str = "
+CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);
+CREATE TABLE IF NOT EXISTS intervals (
+    id INTEGER PRIMARY KEY, sensor TEXT NOT NULL, start_ns INTEGER NOT NULL,
+    end_ns INTEGER NOT NULL, rms REAL, peak REAL, vlz_db REAL, worst_margin_db REAL,
+    worst_criterion TEXT, bands_json TEXT NOT NULL, UNIQUE (sensor, start_ns));
+CREATE INDEX IF NOT EXISTS intervals_end ON intervals (end_ns);
+CREATE TABLE IF NOT EXISTS events (
+    id INTEGER PRIMARY KEY, sensor TEXT NOT NULL, start_ns INTEGER NOT NULL,
+    end_ns INTEGER NOT NULL, trigger_ns INTEGER NOT NULL, class TEXT NOT NULL,
+    max_level_db REAL, worst_status TEXT, worst_margin_db REAL, mcap_file TEXT,
+    doc_json TEXT NOT NULL, UNIQUE (sensor, trigger_ns));
+CREATE INDEX IF NOT EXISTS events_start ON events (start_ns);
+CREATE TABLE IF NOT EXISTS alerts (
+    seq INTEGER PRIMARY KEY, key TEXT NOT NULL, sensor TEXT NOT NULL, criterion TEXT NOT NULL,
+    band TEXT, severity TEXT NOT NULL, status TEXT NOT NULL, value REAL, limit_value REAL,
+    unit TEXT, starts_at_ns INTEGER NOT NULL, ends_at_ns INTEGER, json TEXT NOT NULL);
+CREATE INDEX IF NOT EXISTS alerts_starts ON alerts (starts_at_ns);
+CREATE TABLE IF NOT EXISTS health (
+    id INTEGER PRIMARY KEY, sensor TEXT NOT NULL, condition TEXT NOT NULL,
+    at_ns INTEGER NOT NULL, count INTEGER NOT NULL, detail TEXT NOT NULL);
+CREATE INDEX IF NOT EXISTS health_at ON health (at_ns);
+CREATE TABLE IF NOT EXISTS alert_state (id INTEGER PRIMARY KEY CHECK (id = 1), json TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS outbox (
+    sink TEXT NOT NULL, seq INTEGER NOT NULL, json TEXT NOT NULL, PRIMARY KEY (sink, seq));
+CREATE TABLE IF NOT EXISTS progress (sensor TEXT PRIMARY KEY, t_ns INTEGER NOT NULL);
+";
+
+/// Errors of the store, naming the database file.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("sqlite {}: {what}: {source}", path.display())]
+    Sqlite { path: PathBuf, what: String, source: rusqlite::Error },
+    #[error("sqlite {}: {what}: {source}", path.display())]
+    Json { path: PathBuf, what: String, source: serde_json::Error },
+    #[error("sqlite {}: schema version {found} is newer than this metrovib ({SCHEMA_VERSION})", path.display())]
+    Version { path: PathBuf, found: i64 },
+}
+
+/// One interval value row.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct IntervalRow {
+    pub sensor: String,
+    pub start_ns: i64,
+    pub end_ns: i64,
+    pub rms: f64,
+    pub peak: f64,
+    pub vlz_db: Option<f64>,
+    pub worst_margin_db: Option<f64>,
+    pub worst_criterion: Option<String>,
+    /// Band levels and margins (JSON array).
+    pub bands_json: String,
+}
+
+/// One pass-by event row.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EventRow {
+    pub sensor: String,
+    pub start_ns: i64,
+    pub end_ns: i64,
+    pub trigger_ns: i64,
+    pub class: String,
+    pub max_level_db: f64,
+    pub worst_status: Option<String>,
+    pub worst_margin_db: Option<f64>,
+    /// The event recording (file name inside `<state_dir>/events`), if written.
+    pub mcap_file: Option<String>,
+    /// The full `metrovib.replay/1` event document.
+    pub doc_json: String,
+}
+
+/// One health finding row (a data problem, or a health alert state change).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct HealthRow {
+    pub sensor: String,
+    pub condition: String,
+    pub at_ns: i64,
+    pub count: u64,
+    pub detail: String,
+}
+
+/// Everything one analysis step commits, atomically.
+#[derive(Debug, Clone, Default)]
+pub struct Batch {
+    pub intervals: Vec<IntervalRow>,
+    pub events: Vec<EventRow>,
+    pub health: Vec<HealthRow>,
+    pub notifications: Vec<Notification>,
+    /// The alert engine's state after this step (JSON), if it changed.
+    pub engine_state_json: Option<String>,
+    /// New resume points (sensor, data time ns).
+    pub progress: Vec<(String, i64)>,
+}
+
+impl Batch {
+    pub fn is_empty(&self) -> bool {
+        self.intervals.is_empty()
+            && self.events.is_empty()
+            && self.health.is_empty()
+            && self.notifications.is_empty()
+            && self.engine_state_json.is_none()
+            && self.progress.is_empty()
+    }
+}
+
+/// Maximum ages per table, ns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Retention {
+    pub intervals_ns: i64,
+    pub events_ns: i64,
+    pub alerts_ns: i64,
+    pub health_ns: i64,
+}
+
+/// The writer's connection.
+pub struct Store {
+    conn: Connection,
+    path: PathBuf,
+}
+
+fn sq<'a>(path: &'a Path, what: &'a str) -> impl Fn(rusqlite::Error) -> StoreError + 'a {
+    move |source| StoreError::Sqlite { path: path.to_path_buf(), what: what.to_string(), source }
+}
+
+impl Store {
+    /// Opens (creating if needed) the database: WAL, `synchronous=NORMAL`, schema.
+    pub fn open(path: &Path) -> Result<Store, StoreError> {
+        let conn = Connection::open(path).map_err(sq(path, "opening"))?;
+        conn.busy_timeout(Duration::from_secs(5)).map_err(sq(path, "setting busy_timeout"))?;
+        conn.pragma_update(None, "journal_mode", "WAL").map_err(sq(path, "enabling WAL"))?;
+        conn.pragma_update(None, "synchronous", "NORMAL").map_err(sq(path, "synchronous"))?;
+        conn.execute_batch(SCHEMA).map_err(sq(path, "creating the schema"))?;
+        let found: Option<i64> = conn
+            .query_row("SELECT MAX(version) FROM schema_version", [], |r| r.get(0))
+            .map_err(sq(path, "reading the schema version"))?;
+        match found {
+            None => {
+                conn.execute("INSERT INTO schema_version (version) VALUES (?1)", [SCHEMA_VERSION])
+                    .map_err(sq(path, "writing the schema version"))?;
+            }
+            Some(v) if v > SCHEMA_VERSION => {
+                return Err(StoreError::Version { path: path.to_path_buf(), found: v })
+            }
+            Some(_) => {}
+        }
+        Ok(Store { conn, path: path.to_path_buf() })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The persisted alert-engine state (JSON), if any.
+    pub fn engine_state_json(&self) -> Result<Option<String>, StoreError> {
+        query::engine_state_json(&self.conn, &self.path)
+    }
+
+    /// Resume points per sensor.
+    pub fn progress(&self) -> Result<std::collections::BTreeMap<String, i64>, StoreError> {
+        query::progress(&self.conn, &self.path)
+    }
+
+    /// Commits one batch in one transaction; each notification is queued in the outbox for
+    /// every sink in `sinks`.
+    pub fn commit(&mut self, b: &Batch, sinks: &[String]) -> Result<(), StoreError> {
+        let path = self.path.clone();
+        let tx = self.conn.transaction().map_err(sq(&path, "beginning a transaction"))?;
+        {
+            let mut st = tx
+                .prepare_cached(
+                    "INSERT OR REPLACE INTO intervals (sensor, start_ns, end_ns, rms, peak, vlz_db,
+                     worst_margin_db, worst_criterion, bands_json) VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9)",
+                )
+                .map_err(sq(&path, "preparing the interval insert"))?;
+            for r in &b.intervals {
+                st.execute(params![
+                    r.sensor,
+                    r.start_ns,
+                    r.end_ns,
+                    r.rms,
+                    r.peak,
+                    r.vlz_db,
+                    r.worst_margin_db,
+                    r.worst_criterion,
+                    r.bands_json
+                ])
+                .map_err(sq(&path, "inserting an interval"))?;
+            }
+            let mut st = tx
+                .prepare_cached(
+                    "INSERT OR IGNORE INTO events (sensor, start_ns, end_ns, trigger_ns, class,
+                     max_level_db, worst_status, worst_margin_db, mcap_file, doc_json)
+                     VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10)",
+                )
+                .map_err(sq(&path, "preparing the event insert"))?;
+            for r in &b.events {
+                st.execute(params![
+                    r.sensor,
+                    r.start_ns,
+                    r.end_ns,
+                    r.trigger_ns,
+                    r.class,
+                    r.max_level_db,
+                    r.worst_status,
+                    r.worst_margin_db,
+                    r.mcap_file,
+                    r.doc_json
+                ])
+                .map_err(sq(&path, "inserting an event"))?;
+            }
+            let mut st = tx
+                .prepare_cached(
+                    "INSERT INTO health (sensor, condition, at_ns, count, detail) VALUES (?1,?2,?3,?4,?5)",
+                )
+                .map_err(sq(&path, "preparing the health insert"))?;
+            for r in &b.health {
+                st.execute(params![r.sensor, r.condition, r.at_ns, r.count as i64, r.detail])
+                    .map_err(sq(&path, "inserting a health row"))?;
+            }
+            let mut al = tx
+                .prepare_cached(
+                    "INSERT OR IGNORE INTO alerts (seq, key, sensor, criterion, band, severity, status,
+                     value, limit_value, unit, starts_at_ns, ends_at_ns, json)
+                     VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13)",
+                )
+                .map_err(sq(&path, "preparing the alert insert"))?;
+            let mut ob = tx
+                .prepare_cached("INSERT OR IGNORE INTO outbox (sink, seq, json) VALUES (?1,?2,?3)")
+                .map_err(sq(&path, "preparing the outbox insert"))?;
+            for n in &b.notifications {
+                let json = serde_json::to_string(n).map_err(|source| StoreError::Json {
+                    path: path.clone(),
+                    what: format!("serialising notification {}", n.seq),
+                    source,
+                })?;
+                let status = match n.status {
+                    super::AlertStatus::Raised => "raised",
+                    super::AlertStatus::Cleared => "cleared",
+                };
+                al.execute(params![
+                    n.seq as i64,
+                    n.key,
+                    n.sensor,
+                    n.criterion,
+                    n.band,
+                    n.severity.as_str(),
+                    status,
+                    n.value,
+                    n.limit,
+                    n.unit,
+                    n.starts_at_ns,
+                    n.ends_at_ns,
+                    json
+                ])
+                .map_err(sq(&path, "inserting an alert"))?;
+                for s in sinks {
+                    ob.execute(params![s, n.seq as i64, json])
+                        .map_err(sq(&path, "queueing in the outbox"))?;
+                }
+            }
+            if let Some(js) = &b.engine_state_json {
+                tx.execute("INSERT OR REPLACE INTO alert_state (id, json) VALUES (1, ?1)", [js])
+                    .map_err(sq(&path, "saving the alert state"))?;
+            }
+            let mut pr = tx
+                .prepare_cached("INSERT OR REPLACE INTO progress (sensor, t_ns) VALUES (?1, ?2)")
+                .map_err(sq(&path, "preparing the progress update"))?;
+            for (s, t) in &b.progress {
+                pr.execute(params![s, t]).map_err(sq(&path, "saving progress"))?;
+            }
+        }
+        tx.commit().map_err(sq(&path, "committing"))
+    }
+
+    /// Removes a delivered notification from one sink's outbox.
+    pub fn delivered(&mut self, sink: &str, seq: u64) -> Result<(), StoreError> {
+        self.conn
+            .execute("DELETE FROM outbox WHERE sink = ?1 AND seq = ?2", params![sink, seq as i64])
+            .map(|_| ())
+            .map_err(sq(&self.path, "deleting from the outbox"))
+    }
+
+    /// Deletes rows older than the retention ages, relative to `now_ns` (data time). Returns the
+    /// number of rows deleted.
+    pub fn apply_retention(&mut self, now_ns: i64, r: &Retention) -> Result<usize, StoreError> {
+        let mut n = 0;
+        for (sql, age) in [
+            ("DELETE FROM intervals WHERE end_ns < ?1", r.intervals_ns),
+            ("DELETE FROM events WHERE end_ns < ?1", r.events_ns),
+            ("DELETE FROM alerts WHERE starts_at_ns < ?1 AND status = 'cleared'", r.alerts_ns),
+            ("DELETE FROM health WHERE at_ns < ?1", r.health_ns),
+        ] {
+            n += self
+                .conn
+                .execute(sql, [now_ns.saturating_sub(age)])
+                .map_err(sq(&self.path, "applying retention"))?;
+        }
+        Ok(n)
+    }
+
+    /// Checkpoints the WAL into the database file (on shutdown).
+    pub fn checkpoint(&mut self) -> Result<(), StoreError> {
+        self.conn
+            .execute_batch("PRAGMA wal_checkpoint(TRUNCATE);")
+            .map_err(sq(&self.path, "checkpointing the WAL"))
+    }
+}
+
+/// A read-only connection for queries (HTTP API, dispatcher).
+pub fn open_reader(path: &Path) -> Result<Connection, StoreError> {
+    let conn = Connection::open_with_flags(
+        path,
+        OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
+    )
+    .map_err(sq(path, "opening read-only"))?;
+    conn.busy_timeout(Duration::from_secs(5)).map_err(sq(path, "setting busy_timeout"))?;
+    Ok(conn)
+}
