@@ -1,5 +1,6 @@
 //! The pure alert rule engine: thresholds, hysteresis, hold time, deduplication, `seq`,
 //! health rules and persistence (serde round trip without duplicate notifications).
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 use metrovib::alert::{
     rules, AlertEngine, Basis, EngineState, HealthObservation, HealthRules, LevelObservation,

@@ -1,5 +1,6 @@
 //! `check-config`, the bundled default, SIGHUP reload (valid and invalid) and the disk-space
 //! health alert with a tiny state-size cap.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 mod serve_common;
 use metrovib::app::serve::config::ServeConfig;

@@ -1,6 +1,7 @@
 //! `kill -9` in the middle of a paced replay, then a restart: the database is consistent, no
 //! alert is duplicated (every key alternates raised/cleared, `seq` is contiguous), the replay
 //! resumes after the last committed interval, and the event recordings written so far read back.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 mod serve_common;
 use metrovib::source::mcap_read::read_recording;

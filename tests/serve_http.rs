@@ -1,5 +1,6 @@
 //! The HTTP interface of a running daemon (real process, real loopback HTTP), then SIGTERM:
 //! exit 0 with a consistent database and readable event recordings.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 mod serve_common;
 use metrovib::source::mcap_read::read_recording;
@@ -40,7 +41,7 @@ fn http_endpoints_then_sigterm_exits_cleanly() {
         "metrovib_events_total 3",
         "metrovib_band_velocity_m_s{band=\"8\",sensor=\"synth/acc1\"}",
         "metrovib_margin_db{criterion=\"vc-d\",sensor=\"synth/acc1\"}",
-        "metrovib_alert_active{basis=\"event\",band=\"8\",criterion=\"vc-d\",sensor=\"synth/acc1\",severity=\"alarm\"} 1",
+        "metrovib_alert_active{band=\"8\",basis=\"event\",criterion=\"vc-d\",sensor=\"synth/acc1\",severity=\"alarm\"} 1",
         "metrovib_sink_delivered_total{sink=\"log\"}",
         "metrovib_pipeline_lag_seconds",
     ] {

@@ -1,6 +1,7 @@
 //! sd-notify without systemd: the test binds a Unix datagram socket, runs the daemon with
 //! `NOTIFY_SOCKET` and `WATCHDOG_USEC`, and reads READY=1, repeated WATCHDOG=1 pings (the
 //! pipeline is making progress) and STOPPING=1 after SIGTERM.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 mod serve_common;
 use nix::sys::signal::Signal;

@@ -1,6 +1,7 @@
 //! Replay pacing under tokio's paused clock (current-thread runtime, no zenoh): real time,
 //! ×N and as fast as possible, measured in virtual time, and the channel policy (a full
 //! channel makes the replay wait; nothing is dropped).
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 mod serve_common;
 use metrovib::app::serve::config::ReplayConfig;

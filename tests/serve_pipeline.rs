@@ -1,5 +1,6 @@
 //! The pipeline task in-process under tokio's paused clock: synthetic blocks in, alerts and
 //! SQLite rows out (real SQLite writer thread), and the offline rule driven by virtual time.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 mod serve_common;
 use metrovib::alert::EngineState;

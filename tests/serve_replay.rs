@@ -1,11 +1,15 @@
 //! Replay end to end through the real binary: a synthetic recording with three known pass-bys
 //! (8 Hz, 30 dB over VC-D), a 2 s gap and a clipped block, served as fast as possible with
 //! `--exit-at-end`. Checks the events, alerts, health rows, intervals and MCAP event files.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 mod serve_common;
 use metrovib::source::mcap_read::read_recording;
 use serve_common::*;
 use std::time::Duration;
+
+/// start_ns, end_ns, class, worst_status, mcap_file
+type EventRow = (i64, i64, String, Option<String>, Option<String>);
 
 #[test]
 fn synthetic_replay_produces_the_expected_events_alerts_and_rows() {
@@ -28,7 +32,7 @@ fn synthetic_replay_produces_the_expected_events_alerts_and_rows() {
             "SELECT start_ns, end_ns, class, worst_status, mcap_file FROM events ORDER BY start_ns",
         )
         .unwrap();
-    let events: Vec<(i64, i64, String, Option<String>, Option<String>)> = st
+    let events: Vec<EventRow> = st
         .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?)))
         .unwrap()
         .collect::<Result<_, _>>()

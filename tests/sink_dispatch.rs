@@ -2,6 +2,7 @@
 //! while gets every notification later, in order, without stalling a healthy sink; permanent
 //! failures are counted and dropped; notifications left in the outbox by a previous process
 //! are delivered on the next start; retention deletes by age.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 use metrovib::sink::dispatch::{DispatchOptions, Dispatcher, OnDelivered};
 use metrovib::sink::sqlite::writer::{self, WriterCmd, WriterStats};

@@ -1,5 +1,6 @@
 //! Event recordings: written with derived JSON topics, read back by the project's own reader
 //! (`source::mcap_read`) for the raw blocks and by the `mcap` crate for the JSON messages.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 use metrovib::sample::SampleBlock;
 use metrovib::sink::mcap_events::{file_name, write_event, BandLevel, EventRecording, EventStats};

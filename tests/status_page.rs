@@ -2,6 +2,7 @@
 //! non-blank PNG (dimensions from the IHDR chunk, a size well above an empty page's), and the
 //! rendered DOM holds the sensor name and the inline SVG spectrum. Skipped (with a message) only
 //! when Chromium is not installed; CI installs it.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 mod serve_common;
 use nix::sys::signal::Signal;

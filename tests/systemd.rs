@@ -2,6 +2,7 @@
 //! --offline=true` rates the exposure at most 2.0. The unit is copied under its own name into a
 //! temporary directory with the binary paths pointed at an existing executable (verify checks
 //! that `ExecStart=` exists). Skipped only when `systemd-analyze` is not installed.
+#![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,6 +1,6 @@
 //! Helpers shared by the `serve_*` integration tests: a synthetic recording with known pass-bys,
 //! gap and clipping; config files; spawning the real binary; HTTP and SQLite look-ups.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::unwrap_used)] // shared test helpers: a panic is a test failure
 
 use metrovib::sample::{SampleBlock, FLAG_CLIPPING};
 use metrovib::source::mcap_write::{RecordingWriter, SensorConstants, WriterOptions};
