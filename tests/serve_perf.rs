@@ -29,8 +29,9 @@ fn replay_16_sensors_as_fast_as_possible() {
     // The synthetic signal is generated at 256 Hz; repeat each sample 4× for 1024 Hz.
     let x: Vec<f32> = synth_signal(&spec).iter().flat_map(|v| [*v; 4]).collect();
     let mut w = RecordingWriter::create(&rec, &WriterOptions::default()).unwrap();
-    let chans: Vec<_> =
-        (0..16).map(|i| w.add_sensor("perf", &format!("s{i:02}"), &SensorConstants::default()).unwrap()).collect();
+    let chans: Vec<_> = (0..16)
+        .map(|i| w.add_sensor("perf", &format!("s{i:02}"), &SensorConstants::default()).unwrap())
+        .collect();
     for k in 0..secs {
         for (i, ch) in chans.iter().enumerate() {
             let b = SampleBlock {
