@@ -135,3 +135,52 @@ async fn silent_sensor_goes_offline_and_comes_back() {
     let c = rusqlite::Connection::open(&rig.db).unwrap();
     assert_eq!(statuses(&alert_rows(&c), &offline), ["raised", "cleared"]);
 }
+
+#[tokio::test(start_paused = true)]
+async fn malformed_and_dropped_input_is_counted_alerted_and_the_pipeline_continues() {
+    let rig = start("check_every_s = 1.0\n");
+    let spec = Spec {
+        duration_s: 40,
+        passbys_s: vec![],
+        missing_blocks: vec![],
+        clipped_blocks: vec![],
+        ..Spec::default()
+    };
+    let all = blocks(&spec);
+    for b in &all[..10] {
+        send(&rig.tx, LiveEvent::Block(b.clone())).await;
+    }
+    let at = all[9].t0;
+    send(
+        &rig.tx,
+        LiveEvent::Malformed {
+            key: "vib/synth/acc1/accel".into(),
+            reason: "truncated CDR".into(),
+            at,
+        },
+    )
+    .await;
+    send(&rig.tx, LiveEvent::Dropped { count: 512, at }).await;
+    for b in &all[10..] {
+        send(&rig.tx, LiveEvent::Block(b.clone())).await;
+        tokio::time::sleep(Duration::from_millis(1000)).await;
+    }
+    {
+        let st = rig.shared.lock();
+        assert_eq!(st.counters.malformed, 1);
+        assert_eq!(st.counters.dropped, 512);
+        assert_eq!(st.counters.blocks, 40, "the pipeline kept going");
+        assert!(st.counters.intervals >= 3);
+    }
+    drop(rig.tx);
+    drop(rig.task.await.unwrap());
+    rig.writer.join().unwrap();
+    let c = rusqlite::Connection::open(&rig.db).unwrap();
+    let rows = alert_rows(&c);
+    assert_eq!(statuses(&rows, "tianjin-line3/daemon/health/malformed"), ["raised", "cleared"]);
+    assert_eq!(statuses(&rows, "tianjin-line3/daemon/health/dropped"), ["raised", "cleared"]);
+    assert_eq!(
+        count(&c, "SELECT COUNT(*) FROM health WHERE condition IN ('malformed', 'dropped')"),
+        2
+    );
+}
