@@ -463,8 +463,13 @@ impl Pipeline {
             return;
         };
         let mut notes = Vec::new();
-        let mut sensors: Vec<String> = self.last_data.keys().cloned().collect();
-        sensors.extend(self.presence.keys().cloned());
+        // Once every (replay) source has ended, silence is expected: no offline alerts.
+        let sources_done = self.shared.lock().sources_done;
+        let mut sensors: Vec<String> =
+            if sources_done { Vec::new() } else { self.last_data.keys().cloned().collect() };
+        if !sources_done {
+            sensors.extend(self.presence.keys().cloned());
+        }
         sensors.sort();
         sensors.dedup();
         for s in &sensors {
