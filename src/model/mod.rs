@@ -14,6 +14,7 @@
 //! * `track`: rails on discrete fasteners, the Kirchhoff slab on steel springs, the Floquet cell,
 //!   moving receptances, wheel–rail coupling (Eq. 14) and support forces (Eqs. 15–17).
 
+pub mod bandgap;
 pub mod irregularity;
 pub mod passage;
 pub mod source_term;

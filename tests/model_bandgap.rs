@@ -1,0 +1,264 @@
+//! Validation of the pile-lattice band-structure solver (`model::bandgap`) against analytic
+//! cases: the empty lattice, the 1D bilayer (Rytov), the lumped local-resonance estimate, mesh
+//! convergence, Hermitian structure and symmetry; and the paper's cell (computed, not pinned).
+
+use metrovib::model::bandgap::{
+    self, lumped::lumped_gap, BandOptions, BlochSystem, Elastic, Fill, Mesh, MeshOptions,
+    Polarisation, UnitCell,
+};
+use std::f64::consts::PI;
+
+fn soil() -> Elastic {
+    // Table 1, silty clay (layer 2): the layer the 24 m piles mostly stand in.
+    Elastic::from_e_nu(458e6, 0.45, 1880.0)
+}
+fn concrete() -> Elastic {
+    Elastic::from_e_nu(35e9, 0.25, 2500.0)
+}
+fn rubber_a() -> Elastic {
+    // Reading A of the paper's rubber (E = 0.3 MPa, ν = 0.463, ρ = 1300).
+    Elastic::from_e_nu(0.3e6, 0.463, 1300.0)
+}
+fn paper_cell() -> UnitCell {
+    UnitCell::coated(1.5, 0.4, 0.5, concrete(), rubber_a(), soil())
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn mesh_is_periodic_and_fills_the_cell() {
+    let cell = paper_cell();
+    let mesh = Mesh::o_grid(&cell, &MeshOptions::default()).expect("mesh");
+    assert!(rel(mesh.area(), 1.5 * 1.5) < 1e-6, "area {}", mesh.area());
+    let map = mesh.periodic_map().expect("periodic");
+    let slaves = map.iter().enumerate().filter(|(i, m)| m.0 != *i).count();
+    // 2·n_theta/4·2 nodes per side (Q9), one side of each pair slave, corners counted once.
+    let per_side = 2 * (16 / 4) + 1;
+    assert_eq!(slaves, 2 * per_side - 1);
+    // A hollow pile removes the hole's area.
+    let pipe = UnitCell::pipe(1.5, 0.3, 0.4, Fill::Void, concrete(), soil());
+    let m2 = Mesh::o_grid(&pipe, &MeshOptions::default()).expect("mesh");
+    assert!(rel(m2.area(), 2.25 - PI * 0.09) < 1e-3, "pipe area {}", m2.area());
+}
+
+#[test]
+fn hermitian_and_zero_mode_at_gamma() {
+    let mesh =
+        Mesh::o_grid(&paper_cell(), &MeshOptions { n_theta: 8, radial_size_m: 0.2 }).expect("mesh");
+    for pol in [Polarisation::OutOfPlane, Polarisation::InPlane] {
+        let sys = BlochSystem::new(&mesh, pol).expect("system");
+        let (k, m) = sys.matrices([0.7, 1.3]);
+        let n = sys.n_dofs();
+        let mut asym: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                asym = asym.max((k[(i, j)] - k[(j, i)].conj()).norm());
+                asym = asym.max((m[(i, j)] - m[(j, i)].conj()).norm() * 1e6);
+                scale = scale.max(k[(i, j)].norm());
+            }
+        }
+        assert!(asym <= 1e-12 * scale, "{pol:?}: non-Hermitian by {asym:e} of {scale:e}");
+        let f = sys.frequencies([0.0, 0.0], 3).expect("eig");
+        let rigid = if pol == Polarisation::InPlane { 2 } else { 1 };
+        for &fi in &f[..rigid] {
+            assert!(fi < 1e-3 * f[rigid], "{pol:?}: rigid mode at {fi} Hz, next {}", f[rigid]);
+        }
+    }
+}
+
+/// Free-wave frequencies c·|k + G|/2π folded into the first zone, lowest `n`, for speeds `cs`.
+fn folded(k: [f64; 2], a: f64, speeds: &[f64], n: usize) -> Vec<f64> {
+    let g = 2.0 * PI / a;
+    let mut f = Vec::new();
+    for i in -4i32..=4 {
+        for j in -4i32..=4 {
+            let q = ((k[0] + g * f64::from(i)).powi(2) + (k[1] + g * f64::from(j)).powi(2)).sqrt();
+            for c in speeds {
+                f.push(c * q / (2.0 * PI));
+            }
+        }
+    }
+    f.sort_by(f64::total_cmp);
+    f.truncate(n);
+    f
+}
+
+#[test]
+fn empty_lattice_folds_free_waves() {
+    let m = soil();
+    let a = 1.5;
+    let cell = UnitCell::homogeneous(a, m);
+    let mesh = Mesh::o_grid(&cell, &MeshOptions { n_theta: 16, radial_size_m: 0.1 }).expect("mesh");
+    let (cs, cp) = (m.vs(), m.vp());
+    let p = PI / a;
+    // At X the lowest pair is degenerate at c/(2a), at M four-fold at c√2/(2a) (ground-and-piles
+    // §4.5); the comparison covers the lowest 6 folded waves at Γ, X, M and a general point.
+    let sys_o = BlochSystem::new(&mesh, Polarisation::OutOfPlane).expect("sys");
+    let sys_i = BlochSystem::new(&mesh, Polarisation::InPlane).expect("sys");
+    for k in [[0.0, 0.0], [p, 0.0], [p, p], [0.6 * p, 0.3 * p]] {
+        for (sys, speeds) in [(&sys_o, vec![cs]), (&sys_i, vec![cs, cp])] {
+            let fe = sys.frequencies(k, 6).expect("eig");
+            let want = folded(k, a, &speeds, 6);
+            for (f, w) in fe.iter().zip(&want) {
+                let ok = if *w < 1e-9 { *f < 1e-3 * cs / a } else { rel(*f, *w) < 0.005 };
+                assert!(ok, "{:?} k = {k:?}: FE {fe:?} vs {want:?}", sys.polarisation());
+            }
+        }
+    }
+    assert!(rel(folded([p, 0.0], a, &[cs], 2)[1], cs / (2.0 * a)) < 1e-12);
+    assert!(rel(folded([p, p], a, &[cs], 4)[3], cs * 2f64.sqrt() / (2.0 * a)) < 1e-12);
+}
+
+/// Rytov: cos(k a) = cos(k1 d1)cos(k2 d2) − ½(Z1/Z2 + Z2/Z1) sin(k1 d1) sin(k2 d2).
+fn rytov(f: f64, k: f64, layers: &[(f64, Elastic); 2]) -> f64 {
+    let w = 2.0 * PI * f;
+    let [(d1, m1), (d2, m2)] = *layers;
+    let (k1, k2) = (w / m1.vs(), w / m2.vs());
+    let (z1, z2) = (m1.rho_kg_m3 * m1.vs(), m2.rho_kg_m3 * m2.vs());
+    (k1 * d1).cos() * (k2 * d2).cos()
+        - 0.5 * (z1 / z2 + z2 / z1) * (k1 * d1).sin() * (k2 * d2).sin()
+        - (k * (d1 + d2)).cos()
+}
+
+#[test]
+fn bilayer_matches_rytov() {
+    let layers = [(0.6, Elastic::from_e_nu(35e9, 0.25, 2500.0)), (0.9, soil())];
+    let a = 1.5;
+    let mesh = Mesh::striped(&layers, 2, 0.05).expect("mesh");
+    let sys = BlochSystem::new(&mesh, Polarisation::OutOfPlane).expect("sys");
+    let f_cut = soil().vs() / a; // first branch with y-variation (|G_y| = 2π/a) starts here
+    for frac in [0.25, 0.6, 1.0] {
+        let k = frac * PI / a;
+        let fe = sys.frequencies([k, 0.0], 6).expect("eig");
+        // Roots of the Rytov function below f_cut by bracketing on a fine grid.
+        let mut roots = Vec::new();
+        let n = 20000;
+        let df = f_cut / n as f64;
+        for i in 0..n {
+            let (f0, f1) = (i as f64 * df + 1e-9, (i + 1) as f64 * df);
+            let (g0, g1) = (rytov(f0, k, &layers), rytov(f1, k, &layers));
+            if g0 == 0.0 || g0.signum() != g1.signum() {
+                let (mut lo, mut hi) = (f0, f1);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if rytov(mid, k, &layers).signum() == rytov(lo, k, &layers).signum() {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                roots.push(0.5 * (lo + hi));
+            }
+        }
+        assert!(!roots.is_empty(), "no Rytov root below {f_cut} Hz at k = {k}");
+        // At the zone edge the branches touch the tangent (double roots of cos ka = −1 may
+        // not bracket); compare every bracketed root to the nearest FE frequency.
+        for r in &roots {
+            let near = fe.iter().map(|f| rel(*f, *r)).fold(f64::INFINITY, f64::min);
+            assert!(near < 0.005, "k = {k}: Rytov root {r} Hz, FE {fe:?}");
+        }
+    }
+}
+
+#[test]
+fn paper_cell_gap_against_lumped_estimate_and_paper() {
+    let opts = BandOptions { n_path: 16, n_scan: 3, n_bands: 6, ..BandOptions::default() };
+    let bs =
+        bandgap::band_structure(&paper_cell(), &[Polarisation::OutOfPlane], &opts).expect("bands");
+    let oop = bs.out_of_plane.as_ref().expect("oop");
+    let g = oop.gaps.first().copied().expect("an out-of-plane gap");
+    let lg = lumped_gap(1.5, 0.4, 0.5, rubber_a().mu_pa, 2500.0, 1300.0, 1880.0);
+    eprintln!(
+        "paper cell out-of-plane gap {:.3}–{:.3} Hz; lumped {:.3} ({:.3} with ⅓ sleeve) – {:.3} ({:.3})",
+        g.lower_hz, g.upper_hz, lg.lower_hz, lg.lower_with_sleeve_hz, lg.upper_hz, lg.upper_with_sleeve_hz
+    );
+    assert!((lg.lower_hz - 7.63).abs() < 0.01 && (lg.upper_hz - 9.21).abs() < 0.01, "{lg:?}");
+    // The FE edges lie within 5 % of the lumped bracket.
+    assert!(
+        g.lower_hz > 0.95 * lg.lower_with_sleeve_hz && g.lower_hz < 1.05 * lg.lower_hz,
+        "lower edge {} vs lumped {}–{}",
+        g.lower_hz,
+        lg.lower_with_sleeve_hz,
+        lg.lower_hz
+    );
+    assert!(
+        g.upper_hz > 0.95 * lg.upper_with_sleeve_hz && g.upper_hz < 1.05 * lg.upper_hz,
+        "upper edge {} vs lumped {}–{}",
+        g.upper_hz,
+        lg.upper_with_sleeve_hz,
+        lg.upper_hz
+    );
+    // The paper reports a gap near 7–9 Hz (§4.2).
+    assert!(g.lower_hz > 6.0 && g.lower_hz < 8.5 && g.upper_hz > 8.0 && g.upper_hz < 10.0, "{g:?}");
+    // The gap is purely local resonance: far below the Bragg frequency c_s/(2a) at X.
+    assert!(g.upper_hz < 0.2 * soil().vs() / 3.0);
+}
+
+#[test]
+fn gap_edges_converge_with_the_mesh() {
+    let cell = paper_cell();
+    let opts = |n_theta, h| BandOptions {
+        mesh: MeshOptions { n_theta, radial_size_m: h },
+        n_path: 10,
+        n_scan: 0,
+        n_bands: 4,
+        ..BandOptions::default()
+    };
+    let mut edges = Vec::new();
+    for (nt, h) in [(12, 0.2), (16, 0.12), (24, 0.08)] {
+        let bs = bandgap::band_structure(&cell, &[Polarisation::OutOfPlane], &opts(nt, h))
+            .expect("bands");
+        let g = bs.out_of_plane.expect("oop").gaps[0];
+        edges.push((g.lower_hz, g.upper_hz));
+    }
+    eprintln!("gap edges by mesh: {edges:?}");
+    let (a, b) = (edges[1], edges[2]);
+    assert!(rel(a.0, b.0) < 0.01 && rel(a.1, b.1) < 0.01, "{edges:?}");
+}
+
+#[test]
+fn bands_are_symmetric_under_the_lattice_mirror() {
+    let mesh = Mesh::o_grid(&paper_cell(), &MeshOptions { n_theta: 12, radial_size_m: 0.2 })
+        .expect("mesh");
+    let sys = BlochSystem::new(&mesh, Polarisation::InPlane).expect("sys");
+    let f1 = sys.frequencies([1.1, 0.4], 6).expect("eig");
+    let f2 = sys.frequencies([0.4, 1.1], 6).expect("eig");
+    let f3 = sys.frequencies([-1.1, 0.4], 6).expect("eig");
+    for ((a, b), c) in f1.iter().zip(&f2).zip(&f3) {
+        assert!(rel(*a, *b) < 1e-6 && rel(*a, *c) < 1e-6, "{f1:?} {f2:?} {f3:?}");
+    }
+}
+
+#[test]
+fn hollow_pipe_pile_runs_and_reports_its_gaps() {
+    let cell = UnitCell::pipe(1.5, 0.3, 0.4, Fill::Void, concrete(), soil());
+    let opts = BandOptions { n_path: 12, n_scan: 0, n_bands: 8, ..BandOptions::default() };
+    let bs =
+        bandgap::band_structure(&cell, &[Polarisation::OutOfPlane, Polarisation::InPlane], &opts)
+            .expect("bands");
+    let oop = bs.out_of_plane.as_ref().expect("oop");
+    eprintln!(
+        "pipe pile gaps: oop {:?}, in-plane {:?}",
+        oop.gaps,
+        bs.in_plane.as_ref().map(|b| &b.gaps)
+    );
+    assert!(oop.frequencies_hz.iter().flatten().all(|f| f.is_finite() && *f >= 0.0));
+    // A hollow pile has no local resonator: no out-of-plane gap below the Bragg range.
+    let bragg = soil().vs() / (2.0 * 1.5);
+    assert!(oop.gaps.iter().all(|g| g.upper_hz > 0.5 * bragg), "{:?}", oop.gaps);
+}
+
+#[test]
+fn invalid_cells_are_rejected_with_the_key() {
+    let bad = UnitCell::coated(1.5, 0.5, 0.4, concrete(), rubber_a(), soil());
+    let e = Mesh::o_grid(&bad, &MeshOptions::default()).expect_err("r2 < r1");
+    assert!(e.to_string().contains("rings[1] (sleeve)"), "{e}");
+    let big = UnitCell::coated(1.0, 0.4, 0.5, concrete(), rubber_a(), soil());
+    assert!(Mesh::o_grid(&big, &MeshOptions::default()).is_err());
+    let e = Mesh::o_grid(&paper_cell(), &MeshOptions { n_theta: 10, radial_size_m: 0.1 })
+        .expect_err("n_theta");
+    assert!(e.to_string().contains("n_theta"), "{e}");
+}
