@@ -98,6 +98,65 @@ enum Command {
     /// List the criteria catalogue (ids usable in site.toml).
     #[command(after_help = "Example:\n  metrovib criteria")]
     Criteria,
+    /// Band structure of the site's pile lattice (or of a unit cell file): both polarisations,
+    /// gaps, the pile-length rule, a band-diagram SVG and a `metrovib.bandgap/1` JSON document.
+    #[command(after_help = "Examples:\n  metrovib bandgap --site calibration/tianjin-line3\n  \
+                            metrovib bandgap --pile local-resonance --polarisation out-of-plane --svg out/bands.svg\n  \
+                            metrovib bandgap --cell cell.toml --json out/bands.json")]
+    Bandgap {
+        /// Site directory (its `[model.piles]` and soil).
+        #[arg(long, default_value = DEFAULT_SITE)]
+        site: PathBuf,
+        /// A unit-cell TOML file instead of the site's piles.
+        #[arg(long)]
+        cell: Option<PathBuf>,
+        /// Which of the site's piles.
+        #[arg(long, value_enum, default_value = "both")]
+        pile: PileArg,
+        #[arg(long, value_enum, default_value = "both")]
+        polarisation: PolarisationArg,
+        /// Material reading when (E, ν) and (Vs, Vp) are both given (default: the site's).
+        #[arg(long, value_enum)]
+        reading: Option<ReadingArg>,
+        /// Points along Γ–X–M–Γ.
+        #[arg(long, default_value_t = 40)]
+        k_points: usize,
+        /// Bands per k-point.
+        #[arg(long, default_value_t = 10)]
+        bands: usize,
+        /// Elements around the pile (multiple of 4).
+        #[arg(long, default_value_t = 16)]
+        n_theta: usize,
+        /// Radial element size, m.
+        #[arg(long, default_value_t = 0.12)]
+        radial_size: f64,
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Band diagram SVG (one file per pile: `-<pile>` is inserted before the extension
+        /// when there are two).
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PileArg {
+    LocalResonance,
+    Pipe,
+    Both,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PolarisationArg {
+    OutOfPlane,
+    InPlane,
+    Both,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ReadingArg {
+    ENu,
+    Velocities,
 }
 
 #[derive(Subcommand)]
@@ -389,6 +448,73 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(p) = report {
                 write_file(&p, &html)?;
                 eprintln!("wrote {}", p.display());
+            }
+        }
+        Command::Bandgap {
+            site,
+            cell,
+            pile,
+            polarisation,
+            reading,
+            k_points,
+            bands,
+            n_theta,
+            radial_size,
+            json,
+            svg,
+        } => {
+            use metrovib::app::bandgap::{run, BandgapRun, CellSource};
+            use metrovib::model::bandgap::from_config::PileKind;
+            use metrovib::model::bandgap::{BandOptions, MeshOptions, Polarisation};
+            let source = match cell {
+                Some(f) => CellSource::File(f),
+                None => CellSource::Site {
+                    site,
+                    piles: match pile {
+                        PileArg::LocalResonance => vec![PileKind::LocalResonance],
+                        PileArg::Pipe => vec![PileKind::Pipe],
+                        PileArg::Both => vec![PileKind::LocalResonance, PileKind::Pipe],
+                    },
+                },
+            };
+            let polarisations = match polarisation {
+                PolarisationArg::OutOfPlane => vec![Polarisation::OutOfPlane],
+                PolarisationArg::InPlane => vec![Polarisation::InPlane],
+                PolarisationArg::Both => vec![Polarisation::OutOfPlane, Polarisation::InPlane],
+            };
+            let reading = reading.map(|r| match r {
+                ReadingArg::ENu => metrovib::config::piles::MaterialReading::ENu,
+                ReadingArg::Velocities => metrovib::config::piles::MaterialReading::Velocities,
+            });
+            let options = BandOptions {
+                mesh: MeshOptions { n_theta, radial_size_m: radial_size },
+                n_path: k_points,
+                n_bands: bands,
+                ..BandOptions::default()
+            };
+            let out = run(&BandgapRun { source, polarisations, reading, options })?;
+            stdout_write(&out.summary)?;
+            if let Some(p) = json {
+                write_file(&p, &serde_json::to_string_pretty(&out.json)?)?;
+            }
+            if let Some(p) = svg {
+                let many = out.svgs.len() > 1;
+                for (name, text) in &out.svgs {
+                    let path = if many {
+                        let stem = p
+                            .file_stem()
+                            .map(|s| s.to_string_lossy().into_owned())
+                            .unwrap_or_default();
+                        let ext = p
+                            .extension()
+                            .map(|e| e.to_string_lossy().into_owned())
+                            .unwrap_or_else(|| "svg".into());
+                        p.with_file_name(format!("{stem}-{name}.{ext}"))
+                    } else {
+                        p.clone()
+                    };
+                    write_file(&path, text)?;
+                }
             }
         }
         Command::Criteria => {

@@ -262,3 +262,81 @@ fn invalid_cells_are_rejected_with_the_key() {
         .expect_err("n_theta");
     assert!(e.to_string().contains("n_theta"), "{e}");
 }
+
+fn run_cli(args: &[&str]) -> (bool, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_metrovib"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run metrovib");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn cli_bandgap_on_the_default_site_with_both_readings() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let json = dir.path().join("bands.json");
+    let svg = dir.path().join("bands.svg");
+    let common = ["bandgap", "--pile", "local-resonance", "--polarisation", "out-of-plane"];
+    let small = ["--k-points", "10", "--bands", "4", "--n-theta", "12", "--radial-size", "0.2"];
+    let mut args: Vec<&str> = common.iter().chain(&small).copied().collect();
+    let (j, s) = (json.to_str().expect("utf8"), svg.to_str().expect("utf8"));
+    args.extend(["--json", j, "--svg", s]);
+    let (ok, stdout, stderr) = run_cli(&args);
+    assert!(ok, "{stdout}\n{stderr}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parse");
+    assert_eq!(doc["schema"], "metrovib.bandgap/1");
+    assert_eq!(doc["material_reading"], "e_nu");
+    let g = &doc["gaps"][0];
+    assert_eq!(g["polarisation"], "out-of-plane");
+    let (lo, hi) = (g["lower_hz"].as_f64().expect("lo"), g["upper_hz"].as_f64().expect("hi"));
+    assert!(lo > 6.5 && lo < 8.0 && hi > 8.5 && hi < 9.5, "{g}");
+    assert_eq!(doc["bands"].as_array().expect("bands").len(), 11 + 3);
+    // The paper's rubber and soil layer 3 are reported, naming the numbers.
+    let w = doc["warnings"].to_string();
+    assert!(w.contains("sleeve.shear_wave_velocity_m_s") && w.contains("given 39"), "{w}");
+    assert!(w.contains("layers[2].shear_wave_velocity_m_s") && w.contains("given 360"), "{w}");
+    assert!(doc["pile_length"]["one_point_six_lambda_m"].as_f64().expect("rule") > 25.9);
+    let svg_text = std::fs::read_to_string(&svg).expect("svg");
+    assert!(svg_text.contains("<svg") && svg_text.contains("out-of-plane"));
+    // Reading B (Vs, Vp): the sleeve is 19× stiffer in shear, the gap moves to ≈ 32–40 Hz
+    // (ground-and-piles §4.3), so the paper's 7–9 Hz gap cannot come from it.
+    let mut args: Vec<&str> = common.iter().chain(&small).copied().collect();
+    args.extend(["--reading", "velocities", "--json", j]);
+    let (ok, stdout, stderr) = run_cli(&args);
+    assert!(ok, "{stdout}\n{stderr}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parse");
+    assert_eq!(doc["material_reading"], "velocities");
+    let lo_b = doc["gaps"][0]["lower_hz"].as_f64().expect("lo");
+    assert!(lo_b > 25.0 && lo_b < 40.0, "{}", doc["gaps"]);
+}
+
+#[test]
+fn cli_bandgap_cell_file_errors_name_the_key() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let cell = dir.path().join("cell.toml");
+    std::fs::write(
+        &cell,
+        "lattice_constant_m = 1.5\n[matrix]\nyoungs_modulus_pa = 458e6\npoisson_ratio = 0.45\n\
+         density_kg_m3 = 1880\n[[rings]]\nouter_radius_m = 0.4\nvoid = true\n[[rings]]\n\
+         outer_radius_m = 0.5\n[rings.material]\nyoungs_modulus_pa = 35e9\npoisson_ratio = 0.25\n\
+         density_kg_m3 = 2500\nshear_wave_velocity_m_s = 2688\n",
+    )
+    .expect("write");
+    let c = cell.to_str().expect("utf8");
+    let args = ["bandgap", "--cell", c, "--k-points", "6", "--bands", "4", "--n-theta", "8"];
+    let (ok, stdout, stderr) = run_cli(&args);
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(stdout.contains("rings[1].material.shear_wave_velocity_m_s"), "{stdout}");
+    std::fs::write(&cell, "lattice_constant_m = 1.5\nrings = []\n[matrix]\nyoungs_modulus_pa = 1e6\npoisson_ratio = 0.3\ndensity_kg_m3 = 1800\ncolour = 1\n")
+        .expect("write");
+    let (ok, _, stderr) = run_cli(&args);
+    assert!(!ok);
+    assert!(stderr.contains("cell.toml") && stderr.contains("colour"), "{stderr}");
+}

@@ -3,6 +3,7 @@
 //! that composes `source`, `dsp`, `detect`, `criteria`, `config` and `report`.
 
 pub mod analyze;
+pub mod bandgap;
 pub mod combine;
 pub mod convert;
 pub mod predict;

@@ -42,6 +42,13 @@ impl Material {
         (constrained_modulus(self.youngs_modulus_pa, self.poisson_ratio) / self.density_kg_m3)
             .sqrt()
     }
+    /// Validates the material alone: (problems, warnings), each naming `path`'s keys and the
+    /// disagreeing numbers (for unit-cell files outside a site).
+    pub fn validate(&self, path: &str) -> (Vec<super::Problem>, Vec<super::Problem>) {
+        let mut ck = Checker::default();
+        self.check(path, &mut ck);
+        (ck.problems, ck.warnings)
+    }
     pub(crate) fn check(&self, path: &str, ck: &mut Checker) {
         check_elastic(
             path,

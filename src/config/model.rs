@@ -54,4 +54,12 @@ pub(crate) fn check_model(m: &ModelSite, ck: &mut Checker) {
     irregularity::check_irregularity(&m.irregularity, ck);
     let vs1 = m.soil.layers.first().map(|l| l.material().vs_m_s());
     piles::check_piles(&m.piles, vs1, ck);
+    if let Some(i) = m.piles.matrix_layer {
+        if i >= m.soil.layers.len() {
+            ck.err(
+                "model.piles.matrix_layer",
+                format!("{i} is not a soil layer index (the site has {})", m.soil.layers.len()),
+            );
+        }
+    }
 }

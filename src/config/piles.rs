@@ -30,6 +30,26 @@ pub struct Piles {
     pub local_resonance: LocalResonancePile,
     /// Hollow pipe pile.
     pub pipe: PipePile,
+    /// Which constants of the pile materials the band-structure model uses when both (E, ν)
+    /// and (Vs, Vp) are given: `e_nu` (default: only it reproduces the paper's 7–9 Hz gap,
+    /// ground-and-piles §4.3) or `velocities`.
+    #[serde(default)]
+    pub material_reading: MaterialReading,
+    /// Index (0-based) of the soil layer used as the lattice matrix. Default: the layer with the
+    /// largest overlap with the pile length (silty clay for the paper's 24 m piles).
+    #[serde(default)]
+    pub matrix_layer: Option<usize>,
+}
+
+/// Which pair of elastic constants is primary for a material given both ways.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MaterialReading {
+    /// Young's modulus and Poisson's ratio (with ρ).
+    #[default]
+    ENu,
+    /// Shear and P-wave speeds (with ρ); both must be given.
+    Velocities,
 }
 
 /// Concrete core of radius r1 in a rubber sleeve to radius r2.
@@ -89,6 +109,25 @@ pub(crate) fn check_piles(p: &Piles, first_layer_vs_m_s: Option<f64>, ck: &mut C
         ck.err(&format!("{pp}.outer_radius_m"), "neighbouring piles overlap (2·r ≥ a)");
     }
     p.pipe.wall.check(&format!("{pp}.wall"), ck);
+    if p.material_reading == MaterialReading::Velocities {
+        for (path, m) in [
+            (format!("{lp}.core"), &lr.core),
+            (format!("{lp}.sleeve"), &lr.sleeve),
+            (format!("{pp}.wall"), &p.pipe.wall),
+        ] {
+            for (key, v) in [
+                ("shear_wave_velocity_m_s", m.shear_wave_velocity_m_s),
+                ("p_wave_velocity_m_s", m.p_wave_velocity_m_s),
+            ] {
+                if v.is_none() {
+                    ck.err(
+                        &format!("{path}.{key}"),
+                        "missing: model.piles.material_reading = \"velocities\" needs Vs and Vp",
+                    );
+                }
+            }
+        }
+    }
     // The paper's length rule: longer than 1.6·λ_sv in layer 1 at the gap centre (§4.2).
     if let Some(vs) = first_layer_vs_m_s {
         let rule = 1.6 * vs / ((lo + hi) / 2.0);

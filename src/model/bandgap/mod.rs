@@ -16,6 +16,7 @@
 
 pub mod cell;
 pub mod element;
+pub mod from_config;
 pub mod lumped;
 pub mod mesh;
 pub mod path;

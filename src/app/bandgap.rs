@@ -1,0 +1,399 @@
+//! `metrovib bandgap`: the band structure of the site's pile lattice (or of a unit cell given
+//! in a TOML file), both polarisations, as a `metrovib.bandgap/1` JSON document and a band
+//! diagram SVG, plus the paper's pile-length rule with its numbers. App wiring (anyhow).
+
+use crate::config::material::Material;
+use crate::config::piles::MaterialReading;
+use crate::config::Site;
+use crate::model::bandgap::from_config::{elastic, matrix_layer, site_cell, PileKind};
+use crate::model::bandgap::lumped::lumped_gap;
+use crate::model::bandgap::{
+    self, BandOptions, BandStructure, Bands, Fill, Polarisation, Ring, UnitCell,
+};
+use crate::report::bandplot::{band_diagram_svg, BandFamily};
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Where the cell comes from.
+#[derive(Debug, Clone)]
+pub enum CellSource {
+    /// The site's `[model.piles]`, one or both pile kinds.
+    Site { site: PathBuf, piles: Vec<PileKind> },
+    /// A unit-cell TOML file ([`CellFile`]).
+    File(PathBuf),
+}
+
+/// Options of one run.
+#[derive(Debug, Clone)]
+pub struct BandgapRun {
+    pub source: CellSource,
+    pub polarisations: Vec<Polarisation>,
+    pub reading: Option<MaterialReading>,
+    pub options: BandOptions,
+}
+
+/// A unit cell described in TOML (the `--cell FILE` format).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellFile {
+    /// Lattice constant a, m (square lattice).
+    pub lattice_constant_m: f64,
+    #[serde(default)]
+    pub material_reading: MaterialReading,
+    /// The matrix (soil).
+    pub matrix: Material,
+    /// Rings from the centre out.
+    pub rings: Vec<CellFileRing>,
+}
+
+/// One ring of a [`CellFile`]: `material`, or `void = true` for the innermost ring only.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellFileRing {
+    pub outer_radius_m: f64,
+    #[serde(default)]
+    pub void: bool,
+    #[serde(default)]
+    pub material: Option<Material>,
+}
+
+#[derive(Debug, Serialize)]
+struct GapOut {
+    polarisation: &'static str,
+    lower_hz: f64,
+    upper_hz: f64,
+    relative_width: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct KOut {
+    k_rad_m: [f64; 2],
+    path_s: Option<f64>,
+    label: Option<&'static str>,
+    out_of_plane_hz: Option<Vec<f64>>,
+    in_plane_hz: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Serialize)]
+struct CellOut {
+    name: String,
+    lattice_constant_m: f64,
+    rings: Vec<RingOut>,
+    matrix: ElasticOut,
+    mesh_nodes: usize,
+    mesh_elements: usize,
+    dofs: Vec<(&'static str, usize)>,
+    bands: Vec<KOut>,
+    gaps: Vec<GapOut>,
+    complete_gaps: Vec<GapOut>,
+    /// Gaps found only when the zone scan is included (an extremum off Γ–X–M–Γ).
+    off_path_extrema: bool,
+    lumped_out_of_plane: Option<serde_json::Value>,
+}
+
+#[derive(Debug, Serialize)]
+struct RingOut {
+    name: &'static str,
+    outer_radius_m: f64,
+    material: Option<ElasticOut>,
+}
+
+#[derive(Debug, Serialize)]
+struct ElasticOut {
+    shear_modulus_pa: f64,
+    lame_lambda_pa: f64,
+    density_kg_m3: f64,
+    vs_m_s: f64,
+    vp_m_s: f64,
+}
+
+fn el(m: &bandgap::Elastic) -> ElasticOut {
+    ElasticOut {
+        shear_modulus_pa: m.mu_pa,
+        lame_lambda_pa: m.lambda_pa,
+        density_kg_m3: m.rho_kg_m3,
+        vs_m_s: m.vs(),
+        vp_m_s: m.vp(),
+    }
+}
+
+/// The JSON document and one SVG band diagram per cell.
+pub struct BandgapOutput {
+    pub json: serde_json::Value,
+    pub svgs: Vec<(String, String)>,
+    pub summary: String,
+}
+
+fn load_cell_file(path: &Path) -> Result<(UnitCell, Vec<String>)> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let de = toml::Deserializer::new(&text);
+    let f: CellFile = serde_path_to_error::deserialize(de)
+        .map_err(|e| anyhow::anyhow!("{}: {}: {}", path.display(), e.path(), e.inner()))?;
+    let mut warnings = Vec::new();
+    let mut problems = Vec::new();
+    let mut check = |m: &Material, key: &str| {
+        let (p, w) = m.validate(key);
+        problems.extend(p.iter().map(ToString::to_string));
+        warnings.extend(w.iter().map(ToString::to_string));
+    };
+    check(&f.matrix, "matrix");
+    for (i, r) in f.rings.iter().enumerate() {
+        if let Some(m) = &r.material {
+            check(m, &format!("rings[{i}].material"));
+        }
+    }
+    let matrix = elastic(&f.matrix, f.material_reading, "matrix")?;
+    let mut rings = Vec::new();
+    for (i, r) in f.rings.iter().enumerate() {
+        let key = format!("rings[{i}]");
+        let fill = match (&r.material, r.void) {
+            (Some(m), false) => {
+                Fill::Solid(elastic(m, f.material_reading, &format!("{key}.material"))?)
+            }
+            (None, true) => Fill::Void,
+            _ => {
+                problems.push(format!("{key}: give either a material or void = true"));
+                continue;
+            }
+        };
+        rings.push(Ring {
+            outer_radius_m: r.outer_radius_m,
+            fill,
+            name: if r.void { "void" } else { "ring" },
+        });
+    }
+    if !problems.is_empty() {
+        bail!("{}: {}", path.display(), problems.join("; "));
+    }
+    let cell = UnitCell { lattice_constant_m: f.lattice_constant_m, rings, matrix };
+    cell.validate().with_context(|| path.display().to_string())?;
+    Ok((cell, warnings))
+}
+
+fn gaps_out(b: &Bands) -> Vec<GapOut> {
+    b.gaps
+        .iter()
+        .map(|g| GapOut {
+            polarisation: b.polarisation.name(),
+            lower_hz: g.lower_hz,
+            upper_hz: g.upper_hz,
+            relative_width: g.relative_width(),
+        })
+        .collect()
+}
+
+fn diagram(name: &str, bs: &BandStructure, f_max: f64) -> Result<String> {
+    let mut families = Vec::new();
+    let mut ticks = Vec::new();
+    for b in [&bs.out_of_plane, &bs.in_plane].into_iter().flatten() {
+        let n_b = b.frequencies_hz.first().map_or(0, Vec::len);
+        let on_path: Vec<(f64, &Vec<f64>)> = b
+            .k_points
+            .iter()
+            .zip(&b.frequencies_hz)
+            .filter(|(k, _)| k.path_s.is_finite())
+            .map(|(k, f)| (k.path_s, f))
+            .collect();
+        let bands = (0..n_b).map(|n| on_path.iter().map(|(s, f)| (*s, f[n])).collect()).collect();
+        let gaps = b.gaps.iter().map(|g| (g.lower_hz, g.upper_hz)).collect();
+        families.push(BandFamily { label: b.polarisation.name().to_string(), bands, gaps });
+        if ticks.is_empty() {
+            ticks = b
+                .k_points
+                .iter()
+                .filter_map(|k| k.label.map(|l| (k.path_s, l.to_string())))
+                .collect();
+        }
+    }
+    Ok(band_diagram_svg(&format!("Band diagram: {name}"), &families, &ticks, f_max)?)
+}
+
+/// Runs the band-structure computation(s).
+pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
+    let mut cells: Vec<(String, UnitCell)> = Vec::new();
+    let mut warnings: Vec<String> = Vec::new();
+    let mut length_rule = serde_json::Value::Null;
+    let mut reading_used = r.reading.unwrap_or_default();
+    match &r.source {
+        CellSource::File(p) => {
+            let (c, w) = load_cell_file(p)?;
+            warnings.extend(w);
+            cells.push((p.display().to_string(), c));
+        }
+        CellSource::Site { site, piles } => {
+            let s = Site::load(site)?;
+            reading_used = r.reading.unwrap_or(s.model.piles.material_reading);
+            for w in &s.warnings {
+                if w.path.starts_with("model.piles") || w.path.starts_with("model.soil") {
+                    warnings.push(w.to_string());
+                }
+            }
+            for &k in piles {
+                cells.push((k.name().to_string(), site_cell(&s.model, k, r.reading)?));
+            }
+            let li = matrix_layer(&s.model);
+            let vs1 =
+                s.model.soil.layers.first().map(|l| l.material().vs_m_s()).unwrap_or(f64::NAN);
+            let [lo, hi] = s.model.piles.target_band_gap_hz;
+            let fc = 0.5 * (lo + hi);
+            let rule = 1.6 * vs1 / fc;
+            let invert = s.model.tunnel.invert_depth_m();
+            let needed = rule.max(invert);
+            length_rule = serde_json::json!({
+                "rule": "longer than 1.6·λ_sv of soil layer 1 at the gap centre, and below the tunnel invert (§4.2)",
+                "layer1_vs_m_s": vs1,
+                "gap_centre_hz": fc,
+                "one_point_six_lambda_m": rule,
+                "tunnel_invert_depth_m": invert,
+                "required_length_m": needed,
+                "configured_length_m": s.model.piles.length_m,
+                "satisfied": s.model.piles.length_m >= needed,
+                "matrix_layer": s.model.soil.layers.get(li).map(|l| l.name.clone()),
+            });
+        }
+    }
+    let mut out_cells = Vec::new();
+    let mut svgs = Vec::new();
+    let mut summary = String::new();
+    for (name, cell) in &cells {
+        let bs = bandgap::band_structure(cell, &r.polarisations, &r.options)?;
+        let mut bands = Vec::new();
+        let first = bs.out_of_plane.as_ref().or(bs.in_plane.as_ref());
+        if let Some(f) = first {
+            for (i, kp) in f.k_points.iter().enumerate() {
+                bands.push(KOut {
+                    k_rad_m: kp.k,
+                    path_s: kp.path_s.is_finite().then_some(kp.path_s),
+                    label: kp.label,
+                    out_of_plane_hz: bs.out_of_plane.as_ref().map(|b| b.frequencies_hz[i].clone()),
+                    in_plane_hz: bs.in_plane.as_ref().map(|b| b.frequencies_hz[i].clone()),
+                });
+            }
+        }
+        let mut gaps = Vec::new();
+        let mut off_path = false;
+        let mut dofs = Vec::new();
+        for b in [&bs.out_of_plane, &bs.in_plane].into_iter().flatten() {
+            gaps.extend(gaps_out(b));
+            off_path |= b.gaps != b.path_gaps;
+            dofs.push((b.polarisation.name(), b.n_dofs));
+        }
+        let complete: Vec<GapOut> = bs
+            .complete_gaps
+            .iter()
+            .map(|g| GapOut {
+                polarisation: "complete",
+                lower_hz: g.lower_hz,
+                upper_hz: g.upper_hz,
+                relative_width: g.relative_width(),
+            })
+            .collect();
+        let lumped = match (cell.rings.as_slice(), cell.matrix) {
+            ([core, sleeve], soil) => match (core.fill, sleeve.fill) {
+                (Fill::Solid(c), Fill::Solid(s)) if s.mu_pa < 0.1 * c.mu_pa => {
+                    let lg = lumped_gap(
+                        cell.lattice_constant_m,
+                        core.outer_radius_m,
+                        sleeve.outer_radius_m,
+                        s.mu_pa,
+                        c.rho_kg_m3,
+                        s.rho_kg_m3,
+                        soil.rho_kg_m3,
+                    );
+                    Some(serde_json::json!({
+                        "lower_hz": lg.lower_hz, "lower_with_sleeve_hz": lg.lower_with_sleeve_hz,
+                        "upper_hz": lg.upper_hz, "upper_with_sleeve_hz": lg.upper_with_sleeve_hz,
+                        "sleeve_stiffness_n_m2": lg.stiffness_n_m2, "core_mass_kg_m": lg.core_mass_kg_m,
+                    }))
+                }
+                _ => None,
+            },
+            _ => None,
+        };
+        summary.push_str(&format!("{name}: {} nodes, {} elements\n", bs.n_nodes, bs.n_elements));
+        for g in &gaps {
+            summary.push_str(&format!(
+                "  {:13} gap {:8.3} – {:8.3} Hz\n",
+                g.polarisation, g.lower_hz, g.upper_hz
+            ));
+        }
+        if gaps.is_empty() {
+            summary.push_str("  no gap below the highest computed band\n");
+        }
+        for g in &complete {
+            summary.push_str(&format!(
+                "  complete      gap {:8.3} – {:8.3} Hz\n",
+                g.lower_hz, g.upper_hz
+            ));
+        }
+        // Up to three times the first gap's upper edge (the design range), else the lowest bands.
+        let f_first = gaps.iter().map(|g| g.upper_hz).fold(f64::INFINITY, f64::min);
+        let f_low = first.map_or(1.0, |b| {
+            b.frequencies_hz.iter().filter_map(|f| f.get(3).copied()).fold(0.0, f64::max)
+        });
+        let f_max = if f_first.is_finite() { 3.0 * f_first } else { f_low.max(1.0) };
+        svgs.push((name.clone(), diagram(name, &bs, f_max)?));
+        out_cells.push(CellOut {
+            name: name.clone(),
+            lattice_constant_m: cell.lattice_constant_m,
+            rings: cell
+                .rings
+                .iter()
+                .map(|rg| RingOut {
+                    name: rg.name,
+                    outer_radius_m: rg.outer_radius_m,
+                    material: match rg.fill {
+                        Fill::Solid(m) => Some(el(&m)),
+                        Fill::Void => None,
+                    },
+                })
+                .collect(),
+            matrix: el(&cell.matrix),
+            mesh_nodes: bs.n_nodes,
+            mesh_elements: bs.n_elements,
+            dofs,
+            bands,
+            gaps,
+            complete_gaps: complete,
+            off_path_extrema: off_path,
+            lumped_out_of_plane: lumped,
+        });
+    }
+    if let Some(n) = length_rule.get("required_length_m").and_then(serde_json::Value::as_f64) {
+        summary.push_str(&format!(
+            "pile length rule: 1.6·λ_sv = {:.1} m, tunnel invert {:.1} m → ≥ {:.1} m; configured {} m\n",
+            length_rule["one_point_six_lambda_m"].as_f64().unwrap_or(f64::NAN),
+            length_rule["tunnel_invert_depth_m"].as_f64().unwrap_or(f64::NAN),
+            n,
+            length_rule["configured_length_m"]
+        ));
+    }
+    for w in &warnings {
+        summary.push_str(&format!("warning: {w}\n"));
+    }
+    // All gaps flattened (the documented `gaps[]`), then the per-cell detail.
+    let all_gaps: Vec<serde_json::Value> = out_cells
+        .iter()
+        .flat_map(|c| {
+            c.gaps.iter().map(move |g| {
+                serde_json::json!({"cell": c.name, "polarisation": g.polarisation,
+                                   "lower_hz": g.lower_hz, "upper_hz": g.upper_hz})
+            })
+        })
+        .collect();
+    let first_bands = out_cells.first().map(|c| serde_json::to_value(&c.bands)).transpose()?;
+    let json = serde_json::json!({
+        "schema": "metrovib.bandgap/1",
+        "material_reading": match reading_used { MaterialReading::ENu => "e_nu", MaterialReading::Velocities => "velocities" },
+        "mesh": {"n_theta": r.options.mesh.n_theta, "radial_size_m": r.options.mesh.radial_size_m},
+        "n_path": r.options.n_path, "n_scan": r.options.n_scan, "n_bands": r.options.n_bands,
+        "bands": first_bands,
+        "gaps": all_gaps,
+        "cells": out_cells,
+        "pile_length": length_rule,
+        "warnings": warnings,
+    });
+    Ok(BandgapOutput { json, svgs, summary })
+}
