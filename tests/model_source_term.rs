@@ -43,3 +43,63 @@ fn source_term_predicts_a_scaled_irregularity_passage() {
     }
     assert!(st.force_levels_db(&irr[..2]).is_err());
 }
+
+/// The fast source term (`model::source_term_fast`) against the reference (one full
+/// dynamic-only passage) on the default site at 15 m/s, CFST and ordinary track, bands 4–80 Hz:
+/// within 1 dB per band (measured in release: ≤ 0.46 dB CFST at 25 Hz, ≤ 0.40 dB ordinary at
+/// 80 Hz). Slow in the dev profile (the reference is the full model).
+#[test]
+fn fast_source_term_matches_the_full_passage() {
+    use metrovib::model::source_term_fast::{source_term_fast, FastOptions};
+    let site = Site::load(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("calibration/tianjin-line3").as_path(),
+    )
+    .expect("site");
+    let opts = PassageOptions {
+        speed_m_s: Some(15.0),
+        band_lo_hz: 4.0,
+        band_hi_hz: 80.0,
+        lines_per_band: 1,
+        ..Default::default()
+    };
+    for variant in [TrackVariant::Fst("cfst"), TrackVariant::Ordinary] {
+        let fast = source_term_fast(&site.model, variant, &opts, &FastOptions::default())
+            .expect("fast source term");
+        let full = source_term(&site.model, variant, &opts).expect("reference source term");
+        assert_eq!(fast.bands, full.bands);
+        assert_eq!(fast.bands.len(), 14);
+        let mut worst = (0.0f64, 0.0);
+        for ((b, f), r) in fast.bands.iter().zip(&fast.transfer_db).zip(&full.transfer_db) {
+            assert!(f.is_finite() && r.is_finite());
+            if (f - r).abs() > worst.0.abs() {
+                worst = (f - r, b.nominal_hz);
+            }
+        }
+        eprintln!("{}: max |fast − full| = {:.3} dB at {} Hz", variant.name(), worst.0, worst.1);
+        assert!(worst.0.abs() <= 1.0, "{}: {:.2} dB at {} Hz", variant.name(), worst.0, worst.1);
+    }
+}
+
+/// The reduction's own guards: the cell region must cover the support β cut and the slab
+/// modes the support-force grid.
+#[test]
+fn fast_source_term_rejects_an_uncovered_reduction() {
+    use metrovib::model::source_term_fast::{source_term_fast, FastOptions};
+    use metrovib::model::track::sweep::SweepSettings;
+    let site = Site::load(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("calibration/tianjin-line3").as_path(),
+    )
+    .expect("site");
+    let opts = PassageOptions::default();
+    let narrow = FastOptions {
+        sweep: SweepSettings { cell_limit: 1.0, ..SweepSettings::default() },
+        ..FastOptions::default()
+    };
+    let e = source_term_fast(&site.model, TrackVariant::Fst("cfst"), &opts, &narrow)
+        .expect_err("cell region below the β cut");
+    assert!(e.to_string().contains("fast.sweep.cell_limit"), "{e}");
+    let few = FastOptions { mode_cutoff_hz: 90.0, ..FastOptions::default() };
+    let e = source_term_fast(&site.model, TrackVariant::Fst("cfst"), &opts, &few)
+        .expect_err("modes below the grid");
+    assert!(e.to_string().contains("fast.mode_cutoff_hz"), "{e}");
+}

@@ -220,9 +220,10 @@ fn impulse_balance_pads_and_springs() {
     let (p, v) = (7e4, 15.0);
     let wheels = [Wheel { y_m: -40.0, side: RailSide::Left }];
     let none = WheelForces { omega_f: vec![], forces: vec![] };
+    // only the bin ω = 0 (β = 0 of the static line) is needed; β_cut keeps the grid covering
     let grid = FrequencyGrid { df_hz: 0.1, n_time: 2 };
     let win = TrackWindow { centre_m: 12.6, half_length_m: 1.0 };
-    let opts = SupportOptions { kind: SupportKind::Springs, beta_cut: 20.0 };
+    let opts = SupportOptions { kind: SupportKind::Springs, beta_cut: 0.01 };
     let sf = cf.support_forces(v, &wheels, &[p], &none, &grid, &win, &opts).expect("support");
     let s0: C64 = sf.spectra.iter().map(|s| s[0]).sum();
     let want = p * cf.cell().period / v;
@@ -516,9 +517,10 @@ fn support_forces_window_follows_floquet_mapping_and_zero_roughness_gives_no_dyn
         .couple(v, &wheels, &wfs, &aw, &[1.2e9, 1.2e9], &[vec![C64::new(0.0, 0.0); 2]])
         .expect("couple");
     assert!(zero.forces[0].iter().all(|z| z.norm() == 0.0));
-    let grid = FrequencyGrid { df_hz: 0.25, n_time: 64 };
+    let grid = FrequencyGrid { df_hz: 0.25, n_time: 96 };
     let win = TrackWindow { centre_m: 12.6, half_length_m: 50.0 };
-    let opts = SupportOptions { kind: SupportKind::Springs, beta_cut: 10.0 };
+    // 4 Hz line + v·β_cut/2π = 7.88 Hz ≤ f_max = 12 Hz: the grid covers the lines' spread
+    let opts = SupportOptions { kind: SupportKind::Springs, beta_cut: 3.3 };
     let sf =
         model.support_forces(v, &wheels, &[7e4, 7e4], &zero, &grid, &win, &opts).expect("support");
     let ls = model.cell().period;
@@ -598,4 +600,28 @@ fn vanishing_springs_give_an_error_value_not_nan_and_results_are_deterministic()
         assert_eq!(x.re.to_bits(), y.re.to_bits());
         assert_eq!(x.im.to_bits(), y.im.to_bits());
     }
+}
+
+/// The support-force grid must cover the excitation band plus the β·v spread: a grid that stops
+/// short is an error naming the grid and the needed f_max, never a truncated spectrum.
+#[test]
+fn support_grid_must_cover_band_and_spread() {
+    let model = TrackModel::new(TrackParams::rigid_base(&track())).expect("rigid");
+    let v = 15.0;
+    let wheels = [Wheel { y_m: -20.0, side: RailSide::Left }];
+    let forces =
+        WheelForces { omega_f: vec![2.0 * PI * 5.0], forces: vec![vec![C64::new(1.0, 0.0)]] };
+    let win = TrackWindow { centre_m: 0.0, half_length_m: 2.0 };
+    let opts = SupportOptions { kind: SupportKind::Fasteners, beta_cut: 2.0 };
+    // 5 Hz + 15·2/2π = 9.77 Hz needed; 8 Hz is short
+    let short = FrequencyGrid { df_hz: 0.25, n_time: 64 };
+    let e = model
+        .support_forces(v, &wheels, &[0.0], &forces, &short, &win, &opts)
+        .expect_err("grid too short");
+    assert!(matches!(e, TrackError::GridCoverage { .. }), "{e}");
+    let msg = e.to_string();
+    assert!(msg.starts_with("grid") && msg.contains("9.775"), "{msg}");
+    let ok = FrequencyGrid::covering(5.0 + v * 2.0 / (2.0 * PI), 0.25);
+    let sf = model.support_forces(v, &wheels, &[0.0], &forces, &ok, &win, &opts).expect("covers");
+    assert!(sf.spectra.iter().flatten().all(|z| z.re.is_finite() && z.im.is_finite()));
 }

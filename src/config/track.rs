@@ -93,6 +93,18 @@ pub(crate) fn check_track(t: &Track, ck: &mut Checker) {
     ] {
         ck.positive(&format!("{p}.{k}"), v);
     }
+    // A rail weighs 30–80 kg/m; a value above 1000 is a density (steel: 7850 kg/m³) given
+    // where the mass per metre is expected (off by the rail cross-section ≈ 77 cm²).
+    if t.rail_mass_kg_m > 1000.0 {
+        ck.err(
+            &format!("{p}.rail_mass_kg_m"),
+            format!(
+                "{} kg/m looks like a density in kg/m³, a mass per metre is expected (a rail is \
+                 30–80 kg/m: ρ·A = 7850 kg/m³ × 0.0077 m² = 60.6 kg/m)",
+                t.rail_mass_kg_m
+            ),
+        );
+    }
     ck.half_open_range(&format!("{p}.rail_loss_factor"), t.rail_loss_factor, 0.0, 1.0);
     ck.non_negative(&format!("{p}.fastener_damping_n_s_m"), t.fastener_damping_n_s_m);
     if t.ordinary_track_spring_stiffness_n_m < 1e4 * t.fastener_stiffness_n_m {

@@ -17,6 +17,7 @@
 pub mod irregularity;
 pub mod passage;
 pub mod source_term;
+pub mod source_term_fast;
 pub mod track;
 pub mod vehicle;
 

@@ -134,6 +134,11 @@ fn side(s: vehicle::RailSide) -> (RailSide, Rail) {
 
 /// Builds the track model of a variant.
 pub fn track_model(site: &ModelSite, variant: TrackVariant) -> Result<TrackModel, PassageError> {
+    Ok(TrackModel::new(track_params(site, variant)?)?)
+}
+
+/// The track parameters of a variant (ordinary track: the CFST geometry with stiff springs).
+pub fn track_params(site: &ModelSite, variant: TrackVariant) -> Result<TrackParams, PassageError> {
     let cfst = site.fst_variant("cfst").or(site.fst.first()).ok_or(PassageError::Invalid {
         key: "model.fst",
         reason: "no floating slab variant configured (ordinary track uses its geometry)".into(),
@@ -148,17 +153,39 @@ pub fn track_model(site: &ModelSite, variant: TrackVariant) -> Result<TrackModel
             TrackParams::floating_slab(&site.track, v)
         }
     };
-    Ok(TrackModel::new(params)?)
+    Ok(params)
 }
 
-/// Simulates one passage.
-pub fn simulate(
+/// Everything a passage needs before the track solves: the track model, the wheels at t = 0,
+/// the excitation lines with their roughness amplitudes, the vehicle receptance per line, the
+/// static wheel loads and the Hertz stiffnesses. Shared by [`simulate`] and the fast source term.
+pub(crate) struct Prepared {
+    pub v: f64,
+    pub track: TrackModel,
+    pub wheels: Vec<Wheel>,
+    pub omega_f: Vec<f64>,
+    pub roughness: Vec<Vec<C64>>,
+    pub rough0: Vec<f64>,
+    /// Vehicle receptance A_wheel per line.
+    pub recs: Vec<Mat<C64>>,
+    pub loads: Vec<f64>,
+    pub hertz: Vec<f64>,
+    pub n_lo: i32,
+    pub n_hi: i32,
+}
+
+/// Builds [`Prepared`] for a variant; `track` overrides the variant's track model.
+pub(crate) fn prepare(
     site: &ModelSite,
     variant: TrackVariant,
     opts: &PassageOptions,
-) -> Result<Passage, PassageError> {
+    track: Option<TrackModel>,
+) -> Result<Prepared, PassageError> {
     let v = opts.speed_m_s.unwrap_or_else(|| site.train.speed_m_s());
-    let track = track_model(site, variant)?;
+    let track = match track {
+        Some(t) => t,
+        None => track_model(site, variant)?,
+    };
     let train = TrainModel::from_config(&site.train, &site.track)?;
     let coords = train.wheels();
     // The train's leading wheel starts one window half-length (plus a car) before the receiver
@@ -187,6 +214,28 @@ pub fn simulate(
     // Vehicle receptances at every line, computed up front so errors propagate.
     let recs: Vec<Mat<C64>> =
         omega_f.iter().map(|&w| train.wheel_receptance(w)).collect::<Result<_, _>>()?;
+    let loads = train.static_wheel_loads_n(vehicle::GRAVITY_M_S2)?;
+    let hertz: Vec<f64> = loads
+        .iter()
+        .map(|p| vehicle::hertz_stiffness(*p, vehicle::PAPER_CONTACT_CONSTANT_M_N23))
+        .collect();
+    Ok(Prepared { v, track, wheels, omega_f, roughness, rough0, recs, loads, hertz, n_lo, n_hi })
+}
+
+/// The support-force grid of a passage: up to the top band edge plus the β·v spread.
+pub(crate) fn passage_grid(opts: &PassageOptions, v: f64, n_hi: i32) -> FrequencyGrid {
+    let f_hi = Band::new(n_hi).upper_hz + v * opts.beta_cut_rad_m / (2.0 * PI);
+    FrequencyGrid::covering(f_hi, opts.df_hz)
+}
+
+/// Simulates one passage.
+pub fn simulate(
+    site: &ModelSite,
+    variant: TrackVariant,
+    opts: &PassageOptions,
+) -> Result<Passage, PassageError> {
+    let Prepared { v, track, wheels, omega_f, roughness, rough0, recs, loads, hertz, n_lo, n_hi } =
+        prepare(site, variant, opts, None)?;
     let lookup = |w: f64| -> Mat<C64> {
         let i = omega_f
             .iter()
@@ -195,22 +244,17 @@ pub fn simulate(
             .map_or(0, |(i, _)| i);
         recs[i].clone()
     };
-    let loads = train.static_wheel_loads_n(vehicle::GRAVITY_M_S2)?;
-    let hertz: Vec<f64> = loads
-        .iter()
-        .map(|p| vehicle::hertz_stiffness(*p, vehicle::PAPER_CONTACT_CONSTANT_M_N23))
-        .collect();
     let wheel_forces = track.couple(v, &wheels, &omega_f, &lookup, &hertz, &roughness)?;
-    let f_hi = Band::new(n_hi).upper_hz + v * opts.beta_cut_rad_m / (2.0 * PI);
-    let grid = FrequencyGrid::covering(f_hi, opts.df_hz);
+    let grid = passage_grid(opts, v, n_hi);
     let window = TrackWindow { centre_m: 0.0, half_length_m: opts.window_half_length_m };
-    let kind = match variant {
-        TrackVariant::Ordinary => SupportKind::Fasteners,
-        TrackVariant::Fst(_) => SupportKind::Springs,
-    };
+    let kind = support_kind(variant);
     let sopts = SupportOptions { kind, beta_cut: opts.beta_cut_rad_m };
+    // The moving static axle loads (the ω_F = 0 line) only when asked: the dynamic-only source
+    // term must scale with the irregularity.
+    let static_loads =
+        if opts.include_static_loads { loads.clone() } else { vec![0.0; loads.len()] };
     let support =
-        track.support_forces(v, &wheels, &loads, &wheel_forces, &grid, &window, &sopts)?;
+        track.support_forces(v, &wheels, &static_loads, &wheel_forces, &grid, &window, &sopts)?;
     let support_force_bands = band_levels(&support, opts.df_hz, n_lo, n_hi);
     let total = total_spectrum(&support);
     let total_force_bands = band_levels_of(&[total], &support.omega, opts.df_hz, n_lo, n_hi);
@@ -228,6 +272,14 @@ pub fn simulate(
         support,
         support_force_bands,
     })
+}
+
+/// Which supports carry the variant's force to the base: fasteners (ordinary) or springs.
+pub(crate) fn support_kind(variant: TrackVariant) -> SupportKind {
+    match variant {
+        TrackVariant::Ordinary => SupportKind::Fasteners,
+        TrackVariant::Fst(_) => SupportKind::Springs,
+    }
 }
 
 /// The site's irregularity spectrum, with the FRA k overridden if asked.

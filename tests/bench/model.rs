@@ -1,5 +1,6 @@
 //! Criterion benches of the train–track model: one full passage (support forces over the
-//! requested window for the whole 6-car train) and the band-wise source term.
+//! requested window for the whole 6-car train), the band-wise source term (reference: one full
+//! dynamic-only passage) and the fast source term of `model::source_term_fast`.
 //!
 //! Under `cargo bench` the settings are the README's default prediction: 15 m/s, 1–100 Hz, one
 //! excitation line per 1/3-octave band, a ±50 m window. Under `cargo test --all-targets` (test
@@ -9,6 +10,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use metrovib::config::Site;
 use metrovib::model::passage::{simulate, PassageOptions, TrackVariant};
 use metrovib::model::source_term::source_term;
+use metrovib::model::source_term_fast::{source_term_fast, FastOptions};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
@@ -49,6 +51,25 @@ fn model(c: &mut Criterion) {
             )
         })
     });
+    g.finish();
+    // The fast (calibration) source term: many samples, it is what a calibration loop repeats.
+    let mut g = c.benchmark_group("train_track_fast");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(5))
+        .warm_up_time(Duration::from_millis(500));
+    let fast = FastOptions::default();
+    for (name, variant) in [
+        ("source_term_fast_cfst", TrackVariant::Fst("cfst")),
+        ("source_term_fast_ordinary", TrackVariant::Ordinary),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    source_term_fast(&site.model, variant, &opts, &fast).expect("fast source term"),
+                )
+            })
+        });
+    }
     g.finish();
 }
 

@@ -13,7 +13,7 @@
 use super::cell::Cell;
 use super::error::TrackError;
 use super::linalg::lu_factor;
-use super::moving::{moving_receptance, BetaQuadrature};
+use super::moving::{moving_receptance, BetaQuadrature, MovingReceptance};
 use crate::model::C64;
 use faer::Mat;
 
@@ -57,26 +57,27 @@ pub struct WheelForces {
     pub forces: Vec<Vec<C64>>,
 }
 
-/// A_rail for the wheel set at ω_F (row-major N×N).
-pub fn rail_matrix(
-    cell: &Cell,
-    wheels: &[Wheel],
-    omega_f: f64,
-    v: f64,
-    quad: &BetaQuadrature,
-) -> Result<Vec<C64>, TrackError> {
-    let n = wheels.len();
-    let mut offs: Vec<f64> = Vec::with_capacity(n * n);
+/// The distinct receiver-minus-source offsets y_j − y_k of a wheel set, ascending.
+pub fn wheel_offsets(wheels: &[Wheel]) -> Vec<f64> {
+    let mut uniq: Vec<f64> = Vec::with_capacity(wheels.len() * wheels.len());
     for j in wheels {
         for k in wheels {
-            offs.push(j.y_m - k.y_m);
+            uniq.push(j.y_m - k.y_m);
         }
     }
-    let mut uniq = offs.clone();
     uniq.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
     uniq.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
-    let mr = moving_receptance(cell, omega_f, v, &uniq, quad)?;
+    uniq
+}
+
+/// A_rail (row-major N×N) from moving receptances evaluated at [`wheel_offsets`].
+pub fn rail_matrix_from(wheels: &[Wheel], mr: &MovingReceptance) -> Vec<C64> {
+    let n = wheels.len();
+    let uniq = &mr.offsets_m;
     let mut a = vec![C64::new(0.0, 0.0); n * n];
+    if uniq.is_empty() {
+        return a;
+    }
     for (jj, j) in wheels.iter().enumerate() {
         for (kk, k) in wheels.iter().enumerate() {
             let s = j.y_m - k.y_m;
@@ -85,7 +86,58 @@ pub fn rail_matrix(
             a[jj * n + kk] = if j.side == k.side { mr.same_rail[idx] } else { mr.other_rail[idx] };
         }
     }
-    Ok(a)
+    a
+}
+
+/// A_rail for the wheel set at ω_F (row-major N×N).
+pub fn rail_matrix(
+    cell: &Cell,
+    wheels: &[Wheel],
+    omega_f: f64,
+    v: f64,
+    quad: &BetaQuadrature,
+) -> Result<Vec<C64>, TrackError> {
+    let uniq = wheel_offsets(wheels);
+    let mr = moving_receptance(cell, omega_f, v, &uniq, quad)?;
+    Ok(rail_matrix_from(wheels, &mr))
+}
+
+/// Eq. 14 for one line: F = −[A_wheel + A_rail + K_H⁻¹]⁻¹·r, with `a_rail` row-major N×N.
+pub fn solve_line(
+    omega_f: f64,
+    mut a_rail: Vec<C64>,
+    a_wheel: &Mat<C64>,
+    hertz_n_m: &[f64],
+    roughness: &[C64],
+) -> Result<Vec<C64>, TrackError> {
+    let n = hertz_n_m.len();
+    if roughness.len() != n {
+        return Err(TrackError::Dimension {
+            what: "roughness amplitudes per wheel",
+            expected: n,
+            got: roughness.len(),
+        });
+    }
+    if a_wheel.nrows() != n || a_wheel.ncols() != n || a_rail.len() != n * n {
+        return Err(TrackError::Dimension {
+            what: "wheel receptance matrix",
+            expected: n,
+            got: a_wheel.nrows(),
+        });
+    }
+    for j in 0..n {
+        for k in 0..n {
+            a_rail[j * n + k] += a_wheel[(j, k)];
+        }
+        a_rail[j * n + j] += 1.0 / hertz_n_m[j];
+    }
+    let lu = lu_factor(n, a_rail, "Eq. 14 wheel-rail coupling", omega_f, 0.0)?;
+    let rhs: Vec<C64> = roughness.iter().map(|z| -z).collect();
+    let x = lu.solve(&rhs);
+    if x.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+        return Err(TrackError::NonFinite { context: "Eq. 14", omega: omega_f, beta: 0.0 });
+    }
+    Ok(x)
 }
 
 /// Eq. 14 at each ω_F. `roughness[f][k]` is the complex roughness amplitude of wheel k at
@@ -130,35 +182,9 @@ pub fn couple(
         if !(wf.is_finite() && wf > 0.0) {
             return Err(TrackError::ZeroExcitationFrequency { omega_f: wf });
         }
-        let r = &roughness[f];
-        if r.len() != n {
-            return Err(TrackError::Dimension {
-                what: "roughness amplitudes per wheel",
-                expected: n,
-                got: r.len(),
-            });
-        }
         let aw = wheel_receptance.wheel_receptance(wf);
-        if aw.nrows() != n || aw.ncols() != n {
-            return Err(TrackError::Dimension {
-                what: "wheel receptance matrix",
-                expected: n,
-                got: aw.nrows(),
-            });
-        }
-        let mut a = rail_matrix(cell, wheels, wf, v, quad)?;
-        for j in 0..n {
-            for k in 0..n {
-                a[j * n + k] += aw[(j, k)];
-            }
-            a[j * n + j] += 1.0 / hertz_n_m[j];
-        }
-        let lu = lu_factor(n, a, "Eq. 14 wheel-rail coupling", wf, 0.0)?;
-        let rhs: Vec<C64> = r.iter().map(|z| -z).collect();
-        let x = lu.solve(&rhs);
-        if x.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
-            return Err(TrackError::NonFinite { context: "Eq. 14", omega: wf, beta: 0.0 });
-        }
+        let a = rail_matrix(cell, wheels, wf, v, quad)?;
+        let x = solve_line(wf, a, &aw, hertz_n_m, &roughness[f])?;
         out.push(x);
     }
     Ok(WheelForces { omega_f: omega_f.to_vec(), forces: out })

@@ -48,6 +48,23 @@ pub enum TrackError {
         /// Why.
         reason: String,
     },
+    /// The support-force frequency grid does not reach the highest excitation line plus the
+    /// Floquet spread v·β_cut/2π (the spectra and time histories would be truncated).
+    #[error(
+        "grid: f_max = {f_max_hz:.3} Hz does not cover the excitation up to {line_hz:.3} Hz plus \
+         the β·v spread {spread_hz:.3} Hz (need ≥ {required_hz:.3} Hz: raise n_time or lower \
+         beta_cut)"
+    )]
+    GridCoverage {
+        /// Top of the grid N·Δf/2, Hz.
+        f_max_hz: f64,
+        /// Highest excitation line |ω_F|/2π, Hz.
+        line_hz: f64,
+        /// v·β_cut/2π, Hz.
+        spread_hz: f64,
+        /// line + spread, Hz.
+        required_hz: f64,
+    },
     /// The train speed is not below the critical speed of the track.
     #[error(
         "speed {speed_m_s} m/s is not below the critical speed {critical_m_s:.1} m/s ({which})"

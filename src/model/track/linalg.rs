@@ -1,11 +1,17 @@
 //! Dense complex LU (faer, partial pivoting) with row equilibration, used for the cell
 //! (2 + 2N_r + N_m unknowns) and Eq. 14 (N wheels) solves. A pivot ratio below
 //! [`PIVOT_RATIO_MIN`] is reported as [`TrackError::Singular`], never as a NaN.
+//!
+//! The factorisation and the solves run sequentially (`Par::Seq`): every caller already runs
+//! many small systems in parallel over ω or β with rayon, and faer's default (global rayon)
+//! parallelism nested inside those loops made a 160-unknown cell solve ≈ 2.5× slower.
 
 use super::error::TrackError;
 use crate::model::C64;
-use faer::linalg::solvers::{PartialPivLu, Solve as _};
-use faer::Mat;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::perm::PermRef;
+use faer::{Conj, Mat, Par};
 
 /// Smallest admissible ratio of smallest to largest pivot modulus (after row equilibration).
 pub const PIVOT_RATIO_MIN: f64 = 1e-14;
@@ -14,7 +20,10 @@ pub const PIVOT_RATIO_MIN: f64 = 1e-14;
 #[derive(Debug)]
 pub struct Lu {
     n: usize,
-    lu: PartialPivLu<C64>,
+    /// L (strictly lower, unit diagonal implied) and U (upper) in one matrix.
+    lu: Mat<C64>,
+    perm_fwd: Vec<usize>,
+    perm_bwd: Vec<usize>,
     row_scale: Vec<f64>,
 }
 
@@ -47,12 +56,23 @@ pub fn lu_factor(
             *z *= 1.0 / m;
         }
     }
-    let mat = Mat::<C64>::from_fn(n, n, |i, j| a[i * n + j]);
-    let lu = PartialPivLu::new(mat.as_ref());
-    let u = lu.U();
+    let mut lu = Mat::<C64>::from_fn(n, n, |i, j| a[i * n + j]);
+    let mut perm_fwd = vec![0usize; n];
+    let mut perm_bwd = vec![0usize; n];
+    let par = Par::Seq;
+    let mut buf =
+        MemBuffer::new(factor::lu_in_place_scratch::<usize, C64>(n, n, par, Default::default()));
+    factor::lu_in_place(
+        lu.as_mut(),
+        &mut perm_fwd,
+        &mut perm_bwd,
+        par,
+        MemStack::new(&mut buf),
+        Default::default(),
+    );
     let (mut pmax, mut pmin) = (0.0f64, f64::INFINITY);
     for k in 0..n {
-        let p = u[(k, k)].norm();
+        let p = lu[(k, k)].norm();
         if !p.is_finite() {
             return Err(TrackError::NonFinite { context, omega, beta });
         }
@@ -62,7 +82,7 @@ pub fn lu_factor(
     if n > 0 && (pmin == 0.0 || pmin < PIVOT_RATIO_MIN * pmax) {
         return Err(TrackError::Singular { context, omega, beta, pivot_ratio: pmin / pmax });
     }
-    Ok(Lu { n, lu, row_scale })
+    Ok(Lu { n, lu, perm_fwd, perm_bwd, row_scale })
 }
 
 impl Lu {
@@ -74,7 +94,19 @@ impl Lu {
     /// Solve A x = b for one right-hand side.
     pub fn solve(&self, b: &[C64]) -> Vec<C64> {
         let mut rhs = Mat::<C64>::from_fn(self.n, 1, |i, _| b[i] * self.row_scale[i]);
-        self.lu.solve_in_place(rhs.as_mut());
+        let par = Par::Seq;
+        let mut buf = MemBuffer::new(solve::solve_in_place_scratch::<usize, C64>(self.n, 1, par));
+        // The permutation came from lu_in_place over this n, so forward/inverse are consistent.
+        let perm = PermRef::new_checked(&self.perm_fwd, &self.perm_bwd, self.n);
+        solve::solve_in_place_with_conj(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            perm,
+            Conj::No,
+            rhs.as_mut(),
+            par,
+            MemStack::new(&mut buf),
+        );
         (0..self.n).map(|i| rhs[(i, 0)]).collect()
     }
 }

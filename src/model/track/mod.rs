@@ -42,6 +42,7 @@ pub mod plate;
 pub mod quad;
 pub mod rail;
 pub mod support;
+pub mod sweep;
 
 pub use cell::{Cell, CellResponse, SlabModes};
 pub use coupling::{RailSide, Wheel, WheelForces, WheelReceptance};
@@ -179,7 +180,7 @@ impl TrackModel {
         }
     }
 
-    fn check_speed(&self, v: f64) -> Result<(), TrackError> {
+    pub(crate) fn check_speed(&self, v: f64) -> Result<(), TrackError> {
         error::positive("speed_m_s", v, "train speed")?;
         let (vc, which) = self.critical_speed();
         if v >= vc {

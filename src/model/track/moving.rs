@@ -117,17 +117,7 @@ pub fn moving_receptance(
             a += e * sl;
             o += e * so;
         }
-        // free-rail tails ∫_{B}^{∞} e^{∓iβs}/(EI*β⁴) dβ on each side
-        for sign in [1.0, -1.0] {
-            let ei = cell.rail.ei_star(omega_f + sign * b_out * v);
-            let t = if s.abs() * b_out < 1.0 {
-                C64::new(1.0 / (3.0 * b_out.powi(3)), 0.0)
-            } else {
-                // leading term of integration by parts
-                C64::new(0.0, -sign * b_out * s).exp() / (C64::new(0.0, sign * s) * b_out.powi(4))
-            };
-            a += t / ei;
-        }
+        a += free_rail_tails(cell, omega_f, v, b_out, s);
         same.push(a / (2.0 * PI));
         other.push(o / (2.0 * PI));
     }
@@ -145,6 +135,22 @@ pub fn moving_receptance(
         same_rail: same,
         other_rail: other,
     })
+}
+
+/// The free-rail tails ∫_{|β|>B} e^{−iβs}/(EI*β⁴) dβ of the ᾱ integral, both sides (m/N·2π).
+pub(crate) fn free_rail_tails(cell: &Cell, omega_f: f64, v: f64, b_out: f64, s: f64) -> C64 {
+    let mut a = C64::new(0.0, 0.0);
+    for sign in [1.0, -1.0] {
+        let ei = cell.rail.ei_star(omega_f + sign * b_out * v);
+        let t = if s.abs() * b_out < 1.0 {
+            C64::new(1.0 / (3.0 * b_out.powi(3)), 0.0)
+        } else {
+            // leading term of integration by parts
+            C64::new(0.0, -sign * b_out * s).exp() / (C64::new(0.0, sign * s) * b_out.powi(4))
+        };
+        a += t / ei;
+    }
+    a
 }
 
 /// Diagnostic: n-th parametric harmonic ᾱ_(n) (track-model §3.5) of the single-pad rigid-base

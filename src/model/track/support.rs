@@ -13,6 +13,10 @@
 //! inverse FFT: f(t_n) = Δf·Σ_k X_k e^{i2πkn/N}, t_n = n/(NΔf), X_{N−k} = X_k*; the record is
 //! periodic with period T = 1/Δf, which must cover the passage.
 //!
+//! Coverage: the grid must reach the highest excitation line plus the Floquet spread v·β_cut/2π
+//! (lines beyond |β| > β_cut are dropped, so that is the full support of the spectra); a grid that
+//! does not is rejected with [`TrackError::GridCoverage`] rather than silently truncated.
+//!
 //! Cost: one cell solve per (ω_k, line) with |β| ≤ β_cut (lines = 2N_F + 1), rayon-parallel over
 //! ω_k; memory O(N_points·N) for the spectra and histories.
 
@@ -142,7 +146,7 @@ pub fn window_points(cell: &Cell, kind: SupportKind, window: &TrackWindow) -> Ve
 }
 
 /// Cell-0 support forces for a unit load on the left rail, per side: (left-side, right-side).
-fn cell_forces(r: &CellResponse, kind: SupportKind) -> (&[C64], &[C64]) {
+pub(crate) fn cell_forces(r: &CellResponse, kind: SupportKind) -> (&[C64], &[C64]) {
     match kind {
         SupportKind::Springs => (&r.spring_loaded, &r.spring_other),
         SupportKind::Fasteners => (&r.fastener_loaded, &r.fastener_other),
@@ -193,6 +197,18 @@ pub fn support_forces(
         return Err(TrackError::Invalid {
             key: "grid".into(),
             reason: "n_time must be even ≥ 2 and df_hz > 0".into(),
+        });
+    }
+    // Coverage (enforced): the top line plus the β·v spread must lie on the grid.
+    let line_hz = forces.omega_f.iter().fold(0.0f64, |m, w| m.max(w.abs())) / (2.0 * PI);
+    let spread_hz = v * opts.beta_cut / (2.0 * PI);
+    let f_max_hz = grid.df_hz * (grid.n_time / 2) as f64;
+    if f_max_hz < (line_hz + spread_hz) * (1.0 - 1e-9) {
+        return Err(TrackError::GridCoverage {
+            f_max_hz,
+            line_hz,
+            spread_hz,
+            required_hz: line_hz + spread_hz,
         });
     }
     let points = window_points(cell, opts.kind, window);
