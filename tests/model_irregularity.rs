@@ -526,13 +526,16 @@ fn config(class: u32, a_v: f64) -> Irregularity {
         n_components: 2000,
         phase_model: ConfigPhaseModel::SameRail,
         seed: 20231129,
+        long_wave: None,
+        switch_wavelength_m: None,
+        measured_roughness: Vec::new(),
     }
 }
 
 #[test]
 fn from_config() {
     let s = SynthesisSettings::try_from(&config(6, 3.39e-6)).expect("settings");
-    assert_eq!(s.spectrum, class6());
+    assert_eq!(s.spectrum, SpectrumModel::Fra(class6()));
     assert_eq!(s.band, SynthesisBand::new(0.15, 304.8, 2000).expect("band"));
     assert_eq!(s.phase_model, PhaseModel::PerRail);
     assert_eq!(s.seed, 20231129);
@@ -593,4 +596,90 @@ fn combined_spectrum_per_frequency_band_and_synthesis() {
     let v = sample_variance(&comp.profile(11, 0), length, (length / 0.03) as usize);
     eprintln!("combined 1–100 Hz: variance ratio {:.5}", v / comp.variance_m2());
     assert!(rel(v, comp.variance_m2()) < 0.01);
+}
+
+/// Contiguous measured bands 0.5 m … 0.1 m (centres snapped to the exact 1/3-octave centres).
+fn measured_bands() -> Vec<metrovib::config::irregularity::RoughnessBand> {
+    [0.5, 0.4, 0.315, 0.25, 0.2, 0.16, 0.125, 0.1]
+        .iter()
+        .enumerate()
+        .map(|(i, &w)| metrovib::config::irregularity::RoughnessBand {
+            wavelength_m: w,
+            level_db: 5.0 - i as f64,
+        })
+        .collect()
+}
+
+/// `[model.irregularity].spectrum` selects each spectrum; bad values are errors naming the key.
+#[test]
+fn config_selects_each_spectrum() {
+    let sel = |c: &Irregularity| SynthesisSettings::try_from(c).map(|s| s.spectrum);
+    let mut c = config(6, 3.39e-6);
+    assert_eq!(sel(&c).expect("fra"), SpectrumModel::Fra(class6()));
+    c.spectrum = "german_low".into();
+    assert_eq!(sel(&c).expect("low"), GermanVertical::new(GermanLevel::Low).into());
+    c.spectrum = "german_high".into();
+    assert_eq!(sel(&c).expect("high"), GermanVertical::new(GermanLevel::High).into());
+    // measured: the band levels reproduce (0.5 m band: 5 dB re 1 µm)
+    c.spectrum = "measured".into();
+    c.measured_roughness = measured_bands();
+    let SpectrumModel::Measured(m) = sel(&c).expect("measured") else { panic!("not measured") };
+    assert_eq!(m.levels().len(), 8);
+    let l05 =
+        m.levels().into_iter().find(|l| (l.band.centre_m() - 0.5).abs() < 0.02).expect("0.5 m");
+    assert!((l05.level_db - 5.0).abs() < 1e-12);
+    // combined: class-6 PSD above the switch wavelength, measured density below
+    c.spectrum = "combined".into();
+    c.switch_wavelength_m = Some(0.3);
+    let s = sel(&c).expect("combined");
+    let SpectrumModel::Combined(cb) = &s else { panic!("not combined") };
+    assert_eq!(cb.switch_wavelength_m(), 0.3);
+    let long = TAU / 1.0;
+    assert!(rel(s.psd(long), class6().psd(long)) < 1e-12);
+    let short = TAU / 0.2;
+    assert!(rel(s.psd(short), m.psd(short)) < 1e-12 && s.psd(short) != class6().psd(short));
+    c.long_wave = Some("german_high".into());
+    assert!(
+        rel(
+            sel(&c).expect("combined german").psd(long),
+            GermanVertical::new(GermanLevel::High).psd(long)
+        ) < 1e-12
+    );
+    // bad values name the key
+    let key_of = |c: &Irregularity| sel(c).expect_err("bad").to_string();
+    c.long_wave = Some("german_medium".into());
+    assert!(key_of(&c).starts_with("model.irregularity.long_wave"), "{}", key_of(&c));
+    c.long_wave = None;
+    c.switch_wavelength_m = Some(5.0); // beyond the measured bands (≤ 0.56 m)
+    assert!(key_of(&c).starts_with("model.irregularity.switch_wavelength_m"), "{}", key_of(&c));
+    c.switch_wavelength_m = None;
+    assert!(key_of(&c).starts_with("model.irregularity.switch_wavelength_m"), "{}", key_of(&c));
+    c.spectrum = "measured".into();
+    c.measured_roughness.remove(3); // a gap
+    assert!(key_of(&c).starts_with("model.irregularity.measured_roughness"), "{}", key_of(&c));
+    c.spectrum = "sato".into();
+    assert!(key_of(&c).starts_with("model.irregularity.spectrum"), "{}", key_of(&c));
+}
+
+/// The site loader reports a bad `spectrum` or a missing measured roughness by key.
+#[test]
+fn site_config_rejects_bad_irregularity_selection_by_key() {
+    use metrovib::config::Site;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("calibration/tianjin-line3");
+    let text = std::fs::read_to_string(dir.join("site.toml")).expect("site");
+    let file = dir.join("site.toml");
+    assert!(Site::from_toml_str(&text, &file, &dir).is_ok());
+    for (to, key) in [
+        ("spectrum = \"german_medium\"", "model.irregularity.spectrum"),
+        ("spectrum = \"measured\"", "model.irregularity.measured_roughness"),
+        ("spectrum = \"combined\"", "model.irregularity.switch_wavelength_m"),
+    ] {
+        let bad = text.replacen("spectrum = \"fra_vertical\"", to, 1);
+        let e = Site::from_toml_str(&bad, &file, &dir).expect_err(to).to_string();
+        assert!(e.contains(key), "{to}: {e}");
+    }
+    let german = text.replacen("spectrum = \"fra_vertical\"", "spectrum = \"german_low\"", 1);
+    let site = Site::from_toml_str(&german, &file, &dir).expect("german_low site");
+    let s = SynthesisSettings::try_from(&site.model.irregularity).expect("settings").spectrum;
+    assert_eq!(s, GermanVertical::new(GermanLevel::Low).into());
 }

@@ -625,3 +625,49 @@ fn support_grid_must_cover_band_and_spread() {
     let sf = model.support_forces(v, &wheels, &[0.0], &forces, &ok, &win, &opts).expect("covers");
     assert!(sf.spectra.iter().flatten().all(|z| z.re.is_finite() && z.im.is_finite()));
 }
+
+/// Plate-basis convergence: the slab-on-springs frequencies of the default Legendre basis
+/// (28 along × 5 across) change by < 0.5 % with a larger basis (40 × 8): f0 and the first ten
+/// modes for CFST and SFST.
+#[test]
+fn plate_basis_converged_for_slab_on_springs() {
+    use metrovib::model::track::plate::PlateRitz;
+    for id in ["cfst", "sfst"] {
+        let p = TrackParams::floating_slab(&track(), &fst(id));
+        let Support::FloatingSlab(s) = &p.support else { panic!("slab") };
+        assert_eq!((s.ritz_along, s.ritz_across), (28, 5), "defaults changed");
+        let springs: Vec<(f64, f64, f64)> = (0..21)
+            .flat_map(|b| {
+                let y = s.first_spring_offset_m + 1.2 * b as f64;
+                [
+                    (s.spring_stiffness_n_m, -s.spring_half_spacing_m, y),
+                    (s.spring_stiffness_n_m, s.spring_half_spacing_m, y),
+                ]
+            })
+            .collect();
+        let d =
+            s.youngs_modulus_pa * s.thickness_m.powi(3) / (12.0 * (1.0 - s.poisson_ratio.powi(2)));
+        let freqs = |along: usize, across: usize| -> Vec<f64> {
+            let plate = PlateRitz::new(
+                s.length_m,
+                s.width_m,
+                d,
+                s.density() * s.thickness_m,
+                s.poisson_ratio,
+                along,
+                across,
+            );
+            let (om, _) = plate.modes(&springs).expect("modes");
+            om.iter().take(11).map(|w| w / (2.0 * PI)).collect()
+        };
+        let base = freqs(28, 5);
+        let big = freqs(40, 8);
+        println!("{id}: default {base:.3?}\n{id}: 40×8    {big:.3?}");
+        for (k, (a, b)) in base.iter().zip(&big).enumerate() {
+            assert!((a / b - 1.0).abs() < 5e-3, "{id} mode {k}: {a:.4} vs {b:.4} Hz");
+        }
+        let f0 = TrackModel::new(p.clone()).expect("model").natural_frequency_hz().expect("f0");
+        let f0 = f0.expect("fst");
+        assert!(base.iter().any(|f| (f / f0 - 1.0).abs() < 1e-9), "f0 {f0} among the modes");
+    }
+}

@@ -21,11 +21,31 @@ pub enum PhaseModel {
     SameRail,
 }
 
-/// Vertical profile irregularity S_v = k·A_v·Ω_c²/(Ω²(Ω² + Ω_c²)), m²/(rad/m), one-sided.
+/// The spectra `spectrum` may name.
+pub const SPECTRA: [&str; 5] =
+    ["fra_vertical", "german_low", "german_high", "measured", "combined"];
+/// The spectra `long_wave` (of `combined`) may name.
+pub const LONG_WAVE_SPECTRA: [&str; 3] = ["fra_vertical", "german_low", "german_high"];
+
+/// One measured roughness band: a one-third-octave wavelength band (ISO 3095 / EN 15610),
+/// its centre wavelength (snapped to the exact band centre) and level in dB re 1 µm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoughnessBand {
+    /// Band centre wavelength, m.
+    pub wavelength_m: f64,
+    /// Level 20·lg(r_rms/1 µm), dB re 1 µm.
+    pub level_db: f64,
+}
+
+/// Track irregularity. `spectrum` selects: `fra_vertical` (S_v = k·A_v·Ω_c²/(Ω²(Ω² + Ω_c²)),
+/// the class and constants below, m²/(rad/m), one-sided), `german_low` / `german_high`
+/// (track-model §2.3), `measured` (the `measured_roughness` bands only) or `combined`
+/// (`long_wave` above `switch_wavelength_m`, the measured roughness below).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Irregularity {
-    /// Spectrum name; only `fra_vertical` is known.
+    /// Spectrum name, one of [`SPECTRA`].
     pub spectrum: String,
     /// FRA class (1–6); 6 in the paper.
     pub fra_class: u32,
@@ -45,11 +65,42 @@ pub struct Irregularity {
     pub phase_model: PhaseModel,
     /// RNG seed for the random phases (reproducibility).
     pub seed: u64,
+    /// Long-wave spectrum of `combined`, one of [`LONG_WAVE_SPECTRA`] (default `fra_vertical`).
+    #[serde(default)]
+    pub long_wave: Option<String>,
+    /// Switch-over wavelength of `combined`, m: long-wave spectrum above, measured below.
+    #[serde(default)]
+    pub switch_wavelength_m: Option<f64>,
+    /// Measured short-wave roughness (for `measured` and `combined`).
+    #[serde(default)]
+    pub measured_roughness: Vec<RoughnessBand>,
 }
 
 pub(crate) fn check_irregularity(r: &Irregularity, ck: &mut Checker) {
     let p = "model.irregularity";
-    ck.one_of(&format!("{p}.spectrum"), &r.spectrum, &["fra_vertical"]);
+    ck.one_of(&format!("{p}.spectrum"), &r.spectrum, &SPECTRA);
+    let needs_measured = r.spectrum == "measured" || r.spectrum == "combined";
+    if needs_measured && r.measured_roughness.is_empty() {
+        ck.err(
+            &format!("{p}.measured_roughness"),
+            format!("spectrum `{}` needs at least one measured roughness band", r.spectrum),
+        );
+    }
+    for (i, b) in r.measured_roughness.iter().enumerate() {
+        ck.positive(&format!("{p}.measured_roughness[{i}].wavelength_m"), b.wavelength_m);
+        if !b.level_db.is_finite() {
+            ck.err(&format!("{p}.measured_roughness[{i}].level_db"), "must be finite");
+        }
+    }
+    if r.spectrum == "combined" {
+        match r.switch_wavelength_m {
+            Some(l) => ck.positive(&format!("{p}.switch_wavelength_m"), l),
+            None => ck.err(&format!("{p}.switch_wavelength_m"), "required by spectrum `combined`"),
+        }
+        if let Some(l) = &r.long_wave {
+            ck.one_of(&format!("{p}.long_wave"), l, &LONG_WAVE_SPECTRA);
+        }
+    }
     if !(1..=6).contains(&r.fra_class) {
         ck.err(&format!("{p}.fra_class"), format!("{} is not an FRA class 1–6", r.fra_class));
     }

@@ -2,13 +2,20 @@
 //! soil, tunnel, FE settings, train, track, floating-slab variants and piles.
 //!
 //! Owns only the aggregate [`ModelSite`] and the order of its checks; each part lives in its
-//! own file. Not yet consumed by code other than validation.
+//! own file.
+//!
+//! There is no `[model.modes]` (the paper's "rail 10 modes, plate 20 × 10", §4.1): the rails use
+//! the closed-form quasi-periodic Green's function, which needs no modes (track-model §4), and
+//! the slab's Legendre Ritz basis (28 × 5) and mode cut-off (800 Hz) are numerical settings of
+//! `model::track::SlabParams`, fixed by a convergence test (`tests/model_track.rs`:
+//! `plate_basis_converged_for_slab_on_springs`), not site data. A site that still has the
+//! section is rejected as an unknown key.
 
 use super::ground::{self, FeModel, Soil, Tunnel};
 use super::irregularity::{self, Irregularity};
 use super::piles::{self, Piles};
 use super::problem::Checker;
-use super::track::{self, FstVariant, ModalTruncation, Track};
+use super::track::{self, FstVariant, Track};
 use super::train::{self, Train};
 use serde::{Deserialize, Serialize};
 
@@ -28,8 +35,6 @@ pub struct ModelSite {
     pub track: Track,
     /// Track irregularity excitation (§2.1).
     pub irregularity: Irregularity,
-    /// Modal truncation of the rail/plate solution (§4.1).
-    pub modes: ModalTruncation,
     /// Floating-slab variants (Table 4), by id.
     pub fst: Vec<FstVariant>,
     /// Row piles (§4.2–4.3).
@@ -50,7 +55,6 @@ pub(crate) fn check_model(m: &ModelSite, ck: &mut Checker) {
     train::check_train(&m.train, ck);
     track::check_track(&m.track, ck);
     track::check_fst(&m.fst, ck);
-    track::check_modes(&m.modes, ck);
     irregularity::check_irregularity(&m.irregularity, ck);
     let vs1 = m.soil.layers.first().map(|l| l.material().vs_m_s());
     piles::check_piles(&m.piles, vs1, ck);

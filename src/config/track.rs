@@ -157,32 +157,3 @@ pub(crate) fn check_fst(variants: &[FstVariant], ck: &mut Checker) {
         }
     }
 }
-
-/// Number of modes kept in the mode-superposition solution of rails and slab (§4.1: rail 10,
-/// plate 20 along × 10 across suffice below 100 Hz).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ModalTruncation {
-    /// Rail modes.
-    pub rail_modes: u32,
-    /// Plate modes along the track.
-    pub plate_modes_along: u32,
-    /// Plate modes across the track.
-    pub plate_modes_across: u32,
-    /// Upper frequency the truncation is meant for, Hz.
-    pub max_frequency_hz: f64,
-}
-
-pub(crate) fn check_modes(m: &ModalTruncation, ck: &mut Checker) {
-    let p = "model.modes";
-    for (k, v) in [
-        ("rail_modes", m.rail_modes),
-        ("plate_modes_along", m.plate_modes_along),
-        ("plate_modes_across", m.plate_modes_across),
-    ] {
-        if v == 0 {
-            ck.err(&format!("{p}.{k}"), "must be at least 1");
-        }
-    }
-    ck.positive(&format!("{p}.max_frequency_hz"), m.max_frequency_hz);
-}

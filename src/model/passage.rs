@@ -13,8 +13,8 @@
 //! ⟨f²⟩_band = 2·Σ_{k ∈ band} |Δf·X_k|² (one-sided Fourier-series power).
 
 use super::irregularity::{
-    Components, FraVertical, IrregularityError, PhaseModel, Rail, SynthesisBand, SynthesisSettings,
-    Wheel as IrrWheel,
+    Components, IrregularityError, PhaseModel, Rail, Spectrum, SpectrumModel, SynthesisBand,
+    SynthesisSettings, Wheel as IrrWheel,
 };
 use super::track::{
     FrequencyGrid, RailSide, SupportForces, SupportKind, SupportOptions, TrackError, TrackModel,
@@ -282,19 +282,50 @@ pub(crate) fn support_kind(variant: TrackVariant) -> SupportKind {
     }
 }
 
-/// The site's irregularity spectrum, with the FRA k overridden if asked.
-pub fn site_spectrum(site: &ModelSite, opts: &PassageOptions) -> Result<FraVertical, PassageError> {
-    let s = SynthesisSettings::try_from(&site.irregularity)?.spectrum;
-    Ok(match opts.fra_k {
-        Some(k) => s.with_k(k)?,
-        None => s,
-    })
+/// The site's irregularity spectrum (`[model.irregularity].spectrum`), scaled by
+/// `fra_k / k_site` when [`PassageOptions::fra_k`] overrides k (for an FRA spectrum exactly its
+/// k, since S ∝ k; for the others the same relative PSD scaling).
+pub fn site_spectrum(
+    site: &ModelSite,
+    opts: &PassageOptions,
+) -> Result<ScaledSpectrum, PassageError> {
+    let inner = SynthesisSettings::try_from(&site.irregularity)?.spectrum;
+    let factor = match opts.fra_k {
+        Some(k) if k.is_finite() && k > 0.0 => k / site.irregularity.k,
+        Some(k) => {
+            return Err(PassageError::Invalid {
+                key: "fra_k",
+                reason: format!("{k} must be positive and finite"),
+            })
+        }
+        None => 1.0,
+    };
+    Ok(ScaledSpectrum { inner, factor })
+}
+
+/// A spectrum times a constant factor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScaledSpectrum {
+    pub inner: SpectrumModel,
+    pub factor: f64,
+}
+
+impl Spectrum for ScaledSpectrum {
+    fn psd(&self, omega_rad_m: f64) -> f64 {
+        self.factor * self.inner.psd(omega_rad_m)
+    }
+    fn breakpoints_rad_m(&self) -> Vec<f64> {
+        self.inner.breakpoints_rad_m()
+    }
+    fn support_rad_m(&self) -> (f64, f64) {
+        self.inner.support_rad_m()
+    }
 }
 
 /// Excitation lines: ω_F per line, roughness amplitudes per line and wheel, and |r| at wheel 0.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn excitation_lines(
-    spectrum: &FraVertical,
+    spectrum: &dyn Spectrum,
     phase_model: PhaseModel,
     wheels: &[IrrWheel],
     v: f64,

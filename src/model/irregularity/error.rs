@@ -49,8 +49,11 @@ pub enum IrregularityError {
     #[error("{key} = {config} disagrees with FRA class {class} table value {table}")]
     ConfigMismatch { key: &'static str, config: f64, class: u32, table: f64 },
     /// The configuration names a spectrum this module does not know.
-    #[error("model.irregularity.spectrum = `{name}` is not a known spectrum")]
-    UnknownSpectrum { name: String },
+    #[error("{key} = `{name}` is not a known spectrum")]
+    UnknownSpectrum { key: &'static str, name: String },
+    /// A configuration key is inconsistent with the spectrum it builds.
+    #[error("{key}: {reason}")]
+    Config { key: &'static str, reason: String },
     /// A wheel or component index is out of range.
     #[error("{name} = {index} out of range (count {count})")]
     IndexOutOfRange { name: &'static str, index: usize, count: usize },

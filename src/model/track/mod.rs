@@ -22,15 +22,23 @@
 //! × 24 B ≈ 20 MB for a 100 m window). All sweeps are rayon-parallel over β or ω_k and
 //! deterministic (results are collected in order).
 //!
-//! Measured (dev/test profile, where faer's generic LU is instantiated at opt-level 0 in this
-//! crate, so these are pessimistic): CFST default cell n_c = 160 (N_m = 74 modes below 800 Hz),
-//! one solve ≈ 27 ms, one ᾱ sweep (2154 β nodes) ≈ 55 s on 2 shared cores. In release the LU
-//! is ≈ 1–2 ms, i.e. ≈ 2 s per ω_F for Eq. 14: the 30 s target for the six-car passage is not yet
-//! met. Planned reductions: (i) evaluate ᾱ on the support-force grid β = (ω_k − ω_F)/v so that one
-//! set of cell solves serves both Eq. 14 and Eqs. 15–17; (ii) condense the slab once per ω (the
-//! slab block depends on ω only, the rail block on (ω, β)); (iii) coarser/adaptive β panels with
-//! a convergence check; (iv) fewer slab modes (the double-beam test shows the local slab
-//! flexibility needs ≈ 40 Legendre terms per 50 m for 0.6 %).
+//! Measured (release, the 2-core shared machine, 2026-12-13): the CFST cell has n_c = 160
+//! (N_m = 74 modes below 800 Hz); one solve ≈ 1.3 ms on one core with the sequential LU of
+//! [`linalg`] (faer's nested rayon parallelism made it ≈ 3.5 ms); one ᾱ sweep (≈ 2150 β nodes)
+//! ≈ 1.4 s on 2 cores. Memory of a passage: the support spectra and histories above plus the
+//! 48×48 A_rail per line; the cell solve itself is O(n_c²) ≈ 0.4 MB per thread.
+//!
+//! The fast source term ([`sweep`], `model::source_term_fast`) implements the planned
+//! reductions that the maths allows: (i) one β sweep per line serves Eq. 14 and the support
+//! forces (the window's total force is (1/v)·D(β)W(β)F_tot(β) with the Floquet sum D and the
+//! wheel transform W exact, F_tot interpolated between the sweep's cell nodes; the −ω_F line
+//! reuses the +ω_F solves by F(−ω, −β) = F(ω, β)*); (ii) cell solves only for |β| ≤ 2.5 rad/m on
+//! 0.25 rad/m panels, the short-wave rest of the ᾱ integral as the rail on rigid pads in closed
+//! form; (iii) slab modes to 200 Hz (N_m = 32, n_c = 118, ≈ 0.27 ms per solve). Per line:
+//! ≈ 126 cell solves + ≈ 1900 O(1) rigid-pad nodes + the ᾱ sums over ≈ 550 offsets × ≈ 2000
+//! nodes by per-panel recurrences of e^{−iβs} + one 48×48 solve + ≈ 300 grid bins × 48 wheels
+//! for W; memory O(nodes + N_ω) per line. Slab condensation per ω (the slab block depends on ω
+//! only) is not used: along a line ω = ω_F + βv no two nodes share an ω, so it cannot be reused.
 
 pub mod cell;
 pub mod coupling;
