@@ -1,6 +1,7 @@
 //! The fast band-wise source term for calibration loops: the same T_b as
 //! [`super::source_term::source_term`] (the reference, one full dynamic-only passage) from a
-//! reduced but complete computation, ≈ 40× cheaper.
+//! reduced but complete computation (≈ 102 cell solves per line instead of ≈ 2450; 0.8 s of CPU
+//! for the default 21-band CFST case).
 //!
 //! What is kept exactly: the excitation lines, their roughness amplitudes and phases (the same
 //! seeded realisation as the reference), the 48-wheel vehicle receptance and Eq. 14, the total
@@ -15,7 +16,7 @@
 //!    and are evaluated exactly; only F_tot comes from the sweep's cell solves, interpolated.
 //!    The conjugate line −ω_F needs no solves: F(−ω, −β) = F(ω, β)* (sgn ω damping), so its
 //!    contribution at ω is the conjugate of the +ω_F line's at −ω.
-//! 2. Cell solves only for |β| ≤ 2.5 rad/m on 0.25 rad/m panels; the short-wave rest of the ᾱ
+//! 2. Cell solves only for |β| ≤ 2 rad/m (= the support β cut) on 0.25 rad/m panels; the short-wave rest of the ᾱ
 //!    integral is the rail on rigid pads in closed form (the slab is rigid at those wavelengths).
 //! 3. Slab modes up to [`FastOptions::mode_cutoff_hz`] (default 200 Hz, 32 CFST modes instead of
 //!    74 below 800 Hz; the source term's band ends near 105 Hz).

@@ -32,10 +32,10 @@
 //! reductions that the maths allows: (i) one β sweep per line serves Eq. 14 and the support
 //! forces (the window's total force is (1/v)·D(β)W(β)F_tot(β) with the Floquet sum D and the
 //! wheel transform W exact, F_tot interpolated between the sweep's cell nodes; the −ω_F line
-//! reuses the +ω_F solves by F(−ω, −β) = F(ω, β)*); (ii) cell solves only for |β| ≤ 2.5 rad/m on
+//! reuses the +ω_F solves by F(−ω, −β) = F(ω, β)*); (ii) cell solves only for |β| ≤ 2 rad/m on
 //! 0.25 rad/m panels, the short-wave rest of the ᾱ integral as the rail on rigid pads in closed
 //! form; (iii) slab modes to 200 Hz (N_m = 32, n_c = 118, ≈ 0.27 ms per solve). Per line:
-//! ≈ 126 cell solves + ≈ 1900 O(1) rigid-pad nodes + the ᾱ sums over ≈ 550 offsets × ≈ 2000
+//! ≈ 102 cell solves + ≈ 1950 O(1) rigid-pad nodes + the ᾱ sums over ≈ 550 offsets × ≈ 2000
 //! nodes by per-panel recurrences of e^{−iβs} + one 48×48 solve + ≈ 300 grid bins × 48 wheels
 //! for W; memory O(nodes + N_ω) per line. Slab condensation per ω (the slab block depends on ω
 //! only) is not used: along a line ω = ω_F + βv no two nodes share an ω, so it cannot be reused.

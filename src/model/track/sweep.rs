@@ -3,14 +3,14 @@
 //!
 //! The full model solves the Floquet cell at every node of the ᾱ quadrature (≈ 2150 per ω_F)
 //! and again on the support-force grid. Here:
-//! * **cell nodes** (|β| ≤ B_c, default 2.5 rad/m, panels 0.25 rad/m × 6 Gauss points): one
+//! * **cell nodes** (|β| ≤ B_c, default 2 rad/m, panels 0.25 rad/m × 6 Gauss points): one
 //!   cell solve each; its n = 0 rail amplitudes feed ᾱ and its total support force
 //!   F_tot(β) = Σ over the cell's supports (both sides) feeds Eqs. 15–17. B_c must exceed the
-//!   slab's flexural wavenumber over the band (≈ 1.3 rad/m at 105 Hz for CFST) and the support
-//!   β cut.
+//!   slab's flexural wavenumber over the band (≈ 1.3 rad/m at 105 Hz for CFST) and must reach
+//!   the support β cut (2 rad/m in a passage).
 //! * **rail nodes** (B_c < |β| ≤ B_out, the panels of the full quadrature): for wavelengths
 //!   shorter than 2π/B_c the slab's bending stiffness EI_sβ⁴ exceeds the fasteners' k_r/L by
-//!   ≥ 50× (CFST), so the slab is effectively rigid for the load and the cell reduces exactly to
+//!   ≥ 20× (CFST, B_c = 2 rad/m), so the slab is effectively rigid for the load and the cell reduces exactly to
 //!   the rail on pads over a rigid base (the supercell test): a closed-form 2×2 bordered solve,
 //!   O(1). The other rail's amplitude is neglected there (it is carried by the slab only).
 //! * the free-rail tails beyond B_out, as in [`super::moving`].
@@ -42,7 +42,7 @@ pub struct SweepSettings {
 
 impl Default for SweepSettings {
     fn default() -> Self {
-        SweepSettings { cell_limit: 2.5, cell_panel: 0.25, order: 6 }
+        SweepSettings { cell_limit: 2.0, cell_panel: 0.25, order: 6 }
     }
 }
 
@@ -231,11 +231,18 @@ impl LineSweep {
                     }
                     let k0 = p * n;
                     let same = &self.ws_same[k0..k0 + n];
-                    let other = &self.ws_other[k0..k0 + n];
-                    for ((e, ws), wo) in ex.iter().zip(same).zip(other) {
-                        let e = e_c * e;
-                        a += e * ws;
-                        o += e * wo;
+                    if pan.cell {
+                        let other = &self.ws_other[k0..k0 + n];
+                        for ((e, ws), wo) in ex.iter().zip(same).zip(other) {
+                            let e = e_c * e;
+                            a += e * ws;
+                            o += e * wo;
+                        }
+                    } else {
+                        // rail nodes carry no other-rail amplitude
+                        for (e, ws) in ex.iter().zip(same) {
+                            a += e_c * e * ws;
+                        }
                     }
                 }
                 a += free_rail_tails(cell, self.omega_f, self.v, self.outer_limit, s);
