@@ -46,7 +46,7 @@ fn source_term_predicts_a_scaled_irregularity_passage() {
 
 /// The fast source term (`model::source_term_fast`) against the reference (one full
 /// dynamic-only passage) on the default site at 15 m/s, CFST and ordinary track, bands 4–80 Hz:
-/// within 1 dB per band (measured in release: ≤ 0.46 dB CFST at 25 Hz, ≤ 0.40 dB ordinary at
+/// within 1 dB per band (measured in release: ≤ 0.44 dB CFST at 25 Hz, ≤ 0.42 dB ordinary at
 /// 80 Hz). Slow in the dev profile (the reference is the full model).
 #[test]
 fn fast_source_term_matches_the_full_passage() {
