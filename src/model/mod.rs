@@ -18,6 +18,7 @@ pub mod bandgap;
 pub mod irregularity;
 pub mod passage;
 pub mod source_term;
+pub mod source_term_fast;
 pub mod track;
 pub mod vehicle;
 
