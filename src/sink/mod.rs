@@ -9,6 +9,9 @@
 //! with backoff", [`SinkError::Permanent`] means "this notification can never be delivered
 //! (logged and dropped)". Only this module knows alert transports.
 
+pub mod alertmanager;
+pub mod zenoh_pub;
+
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 

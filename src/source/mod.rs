@@ -23,6 +23,9 @@
 //! * [`quality`]: gaps, overlaps, NaN/Inf, flags → [`quality::QualityReport`], clean segments.
 //! * [`csv_time`]: parsing time columns of CSV exports.
 //! * [`csv_import`]: DAQ CSV (optionally zipped) → MCAP.
+//! * [`zenoh`]: the live zenoh source (session, drop-oldest ring, AccelBlock/Imu decoding,
+//!   liveliness → presence).
+//! * [`rolling`]: the rolling MCAP recorder of live blocks (size/age rotation).
 
 pub mod accel_block;
 pub mod accel_unit;
@@ -37,5 +40,7 @@ pub mod mcap_raw;
 pub mod mcap_read;
 pub mod mcap_write;
 pub mod quality;
+pub mod rolling;
+pub mod zenoh;
 
 pub use error::SourceError;
