@@ -257,14 +257,12 @@ impl AlertmanagerSink {
             let worker = inner.clone();
             let handle = std::thread::Builder::new()
                 .name("alertmanager-resend".into())
-                .spawn(move || loop {
-                    match rx.recv_timeout(period) {
-                        Err(RecvTimeoutError::Timeout) => {
-                            if let Err(e) = worker.resend() {
-                                tracing::warn!(error = %e, "alertmanager: re-sending firing alerts failed");
-                            }
+                .spawn(move || {
+                    // Stops when the sink drops its sender (or sends on it).
+                    while let Err(RecvTimeoutError::Timeout) = rx.recv_timeout(period) {
+                        if let Err(e) = worker.resend() {
+                            tracing::warn!(error = %e, "alertmanager: re-sending firing alerts failed");
                         }
-                        Ok(()) | Err(RecvTimeoutError::Disconnected) => break,
                     }
                 })
                 .map_err(|e| SinkError::Permanent {
