@@ -52,7 +52,10 @@
 //!   synthesis, Eqs. 8–9), `vehicle` (17-DOF car, 48-wheel train receptance, Hertz), `track`
 //!   (rails, slab, Floquet cell, coupling, support forces), `passage` (the three composed into
 //!   one train passage: wheel–rail forces, support forces, band levels), `source_term` (the
-//!   band-wise transfer from irregularity level to support-force level, for calibration).
+//!   band-wise transfer from irregularity level to support-force level; the full-passage
+//!   reference), `source_term_fast` (the same transfer in ≈ 0.4 s, the one a calibration loop
+//!   calls), `bandgap` (pile-lattice unit cell: periodic Q9 O-grid, Bloch reduction, both
+//!   polarisations, gaps; issue 7).
 //!   Support-force representation for the ground model: per-support spectra (and time
 //!   histories) over a window centred on the receiver, on the grid ω_k = 2πkΔf; the compact
 //!   per-(ω, β) cell-0 solve (`TrackModel::cell_response`, any cell n by e^{−iβnL_s}, Eq. 16)

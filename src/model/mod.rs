@@ -13,6 +13,9 @@
 //! * `vehicle`: the multi-body car and the six-car train as receptances at the wheels.
 //! * `track`: rails on discrete fasteners, the Kirchhoff slab on steel springs, the Floquet cell,
 //!   moving receptances, wheel–rail coupling (Eq. 14) and support forces (Eqs. 15–17).
+//! * `passage`, `source_term`, `source_term_fast`: one train passage composed of the three, and
+//!   the band-wise source term (reference and fast).
+//! * `bandgap`: band structure of the periodic row-pile lattice (§4.2–4.3).
 
 pub mod bandgap;
 pub mod irregularity;
