@@ -125,10 +125,10 @@ enum Command {
         #[arg(long, default_value_t = 10)]
         bands: usize,
         /// Elements around the pile (multiple of 4).
-        #[arg(long, default_value_t = 16)]
+        #[arg(long, default_value_t = 12)]
         n_theta: usize,
         /// Radial element size, m.
-        #[arg(long, default_value_t = 0.12)]
+        #[arg(long, default_value_t = 0.15)]
         radial_size: f64,
         #[arg(long)]
         json: Option<PathBuf>,

@@ -35,7 +35,7 @@ fn mesh_is_periodic_and_fills_the_cell() {
     let map = mesh.periodic_map().expect("periodic");
     let slaves = map.iter().enumerate().filter(|(i, m)| m.0 != *i).count();
     // 2·n_theta/4·2 nodes per side (Q9), one side of each pair slave, corners counted once.
-    let per_side = 2 * (16 / 4) + 1;
+    let per_side = 2 * (MeshOptions::default().n_theta / 4) + 1;
     assert_eq!(slaves, 2 * per_side - 1);
     // A hollow pile removes the hole's area.
     let pipe = UnitCell::pipe(1.5, 0.3, 0.4, Fill::Void, concrete(), soil());
@@ -208,7 +208,7 @@ fn gap_edges_converge_with_the_mesh() {
         ..BandOptions::default()
     };
     let mut edges = Vec::new();
-    for (nt, h) in [(12, 0.2), (16, 0.12), (24, 0.08)] {
+    for (nt, h) in [(12, 0.15), (16, 0.12), (24, 0.08)] {
         let bs = bandgap::band_structure(&cell, &[Polarisation::OutOfPlane], &opts(nt, h))
             .expect("bands");
         let g = bs.out_of_plane.expect("oop").gaps[0];
@@ -217,6 +217,8 @@ fn gap_edges_converge_with_the_mesh() {
     eprintln!("gap edges by mesh: {edges:?}");
     let (a, b) = (edges[1], edges[2]);
     assert!(rel(a.0, b.0) < 0.01 && rel(a.1, b.1) < 0.01, "{edges:?}");
+    // The default mesh (the first) is within 0.1 % of the finest.
+    assert!(rel(edges[0].0, b.0) < 1e-3 && rel(edges[0].1, b.1) < 1e-3, "{edges:?}");
 }
 
 #[test]

@@ -20,8 +20,9 @@ use std::f64::consts::PI;
 /// Mesh resolution.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeshOptions {
-    /// Elements around the pile (multiple of 4, ≥ 8). 16 resolves the lowest core modes of the
-    /// paper's cell to well under 1 % (see the convergence test).
+    /// Elements around the pile (multiple of 4, ≥ 8). The default 12 with 0.15 m radially puts
+    /// the paper cell's out-of-plane gap edges within 0.01 % of a (24, 0.08 m) mesh (see the
+    /// convergence test) at a third of the (16, 0.12 m) cost.
     pub n_theta: usize,
     /// Target radial element size, m (each zone gets ⌈thickness / size⌉ ≥ 1 elements).
     pub radial_size_m: f64,
@@ -29,7 +30,7 @@ pub struct MeshOptions {
 
 impl Default for MeshOptions {
     fn default() -> Self {
-        MeshOptions { n_theta: 16, radial_size_m: 0.12 }
+        MeshOptions { n_theta: 12, radial_size_m: 0.15 }
     }
 }
 
