@@ -11,6 +11,9 @@ use crate::alert::{HealthRules, LevelRules};
 use crate::config::problem::Checker;
 use crate::config::site::deserialize_collecting;
 use crate::config::Problem;
+use crate::sink::alertmanager::AlertmanagerConfig;
+use crate::source::rolling::{RollingCompression, RollingConfig};
+use crate::source::zenoh::{ZenohMode, ZenohSourceConfig};
 use serde::{Deserialize, Serialize};
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -52,6 +55,108 @@ pub struct HttpConfig {
 pub struct SourcesConfig {
     /// MCAP replay sources, `[[sources.replay]]`.
     pub replay: Vec<ReplayConfig>,
+    /// The live zenoh source, `[sources.zenoh]` (optional).
+    pub zenoh: Option<ZenohServeConfig>,
+}
+
+/// `[sources.zenoh]`: the keys of [`ZenohSourceConfig`] (same names, defaults and rules) plus the
+/// optional `[sources.zenoh.recording]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZenohServeConfig {
+    #[serde(default)]
+    pub mode: ZenohMode,
+    #[serde(default)]
+    pub listen: Vec<String>,
+    #[serde(default)]
+    pub connect: Vec<String>,
+    #[serde(default)]
+    pub key_expr: Option<String>,
+    #[serde(default)]
+    pub liveliness_key_expr: Option<String>,
+    #[serde(default = "default_ring_capacity")]
+    pub ring_capacity: usize,
+    #[serde(default)]
+    pub multicast_scouting: bool,
+    #[serde(default = "default_imu_block_s")]
+    pub imu_block_s: f64,
+    /// Rolling MCAP recording of the live blocks (default off).
+    #[serde(default)]
+    pub recording: Option<LiveRecordingConfig>,
+}
+
+fn default_ring_capacity() -> usize {
+    crate::source::zenoh::config::DEFAULT_RING_CAPACITY
+}
+
+fn default_imu_block_s() -> f64 {
+    crate::source::zenoh::config::DEFAULT_IMU_BLOCK_S
+}
+
+impl ZenohServeConfig {
+    /// The source configuration proper.
+    pub fn source(&self) -> ZenohSourceConfig {
+        ZenohSourceConfig {
+            mode: self.mode,
+            listen: self.listen.clone(),
+            connect: self.connect.clone(),
+            key_expr: self.key_expr.clone(),
+            liveliness_key_expr: self.liveliness_key_expr.clone(),
+            ring_capacity: self.ring_capacity,
+            multicast_scouting: self.multicast_scouting,
+            imu_block_s: self.imu_block_s,
+        }
+    }
+}
+
+/// `[sources.zenoh.recording]`: the keys of [`RollingConfig`]; `dir` defaults to
+/// `<state_dir>/live` (relative paths: against the config file's directory).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LiveRecordingConfig {
+    #[serde(default)]
+    pub enabled: Option<bool>,
+    #[serde(default)]
+    pub dir: Option<PathBuf>,
+    #[serde(default)]
+    pub max_bytes: Option<u64>,
+    #[serde(default)]
+    pub max_age_s: Option<u64>,
+    #[serde(default)]
+    pub compression: Option<RollingCompression>,
+    #[serde(default)]
+    pub chunk_size_bytes: Option<u64>,
+    #[serde(default)]
+    pub flush_every_s: Option<u64>,
+}
+
+impl LiveRecordingConfig {
+    /// Whether recording is on (`enabled`, default true when the table is present).
+    pub fn is_enabled(&self) -> bool {
+        self.enabled.unwrap_or(true)
+    }
+
+    /// The rolling recorder configuration, `dir` defaulting to `<state_dir>/live`.
+    pub fn rolling(&self, state_dir: &Path) -> RollingConfig {
+        let dir = self.dir.clone().unwrap_or_else(|| state_dir.join("live"));
+        let mut r = RollingConfig::new(&dir);
+        if let Some(v) = self.max_bytes {
+            r.max_bytes = v;
+        }
+        if let Some(v) = self.max_age_s {
+            r.max_age_s = v;
+        }
+        if let Some(v) = self.compression {
+            r.compression = v;
+        }
+        if let Some(v) = self.chunk_size_bytes {
+            r.chunk_size_bytes = v;
+        }
+        if let Some(v) = self.flush_every_s {
+            r.flush_every_s = v;
+        }
+        r
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -118,6 +223,40 @@ pub struct EventsConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct SinksConfig {
     pub log: LogSinkConfig,
+    /// `[sinks.alertmanager]` (optional): Alertmanager API v2.
+    pub alertmanager: Option<AlertmanagerConfig>,
+    /// `[sinks.zenoh]` (optional): alerts published on `vib/<site>/alerts`.
+    pub zenoh: Option<ZenohSinkConfig>,
+}
+
+/// `[sinks.zenoh]`: publishes every notification as JSON on `vib/<site>/alerts`, through the
+/// zenoh source's session; without `[sources.zenoh]` the sink opens a session of its own from
+/// `listen`/`connect` (which must then name at least one endpoint).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZenohSinkConfig {
+    #[serde(default = "default_true")]
+    pub enabled: bool,
+    /// Only without `[sources.zenoh]`: endpoints of the sink's own session.
+    #[serde(default)]
+    pub listen: Vec<String>,
+    #[serde(default)]
+    pub connect: Vec<String>,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+impl ZenohSinkConfig {
+    /// The session configuration of a sink without a zenoh source (peer, no scouting).
+    pub fn own_session(&self) -> ZenohSourceConfig {
+        ZenohSourceConfig {
+            listen: self.listen.clone(),
+            connect: self.connect.clone(),
+            ..ZenohSourceConfig::default()
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -282,6 +421,11 @@ impl ServeConfig {
         for r in &mut self.sources.replay {
             r.path = join(&r.path);
         }
+        if let Some(rec) = self.sources.zenoh.as_mut().and_then(|z| z.recording.as_mut()) {
+            if let Some(d) = &rec.dir {
+                rec.dir = Some(join(d));
+            }
+        }
         self
     }
 
@@ -302,6 +446,36 @@ impl ServeConfig {
             ck.one_of(&format!("{p}.pacing"), &r.pacing, &["realtime", "fast"]);
             ck.positive(&format!("{p}.speed"), r.speed);
             ck.one_of(&format!("{p}.at_end"), &r.at_end, &["stop", "loop"]);
+        }
+        if let Some(z) = &self.sources.zenoh {
+            report(ck, "sources.zenoh.", z.source().validate_at("sources.zenoh."));
+            if let Some(rec) = &z.recording {
+                let base = Path::new("<state_dir>");
+                let problems = rec.rolling(base).validate();
+                report(ck, "sources.zenoh.recording.", problems);
+            }
+        }
+        if let Some(am) = &self.sinks.alertmanager {
+            report(ck, "sinks.alertmanager.", am.validate());
+        }
+        if let Some(zs) = self.sinks.zenoh.as_ref().filter(|z| z.enabled) {
+            if self.sources.zenoh.is_some() {
+                if !zs.listen.is_empty() || !zs.connect.is_empty() {
+                    ck.err(
+                        "sinks.zenoh",
+                        "listen/connect are only for a sink without [sources.zenoh]; the \
+                         source's session is used (remove them)",
+                    );
+                }
+            } else if zs.listen.is_empty() && zs.connect.is_empty() {
+                ck.err(
+                    "sinks.zenoh",
+                    "without [sources.zenoh] the zenoh sink needs its own session: set \
+                     sinks.zenoh.connect (or listen), or configure [sources.zenoh]",
+                );
+            } else {
+                report(ck, "sinks.zenoh.", zs.own_session().validate_at("sinks.zenoh."));
+            }
         }
         ck.non_negative("alerts.hysteresis_db", self.alerts.hysteresis_db);
         ck.non_negative("alerts.hold_s", self.alerts.hold_s);
@@ -368,6 +542,16 @@ impl ServeConfig {
     /// The effective configuration as TOML (defaults filled in).
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).unwrap_or_else(|e| format!("# cannot render: {e}\n"))
+    }
+}
+
+/// Adds problems of the form `<key>: <message>` (from the `validate` functions of the parts) to
+/// the checker; keys without `prefix` get it prepended.
+fn report(ck: &mut Checker, prefix: &str, problems: Vec<String>) {
+    for p in problems {
+        let (key, msg) = p.split_once(": ").unwrap_or((prefix.trim_end_matches('.'), &p));
+        let key = if key.starts_with(prefix) { key.to_string() } else { format!("{prefix}{key}") };
+        ck.err(&key, msg.to_string());
     }
 }
 

@@ -302,6 +302,41 @@ pub fn render(shared: &Shared) -> String {
             s.failures.load(Ordering::Relaxed) as f64,
         );
     }
+    let live = shared.live.lock().map(|l| l.clone()).unwrap_or_else(|p| p.into_inner().clone());
+    if let Some(l) = live {
+        let src = [("source", "zenoh")];
+        for (name, help, v) in [
+            (
+                "metrovib_live_received_total",
+                "Data samples (zenoh messages) received by the live source.",
+                l.received,
+            ),
+            ("metrovib_live_decoded_total", "Blocks decoded by the live source.", l.decoded),
+            (
+                "metrovib_live_malformed_total",
+                "Live payloads that could not be decoded.",
+                l.malformed,
+            ),
+            (
+                "metrovib_live_dropped_total",
+                "Live data samples dropped by the source ring (data loss).",
+                l.dropped,
+            ),
+            (
+                "metrovib_live_presence_events_total",
+                "Sensor liveliness changes received.",
+                l.presence_events,
+            ),
+        ] {
+            r.add(name, "counter", help, &src, v as f64);
+        }
+        r.gauge(
+            "metrovib_live_queued",
+            "Live data samples waiting in the source ring.",
+            &src,
+            l.queued as f64,
+        );
+    }
     r.counter(
         "metrovib_sqlite_commits_total",
         "SQLite transactions committed.",

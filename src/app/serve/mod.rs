@@ -31,6 +31,7 @@ pub mod analysis;
 pub mod config;
 pub mod health;
 pub mod http;
+pub mod live_source;
 pub mod metrics;
 pub mod notify;
 pub mod observe;
@@ -42,11 +43,15 @@ pub mod status;
 
 use crate::alert::EngineState;
 use crate::config::Site;
+use crate::sink::alertmanager::AlertmanagerSink;
 use crate::sink::dispatch::{DispatchOptions, Dispatcher, OnDelivered};
 use crate::sink::log::LogSink;
 use crate::sink::sqlite::writer::{self, WriterCmd, WriterStats, WRITER_QUEUE};
 use crate::sink::sqlite::{Store, DB_FILE};
+use crate::sink::zenoh_pub::ZenohAlertSink;
 use crate::sink::AlertSink;
+use crate::source::rolling::RollingRecorder;
+use crate::source::zenoh::ZenohSource;
 use anyhow::{Context, Result};
 use config::{Pacing, ServeConfig};
 use std::path::PathBuf;
@@ -102,12 +107,89 @@ pub fn run(opts: ServeOptions) -> Result<()> {
     rt.block_on(serve(opts))
 }
 
-fn sinks(cfg: &ServeConfig) -> Vec<Box<dyn AlertSink>> {
+/// The configured sinks. Blocking (the Alertmanager sink starts its re-send thread, the zenoh
+/// sink declares its publisher): call it in `spawn_blocking`.
+fn sinks(
+    cfg: &ServeConfig,
+    site: &str,
+    zenoh: Option<::zenoh::Session>,
+) -> Result<Vec<Box<dyn AlertSink>>> {
     let mut v: Vec<Box<dyn AlertSink>> = Vec::new();
     if cfg.sinks.log.enabled {
         v.push(Box::new(LogSink::new()));
     }
-    v
+    if let Some(am) = &cfg.sinks.alertmanager {
+        v.push(Box::new(AlertmanagerSink::new(am).context("sinks.alertmanager")?));
+        tracing::info!(url = %am.url, "alertmanager sink enabled");
+    }
+    if let Some(session) = zenoh {
+        let s = ZenohAlertSink::new(session, site).context("sinks.zenoh")?;
+        tracing::info!(key = %s.key(), "zenoh alert sink enabled");
+        v.push(Box::new(s));
+    }
+    Ok(v)
+}
+
+/// The zenoh parts: the live source (with its session) and/or the alert sink's own session.
+struct ZenohParts {
+    source: Option<Arc<ZenohSource>>,
+    own_session: Option<::zenoh::Session>,
+}
+
+impl ZenohParts {
+    async fn open(cfg: &ServeConfig, site: &str) -> Result<ZenohParts> {
+        let source = match &cfg.sources.zenoh {
+            Some(z) => {
+                Some(Arc::new(ZenohSource::open(&z.source(), site).await.context("sources.zenoh")?))
+            }
+            None => None,
+        };
+        let own_session = match cfg.sinks.zenoh.as_ref().filter(|z| z.enabled) {
+            Some(zs) if source.is_none() => {
+                let zc = zs
+                    .own_session()
+                    .to_zenoh_config()
+                    .map_err(anyhow::Error::msg)
+                    .context("sinks.zenoh")?;
+                Some(
+                    ::zenoh::open(zc)
+                        .await
+                        .map_err(|e| anyhow::anyhow!("sinks.zenoh: opening a session: {e}"))?,
+                )
+            }
+            _ => None,
+        };
+        Ok(ZenohParts { source, own_session })
+    }
+
+    /// The session the zenoh alert sink publishes through, if that sink is enabled.
+    fn sink_session(&self, cfg: &ServeConfig) -> Option<::zenoh::Session> {
+        cfg.sinks.zenoh.as_ref().filter(|z| z.enabled)?;
+        match (&self.source, &self.own_session) {
+            (Some(s), _) => Some(s.session()),
+            (None, Some(s)) => Some(s.clone()),
+            (None, None) => None,
+        }
+    }
+
+    /// Closes the source (after its forwarder has ended) and the sink's own session.
+    async fn close(self) {
+        if let Some(src) = self.source {
+            match Arc::try_unwrap(src) {
+                Ok(src) => src.close().await,
+                Err(src) => {
+                    let _ = tokio::time::timeout(
+                        crate::source::zenoh::CLOSE_TIMEOUT,
+                        src.session().close(),
+                    )
+                    .await;
+                }
+            }
+        }
+        if let Some(s) = self.own_session {
+            let _ = tokio::time::timeout(crate::source::zenoh::CLOSE_TIMEOUT, s.close()).await;
+        }
+    }
 }
 
 /// The daemon.
@@ -131,7 +213,12 @@ pub async fn serve(opts: ServeOptions) -> Result<()> {
         raised = engine_state.keys.values().filter(|k| k.active).count(),
         resumed_sensors = resume.len(), "state restored");
 
-    let sinks = sinks(&cfg);
+    let zenoh = ZenohParts::open(&cfg, &site.id).await?;
+    let sink_session = zenoh.sink_session(&cfg);
+    let (cfg_s, site_s) = (cfg.clone(), site.id.clone());
+    let sinks = tokio::task::spawn_blocking(move || sinks(&cfg_s, &site_s, sink_session))
+        .await
+        .context("starting the sinks")??;
     let sink_names: Vec<String> = sinks.iter().map(|s| s.name().to_string()).collect();
     let (wtx, wrx) = mpsc::channel::<WriterCmd>(WRITER_QUEUE);
     let wtx_delivered = wtx.clone();
@@ -175,6 +262,27 @@ pub async fn serve(opts: ServeOptions) -> Result<()> {
             }
         });
     }
+    let mut live = None;
+    if let (Some(src), Some(z)) = (&zenoh.source, &cfg.sources.zenoh) {
+        let recorder = match z.recording.as_ref().filter(|r| r.is_enabled()) {
+            Some(r) => {
+                let rc = r.rolling(&state_dir);
+                let rec = RollingRecorder::new(&rc, &site.id)
+                    .with_context(|| format!("sources.zenoh.recording ({})", rc.dir.display()))?;
+                tracing::info!(dir = %rc.dir.display(), "rolling recording of live data");
+                Some(rec)
+            }
+            None => None,
+        };
+        live = Some(sources.spawn(live_source::forward(
+            src.clone(),
+            site.clone(),
+            stx.clone(),
+            recorder,
+            shared.clone(),
+            src_cancel.clone(),
+        )));
+    }
     sources.close();
     // Kept until shutdown so that the pipeline keeps running its checks after a replay ends.
     let keep_open = stx;
@@ -195,7 +303,8 @@ pub async fn serve(opts: ServeOptions) -> Result<()> {
     let wd_cancel = CancellationToken::new();
     let wd = tokio::spawn(notify::watchdog(shared.clone(), wd_cancel.clone()));
     notify::ready(&format!("serving {} on {addr}", site.id));
-    tracing::info!(site = %site.id, sources = cfg.sources.replay.len(), "ready");
+    tracing::info!(site = %site.id, sources = cfg.sources.replay.len(),
+        zenoh = zenoh.source.is_some(), "ready");
 
     let mut term = signal(SignalKind::terminate()).context("installing the SIGTERM handler")?;
     let mut int = signal(SignalKind::interrupt()).context("installing the SIGINT handler")?;
@@ -240,6 +349,36 @@ pub async fn serve(opts: ServeOptions) -> Result<()> {
     let _ = tokio::task::spawn_blocking(move || dispatcher.shutdown(sink_grace)).await;
     drop(wtx);
     let _ = tokio::task::spawn_blocking(move || writer.join()).await;
+    // The live forwarder ended with the sources; finish its rolling file, then close zenoh
+    // (only now: the zenoh alert sink has been flushed by the dispatcher above).
+    if let Some(h) = live {
+        match tokio::time::timeout(Duration::from_secs(1), h).await {
+            Ok(Ok((recorder, st))) => {
+                tracing::info!(
+                    events = st.events,
+                    recorded = st.blocks_recorded,
+                    record_errors = st.record_errors,
+                    "zenoh forwarder ended"
+                );
+                if let Some(r) = recorder {
+                    match tokio::task::spawn_blocking(move || r.finish()).await {
+                        Ok(Ok(files)) => {
+                            tracing::info!(files = files.len(), "rolling recording finished")
+                        }
+                        Ok(Err(e)) => {
+                            tracing::error!(error = %e, "rolling recording: finish failed")
+                        }
+                        Err(e) => {
+                            tracing::error!(error = %e, "rolling recording: finish task failed")
+                        }
+                    }
+                }
+            }
+            Ok(Err(e)) => tracing::error!(error = %e, "zenoh forwarder task failed"),
+            Err(_) => tracing::warn!("zenoh forwarder did not stop"),
+        }
+    }
+    zenoh.close().await;
     wd_cancel.cancel();
     let _ = wd.await;
     http_cancel.cancel();

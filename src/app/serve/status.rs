@@ -102,6 +102,8 @@ pub struct Shared {
     pub db_path: PathBuf,
     pub site_id: String,
     pub started: Instant,
+    /// Counters of the live zenoh source (refreshed by its forwarder), if one runs.
+    pub live: Mutex<Option<crate::source::zenoh::LiveStats>>,
 }
 
 impl Shared {
@@ -113,6 +115,7 @@ impl Shared {
             db_path,
             site_id,
             started: Instant::now(),
+            live: Mutex::new(None),
         }
     }
 
