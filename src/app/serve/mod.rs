@@ -2,8 +2,9 @@
 //! process life cycle; each part has its own file:
 //!
 //! * `config`: the TOML schema, validation (`check-config`) and defaults;
-//! * `replay_source` + `pacing`: MCAP replay as a stream of `LiveEvent`s (live sources plug in
-//!   beside it and send the same events);
+//! * `replay_source` + `pacing`: MCAP replay as a stream of `LiveEvent`s;
+//! * `live_source`: the zenoh source's forwarder (same events, same channel; presence ids
+//!   mapped, optional rolling recording, live counters for `/metrics`);
 //! * `analysis` (per sensor) + `observe` + `pipeline` (the task): interval values, pass-by
 //!   events, health findings, alerting, storage batches;
 //! * `status` (shared state), `http`, `metrics`, `page`: the HTTP interface;
@@ -19,13 +20,15 @@
 //!
 //! Life cycle: load and validate the config and site, open the database (restoring the alert
 //! state and resume points), start the writer and the dispatcher (which first delivers what the
-//! last run left in the outbox), bind HTTP, start the sources and the pipeline, then `READY=1`.
+//! last run left in the outbox; the zenoh source is opened before it because the zenoh alert sink
+//! publishes through its session), bind HTTP, start the sources and the pipeline, then `READY=1`.
 //! SIGHUP re-reads the config file; a valid one is swapped in through a `watch` channel (alert,
 //! health and retention settings; the state is kept), an invalid one is logged and ignored.
 //! SIGTERM/SIGINT (or the end of every replay with `--exit-at-end`): `STOPPING=1`, stop the
 //! sources, drain the source channel through the analysis, finish running events (their MCAP
 //! files are finished), commit the last batch, give the sinks what is left of the grace time
-//! (`grace_s`, default 10 s) to deliver, checkpoint the WAL, stop HTTP, exit 0.
+//! (`grace_s`, default 10 s) to deliver, checkpoint the WAL, finish the rolling live recording,
+//! close the zenoh session (after the zenoh alert sink has been flushed), stop HTTP, exit 0.
 
 pub mod analysis;
 pub mod config;
