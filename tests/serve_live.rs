@@ -8,6 +8,7 @@
 //! * `alertmanager_lists_the_live_alarm_then_resolves_it`
 //! * `alertmanager_down_at_first_gets_the_queued_alert_once_started`
 //! * `live_config_problems_are_reported_with_their_key_paths`
+//! * `zenoh_sink_without_a_source_uses_its_own_session`
 //!
 //! Ports 18400–18499. Every wait is bounded; the daemon and Alertmanager are killed on drop.
 
@@ -543,4 +544,37 @@ fn live_config_problems_are_reported_with_their_key_paths() {
     assert!(ok.sources.zenoh.is_some() && ok.sinks.zenoh.is_some());
     let again = ServeConfig::parse(&ok.to_toml(), Path::new("again")).unwrap();
     assert_eq!(again, ok);
+}
+
+/// `[sinks.zenoh]` without a zenoh source: the sink opens its own session from `connect` and
+/// publishes the alarms of a replay (paced ×10, so the session is up before the first pass-by).
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn zenoh_sink_without_a_source_uses_its_own_session() {
+    let port = 18441;
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("synth.mcap");
+    serve_common::write_recording(&rec, &serve_common::Spec::default());
+    let mut c = zenoh::Config::default();
+    c.insert_json5("mode", "\"peer\"").unwrap();
+    c.insert_json5("listen/endpoints", &format!("[\"{}\"]", ep(port))).unwrap();
+    c.insert_json5("scouting/multicast/enabled", "false").unwrap();
+    let s = tokio::time::timeout(WAIT, zenoh::open(c)).await.unwrap().unwrap();
+    let sub = s.declare_subscriber(format!("vib/{SITE}/alerts")).await.unwrap();
+    let d = Daemon::start(
+        dir.path(),
+        &format!(
+            "[[sources.replay]]\npath = {:?}\npacing = \"realtime\"\nspeed = 10.0\n\
+             [sinks.zenoh]\nconnect = [\"{}\"]\n",
+            rec.display().to_string(),
+            ep(port)
+        ),
+    );
+    let a = next_alert(&sub, "raised alarm of the replay", |v| {
+        v["status"] == "raised" && v["severity"] == "alarm" && v["sensor"] == "synth/acc1"
+    })
+    .await;
+    assert_eq!(a["site"], SITE);
+    blocking(move || d.stop()).await;
+    drop(sub);
+    close(s).await;
 }
