@@ -14,8 +14,10 @@
 
 #![allow(clippy::unwrap_used)] // test code: a panic is a test failure
 
+mod alertmanager_common;
 mod serve_common;
 
+use alertmanager_common::{binary_path, Am};
 use metrovib::app::serve::config::ServeConfig;
 use metrovib::sample::SampleBlock;
 use metrovib::source::accel_block::{AccelBlock, ACCEL_BLOCK_SCHEMA_NAME};
@@ -342,79 +344,18 @@ async fn liveliness_token_gone_raises_offline_and_a_returning_publisher_clears_i
     assert!(st.starts_with(&["raised".to_string(), "cleared".to_string()]), "{st:?}");
 }
 
-/// A running Alertmanager, killed on drop.
-struct Am {
-    child: Child,
-    port: u16,
-    _dir: tempfile::TempDir,
-}
-
 fn am_binary() -> PathBuf {
-    let p = PathBuf::from(
-        std::env::var("METROVIB_ALERTMANAGER")
-            .unwrap_or_else(|_| "/usr/bin/prometheus-alertmanager".into()),
-    );
+    let p = binary_path();
     assert!(p.exists(), "{} not found (Debian package prometheus-alertmanager)", p.display());
     p
 }
 
-impl Am {
-    fn start(port: u16) -> Am {
-        let dir = tempfile::tempdir().unwrap();
-        let cfg = dir.path().join("am.yml");
-        std::fs::write(
-            &cfg,
-            "route:\n  receiver: \"null\"\n  group_wait: 1s\n  group_interval: 1s\n  repeat_interval: 1h\n\
-             receivers:\n  - name: \"null\"\n",
-        )
-        .unwrap();
-        let child = Command::new(am_binary())
-            .arg(format!("--config.file={}", cfg.display()))
-            .arg(format!("--storage.path={}", dir.path().display()))
-            .arg(format!("--web.listen-address=127.0.0.1:{port}"))
-            .arg("--cluster.listen-address=")
-            .arg("--log.level=warn")
-            .stdout(Stdio::null())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .unwrap();
-        let am = Am { child, port, _dir: dir };
-        let t0 = Instant::now();
-        loop {
-            if let Ok(r) = ureq::get(&format!("http://127.0.0.1:{port}/-/ready"))
-                .timeout(Duration::from_secs(2))
-                .call()
-            {
-                if r.status() == 200 {
-                    break;
-                }
-            }
-            assert!(t0.elapsed() < WAIT, "alertmanager on port {port} not ready");
-            std::thread::sleep(Duration::from_millis(100));
-        }
-        am
-    }
-
-    /// The listed (not resolved) criterion alerts of the live sensor.
-    fn alarms(&self) -> Vec<Value> {
-        let r = ureq::get(&format!("http://127.0.0.1:{}/api/v2/alerts", self.port)).call().unwrap();
-        let v: Value = r.into_json().unwrap();
-        v.as_array()
-            .unwrap()
-            .iter()
-            .filter(|a| {
-                a["labels"]["sensor"] == SENSOR && a["labels"]["alertname"] != "MetrovibHealth"
-            })
-            .cloned()
-            .collect()
-    }
-}
-
-impl Drop for Am {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+/// The listed (not resolved) criterion alerts of the live sensor.
+fn alarms(am: &Am) -> Vec<Value> {
+    am.alerts()
+        .into_iter()
+        .filter(|a| a["labels"]["sensor"] == SENSOR && a["labels"]["alertname"] != "MetrovibHealth")
+        .collect()
 }
 
 fn am_toml(port: u16, am_port: u16) -> String {
@@ -428,7 +369,7 @@ fn am_toml(port: u16, am_port: u16) -> String {
 async fn wait_alarm_listed(am: Am) -> (Am, Value) {
     blocking(move || {
         let a = serve_common::until(WAIT, "the alarm in alertmanager", || {
-            am.alarms().into_iter().find(|a| a["labels"]["severity"] == "alarm")
+            alarms(&am).into_iter().find(|a| a["labels"]["severity"] == "alarm")
         });
         (am, a)
     })
@@ -444,7 +385,7 @@ fn check_labels(a: &Value) {
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn alertmanager_lists_the_live_alarm_then_resolves_it() {
     let (port, am_port) = (18421, 18422);
-    let am = blocking(move || Am::start(am_port)).await;
+    let am = blocking(move || Am::start(&am_binary(), am_port)).await;
     let dir = tempfile::tempdir().unwrap();
     let d = Daemon::start(dir.path(), &am_toml(port, am_port));
     let mut p = Pub::open(port, true).await;
@@ -460,11 +401,11 @@ async fn alertmanager_lists_the_live_alarm_then_resolves_it() {
     let cfg = d.config.clone();
     let am = blocking(move || {
         let t = Instant::now();
-        while !am.alarms().is_empty() {
+        while !alarms(&am).is_empty() {
             assert!(
                 t.elapsed() < WAIT,
                 "alarm not resolved in alertmanager: {:?}\n{}",
-                am.alarms(),
+                alarms(&am),
                 serve_common::log(&cfg)
             );
             std::thread::sleep(Duration::from_millis(100));
@@ -501,7 +442,7 @@ async fn alertmanager_down_at_first_gets_the_queued_alert_once_started() {
         })
     })
     .await;
-    let am = blocking(move || Am::start(am_port)).await;
+    let am = blocking(move || Am::start(&am_binary(), am_port)).await;
     let keep = tokio::spawn(async move {
         p.run(6.0, 0.5).await;
         p

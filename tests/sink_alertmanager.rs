@@ -11,19 +11,18 @@
 
 use metrovib::sink::alertmanager::{AlertmanagerConfig, AlertmanagerSink, ALERTNAME_CRITERION};
 use metrovib::sink::{AlertSink, AlertStatus, Notification, Severity, SinkError};
+mod alertmanager_common;
+
+use alertmanager_common::{binary_path, Am};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 const WAIT: Duration = Duration::from_secs(30);
 
 fn binary() -> Option<PathBuf> {
-    let p = PathBuf::from(
-        std::env::var("METROVIB_ALERTMANAGER")
-            .unwrap_or_else(|_| "/usr/bin/prometheus-alertmanager".into()),
-    );
+    let p = binary_path();
     if p.exists() {
         Some(p)
     } else {
@@ -32,70 +31,9 @@ fn binary() -> Option<PathBuf> {
     }
 }
 
-/// A running Alertmanager, killed on drop.
-struct Am {
-    child: Child,
-    port: u16,
-    _dir: tempfile::TempDir,
-}
-
-impl Am {
-    fn start(bin: &PathBuf, port: u16) -> Am {
-        let dir = tempfile::tempdir().unwrap();
-        let cfg = dir.path().join("am.yml");
-        std::fs::write(
-            &cfg,
-            "route:\n  receiver: \"null\"\n  group_wait: 1s\n  group_interval: 1s\n  repeat_interval: 1h\n\
-             receivers:\n  - name: \"null\"\n",
-        )
-        .unwrap();
-        let child = Command::new(bin)
-            .arg(format!("--config.file={}", cfg.display()))
-            .arg(format!("--storage.path={}", dir.path().display()))
-            .arg(format!("--web.listen-address=127.0.0.1:{port}"))
-            .arg("--cluster.listen-address=")
-            .arg("--log.level=warn")
-            .stdout(Stdio::null())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .unwrap();
-        let am = Am { child, port, _dir: dir };
-        let t0 = Instant::now();
-        loop {
-            if let Ok(r) =
-                ureq::get(&format!("{}/-/ready", am.base())).timeout(Duration::from_secs(2)).call()
-            {
-                if r.status() == 200 {
-                    break;
-                }
-            }
-            assert!(t0.elapsed() < WAIT, "alertmanager on port {port} not ready within {WAIT:?}");
-            std::thread::sleep(Duration::from_millis(100));
-        }
-        am
-    }
-
-    fn base(&self) -> String {
-        format!("http://127.0.0.1:{}", self.port)
-    }
-
-    /// Alerts Alertmanager lists (active, silenced, inhibited and unprocessed; not resolved).
-    fn alerts(&self) -> Vec<Value> {
-        let r = ureq::get(&format!("{}/api/v2/alerts", self.base())).call().unwrap();
-        let v: Value = r.into_json().unwrap();
-        v.as_array().unwrap().clone()
-    }
-
-    fn find(&self, sensor: &str) -> Option<Value> {
-        self.alerts().into_iter().find(|a| a["labels"]["sensor"] == sensor)
-    }
-}
-
-impl Drop for Am {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+/// The listed alert of `sensor`, if any.
+fn find(am: &Am, sensor: &str) -> Option<Value> {
+    am.alerts().into_iter().find(|a| a["labels"]["sensor"] == sensor)
 }
 
 fn now_ns() -> i64 {
@@ -146,7 +84,7 @@ fn raised_alarm_is_listed_with_labels_and_cleared_resolves_it() {
     let starts = now_ns() - 60_000_000_000;
     sink.deliver(&notification("p36", AlertStatus::Raised, starts, None)).unwrap();
     let a = poll("the raised alert to be active", || {
-        am.find("p36").filter(|a| a["status"]["state"] == "active")
+        find(&am, "p36").filter(|a| a["status"]["state"] == "active")
     });
     let labels: BTreeMap<String, String> = serde_json::from_value(a["labels"].clone()).unwrap();
     let want: BTreeMap<String, String> = [
@@ -180,7 +118,7 @@ fn raised_alarm_is_listed_with_labels_and_cleared_resolves_it() {
         Some(now_ns() - 1_000_000_000),
     ))
     .unwrap();
-    poll("the cleared alert to be resolved", || am.find("p36").is_none().then_some(()));
+    poll("the cleared alert to be resolved", || find(&am, "p36").is_none().then_some(()));
     assert!(sink.active_keys().is_empty());
     assert_eq!(sink.resend_active().unwrap(), 0);
 }
@@ -204,7 +142,7 @@ fn alertmanager_down_is_transient_and_delivery_succeeds_once_it_is_up() {
     assert!(sink.active_keys().is_empty(), "a failed delivery is not recorded as active");
     let am = Am::start(&bin, 18251);
     sink.deliver(&n).unwrap();
-    poll("the retried alert", || am.find("p40"));
+    poll("the retried alert", || find(&am, "p40"));
 }
 
 #[test]

@@ -60,7 +60,9 @@ pub struct SourcesConfig {
 }
 
 /// `[sources.zenoh]`: the keys of [`ZenohSourceConfig`] (same names, defaults and rules) plus the
-/// optional `[sources.zenoh.recording]` table.
+/// optional `[sources.zenoh.recording]` table. The fields are repeated rather than
+/// `#[serde(flatten)]`-ed because serde does not support `flatten` together with
+/// `deny_unknown_fields`; [`ZenohServeConfig::source`] maps them back one to one.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ZenohServeConfig {
