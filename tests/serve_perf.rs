@@ -17,6 +17,9 @@ use std::time::{Duration, Instant};
 fn replay_16_sensors_as_fast_as_possible() {
     let secs: usize = std::env::var("SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(600);
     let dir = tempfile::tempdir().unwrap();
+    if std::env::var_os("METROVIB_PERF_KEEP").is_some() {
+        eprintln!("keeping {}", dir.path().display());
+    }
     let rec = dir.path().join("16.mcap");
     let fs = 1024usize;
     let spec = Spec {
@@ -54,11 +57,29 @@ fn replay_16_sensors_as_fast_as_possible() {
     let mut child = spawn(&cfg, &["--exit-at-end"], &[]);
     let pid = child.id();
     let mut rss_samples = Vec::new();
+    // (VmRSS, RssAnon, RssFile + RssShmem) in kB, and utime + stime in clock ticks
+    let mut split = Vec::new();
+    let mut cpu_ticks = 0u64;
     while child.try_wait().unwrap().is_none() {
         if let Ok(s) = std::fs::read_to_string(format!("/proc/{pid}/status")) {
-            if let Some(l) = s.lines().find(|l| l.starts_with("VmRSS:")) {
-                let kb: u64 = l.split_whitespace().nth(1).unwrap().parse().unwrap();
-                rss_samples.push(kb);
+            let kb = |key: &str| -> u64 {
+                s.lines()
+                    .find(|l| l.starts_with(key))
+                    .and_then(|l| l.split_whitespace().nth(1))
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(0)
+            };
+            if kb("VmRSS:") > 0 {
+                rss_samples.push(kb("VmRSS:"));
+                split.push((kb("RssAnon:"), kb("RssFile:") + kb("RssShmem:")));
+            }
+        }
+        if let Ok(s) = std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+            // fields after the ")" of the command name: utime and stime are fields 14 and 15
+            if let Some(rest) = s.rsplit(')').next() {
+                let f: Vec<&str> = rest.split_whitespace().collect();
+                let t = |i: usize| f.get(i).and_then(|v| v.parse::<u64>().ok()).unwrap_or(0);
+                cpu_ticks = cpu_ticks.max(t(11) + t(12));
             }
         }
         std::thread::sleep(Duration::from_millis(100));
@@ -80,6 +101,23 @@ fn replay_16_sensors_as_fast_as_possible() {
         q(0.9),
         rss_samples.iter().max().copied().unwrap_or(0) / 1024
     );
+    let at =
+        |f: f64| split.get(((split.len() as f64 - 1.0) * f) as usize).copied().unwrap_or((0, 0));
+    let (a0, f0) = at(0.1);
+    let (a1, f1) = at(1.0);
+    println!(
+        "anonymous RSS {} → {} MB, file-backed + shared {} → {} MB (10 % → end); CPU (user + \
+         system, to the last sample) {:.1} s = {:.0} % of one core over the run",
+        a0 / 1024,
+        a1 / 1024,
+        f0 / 1024,
+        f1 / 1024,
+        cpu_ticks as f64 / 100.0,
+        100.0 * cpu_ticks as f64 / 100.0 / took
+    );
     assert_eq!(events as usize, 16 * spec.passbys_s.len());
+    if std::env::var_os("METROVIB_PERF_KEEP").is_some() {
+        let _ = dir.keep();
+    }
     assert!(intervals >= 16 * (secs as i64 / 10 - 1));
 }

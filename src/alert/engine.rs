@@ -221,6 +221,12 @@ impl AlertEngine {
             );
             let exceeding = o.margin_db < threshold;
             let clear_ok = o.margin_db >= threshold + hyst;
+            if !exceeding && !self.state.keys.contains_key(&key) {
+                // nothing to raise and nothing to clear: only the watermark moves (what
+                // `apply` would do), without building the notification texts
+                self.current(o.sensor, o.at);
+                continue;
+            }
             let band_txt = o.band.map(|b| format!(" in the {b} Hz band")).unwrap_or_default();
             let mut labels = BTreeMap::new();
             labels.insert("basis".to_string(), o.basis.as_str().to_string());
@@ -264,6 +270,16 @@ impl AlertEngine {
     pub fn observe_health(&mut self, o: &HealthObservation<'_>) -> Option<Notification> {
         let holds = Holds { raise_ns: 0, clear_ns: secs_ns(self.health.clear_after_s) };
         let key = format!("{}/{}/health/{}", o.site, o.sensor, o.condition);
+        let stream = if TICK_CONDITIONS.contains(&o.condition) {
+            format!("{}|tick", o.sensor)
+        } else {
+            o.sensor.to_string()
+        };
+        if !o.active && !self.state.keys.contains_key(&key) {
+            // the common case (a clean block): only the watermark moves, as in `apply`
+            self.current(&stream, o.at);
+            return None;
+        }
         let draft = Draft {
             key,
             site: o.site.to_string(),
@@ -277,11 +293,6 @@ impl AlertEngine {
             summary: format!("{} {}", o.sensor, o.condition),
             description: o.detail.to_string(),
             labels: BTreeMap::new(),
-        };
-        let stream = if TICK_CONDITIONS.contains(&o.condition) {
-            format!("{}|tick", o.sensor)
-        } else {
-            o.sensor.to_string()
         };
         self.apply(draft, &stream, o.active, !o.active, o.at, &holds)
     }

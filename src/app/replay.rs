@@ -188,6 +188,19 @@ pub fn event_doc(
     acfg: &dsp::AnalysisConfig,
     crit: &[(criteria::Criterion, f64)],
 ) -> Result<doc::EventDoc, dsp::DspError> {
+    event_analysis(id, d, seg, origin, acfg, crit).map(|(doc, _)| doc)
+}
+
+/// [`event_doc`] plus the event window's band spectrum it was computed from (the daemon's event
+/// recordings plot it; computing it once saves a second whole-window analysis per event).
+pub fn event_analysis(
+    id: u32,
+    d: &Detection,
+    seg: &AxisSegment,
+    origin: TimestampNs,
+    acfg: &dsp::AnalysisConfig,
+    crit: &[(criteria::Criterion, f64)],
+) -> Result<(doc::EventDoc, dsp::BandSpectrum), dsp::DspError> {
     let fs = seg.fs;
     let w = &seg.x[d.window_start as usize..d.window_end as usize];
     // The paper's method: one Hann window over the whole event window (§3.1), hybrid with the
@@ -212,7 +225,7 @@ pub fn event_doc(
         .collect();
     let t = |i: u64| seg.t0.seconds_since(origin) + i as f64 / fs;
     let start = seg.t0.add_seconds(d.window_start as f64 / fs);
-    Ok(doc::EventDoc {
+    let event = doc::EventDoc {
         id,
         class: convert::class_name(d.class).to_string(),
         start_utc: start.to_utc_string(),
@@ -229,5 +242,6 @@ pub fn event_doc(
         vdb_max: vdb.map(|v| v.value),
         vc_class: convert::vc_class_label(&a.spectrum),
         assessments,
-    })
+    };
+    Ok((event, a.spectrum))
 }

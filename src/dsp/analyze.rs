@@ -125,13 +125,32 @@ pub struct AxisAnalysis {
 }
 
 /// Bands n_lo..=n_hi capped below Nyquist.
-fn capped_bands(n_lo: i32, n_hi: i32, fs: f64) -> Result<Vec<Band>, DspError> {
+pub(crate) fn capped_bands(n_lo: i32, n_hi: i32, fs: f64) -> Result<Vec<Band>, DspError> {
     let b: Vec<Band> = bands(n_lo, n_hi).into_iter().filter(|b| b.upper_hz < fs / 2.0).collect();
     if b.is_empty() {
         Err(DspError::EmptyBandRange { n_lo, n_hi })
     } else {
         Ok(b)
     }
+}
+
+/// Per band: whether `method` measures it with the filter bank, given which bands the FFT
+/// window resolves.
+pub(crate) fn bank_bands_mask(
+    bands: &[Band],
+    resolved: &[bool],
+    method: MethodChoice,
+) -> Vec<bool> {
+    bands
+        .iter()
+        .zip(resolved)
+        .map(|(b, &res)| match method {
+            MethodChoice::Fft => false,
+            MethodChoice::FilterBank => true,
+            MethodChoice::Hybrid { split_n: Some(s) } => b.n <= s,
+            MethodChoice::Hybrid { split_n: None } => !res,
+        })
+        .collect()
 }
 
 /// Analyses one axis `x` (m/s²) sampled at `fs` Hz: 1/3-octave band spectrum plus overall
@@ -158,16 +177,7 @@ pub fn analyze_axis(x: &[f32], fs: f64, cfg: &AnalysisConfig) -> Result<AxisAnal
     let a_ms = map.accel_mean_square(&psd.g);
     let v_ms = map.velocity_mean_square(&psd.g);
 
-    let use_bank: Vec<bool> = band_list
-        .iter()
-        .zip(map.resolved())
-        .map(|(b, &res)| match cfg.method {
-            MethodChoice::Fft => false,
-            MethodChoice::FilterBank => true,
-            MethodChoice::Hybrid { split_n: Some(s) } => b.n <= s,
-            MethodChoice::Hybrid { split_n: None } => !res,
-        })
-        .collect();
+    let use_bank = bank_bands_mask(&band_list, map.resolved(), cfg.method);
     let mut spectrum = BandSpectrum {
         bands: band_list.clone(),
         accel_rms: a_ms.iter().map(|m| m.sqrt()).collect(),

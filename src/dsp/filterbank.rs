@@ -147,11 +147,36 @@ pub fn butter_lowpass(order: usize, fc: f64, fs: f64) -> Result<Vec<Sos>, DspErr
 }
 
 /// Samples until an impulse response has less than `tail` of its energy left.
+///
+/// The response is computed in chunks until one chunk carries less than [`SETTLE_NEGLIGIBLE`] of
+/// the energy so far (the response of a stable IIR decays exponentially, so what follows is
+/// smaller still), at most `max_len` samples: the truncated tail shifts the total by less than
+/// 1e-9 relative, far below `tail`. Computing all `max_len` samples (400 periods of f_m) made
+/// every bank design cost milliseconds.
 fn settle_samples(sos: &[Sos], tail: f64, max_len: usize) -> usize {
-    let mut h = vec![0.0; max_len];
-    h[0] = 1.0;
-    sosfilt_in_place(sos, &mut h);
-    let total: f64 = h.iter().map(|v| v * v).sum();
+    const CHUNK: usize = 256;
+    let mut h: Vec<f64> = Vec::with_capacity(max_len.min(4 * CHUNK));
+    let mut state = vec![(0.0f64, 0.0f64); sos.len()];
+    let mut total = 0.0;
+    while h.len() < max_len {
+        let start = h.len();
+        let end = (start + CHUNK).min(max_len);
+        for n in start..end {
+            let mut v = if n == 0 { 1.0 } else { 0.0 };
+            for (s, z) in sos.iter().zip(state.iter_mut()) {
+                let y = s.b[0] * v + z.0;
+                z.0 = s.b[1] * v - s.a[0] * y + z.1;
+                z.1 = s.b[2] * v - s.a[1] * y;
+                v = y;
+            }
+            h.push(v);
+        }
+        let chunk: f64 = h[start..].iter().map(|v| v * v).sum();
+        total += chunk;
+        if start > 0 && chunk <= SETTLE_NEGLIGIBLE * total {
+            break;
+        }
+    }
     let mut remaining = total;
     for (n, v) in h.iter().enumerate() {
         if remaining <= tail * total {
@@ -159,8 +184,12 @@ fn settle_samples(sos: &[Sos], tail: f64, max_len: usize) -> usize {
         }
         remaining -= v * v;
     }
-    max_len
+    h.len()
 }
+
+/// Relative energy of a 256-sample chunk below which the rest of an impulse response is
+/// ignored by [`settle_samples`].
+const SETTLE_NEGLIGIBLE: f64 = 1e-12;
 
 /// Design parameters of the bank; the defaults are explained in the module docs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -260,6 +289,26 @@ impl FilterBank {
     /// The band-pass sections of band `b` (at [`band_rate`](Self::band_rate)).
     pub fn band_sos(&self, b: usize) -> &[Sos] {
         &self.bp[b]
+    }
+    /// Decimation level m of band `b` (it runs at fs/2^m).
+    pub fn level(&self, b: usize) -> u32 {
+        self.level[b]
+    }
+    /// Discarded start-up samples of band `b`, at its rate.
+    pub fn discard_samples(&self, b: usize) -> usize {
+        self.discard[b]
+    }
+    /// The anti-alias sections applied before every halving of the rate (unit-rate design).
+    pub fn aa_sos(&self) -> &[Sos] {
+        &self.aa
+    }
+    /// The design parameters.
+    pub fn config(&self) -> &FilterBankConfig {
+        &self.cfg
+    }
+    /// Input rate, Hz.
+    pub fn fs(&self) -> f64 {
+        self.fs
     }
     /// Discarded start-up time of band `b`, s.
     pub fn discard_s(&self, b: usize) -> f64 {
@@ -377,6 +426,32 @@ pub fn iec61260_class1_limits(omega: f64) -> (f64, f64) {
 mod tests {
     use super::*;
     use crate::dsp::octave::bands;
+
+    #[test]
+    fn early_stopping_settle_equals_the_full_impulse_response() {
+        let full = |sos: &[Sos], tail: f64, max_len: usize| {
+            let mut h = vec![0.0; max_len];
+            h[0] = 1.0;
+            sosfilt_in_place(sos, &mut h);
+            let total: f64 = h.iter().map(|v| v * v).sum();
+            let mut remaining = total;
+            for (n, v) in h.iter().enumerate() {
+                if remaining <= tail * total {
+                    return n;
+                }
+                remaining -= v * v;
+            }
+            max_len
+        };
+        let aa = butter_lowpass(12, AA_CUTOFF_RATIO, 1.0).unwrap();
+        assert_eq!(settle_samples(&aa, 1e-3, 4096), full(&aa, 1e-3, 4096));
+        for b in bands(0, 23) {
+            let rate = if b.upper_hz * 20.0 < 256.0 { 256.0 } else { 1024.0 };
+            let sos = butter_bandpass(3, b.lower_hz, b.upper_hz, rate).unwrap();
+            let max_len = ((400.0 / b.center_hz) * rate).ceil() as usize + 64;
+            assert_eq!(settle_samples(&sos, 1e-3, max_len), full(&sos, 1e-3, max_len), "n={}", b.n);
+        }
+    }
 
     /// Minimum margin (dB) of band `b`'s chain against the class 1 mask, over a dense grid from
     /// f_m/1000 to Nyquist plus points on both sides of every breakpoint.

@@ -13,14 +13,21 @@
 //! * [`weighting`]: Wk, Wd, Wm, ISO 2631-1:1985 z and JGJ/T 170 weightings (§3);
 //! * [`levels`]: RMS, peak, crest factor and dB levels with their references (§4);
 //! * [`running`]: exponential/linear running RMS, MTVV, VDV, VLz,max, JGJ VLmax (§5.5, 5.6, 6);
-//! * [`analyze`]: the top-level per-axis analysis and the streaming Welch band analyser.
+//! * [`analyze`]: the top-level per-axis analysis and the streaming Welch band analyser;
+//! * [`bank_stream`]: the filter bank run as a stream (state carried across blocks);
+//! * [`plans`]: per-thread caches of FFT plans and weighting tables;
+//! * [`interval`]: the daemon's per-interval analysis (the batch numbers, computed once per
+//!   segment, with the streaming bank for the low bands).
 
 pub mod analyze;
 pub mod bandmap;
+pub mod bank_stream;
 pub mod filterbank;
+pub mod interval;
 pub mod levels;
 pub mod octave;
 pub mod parallel;
+pub mod plans;
 pub mod running;
 pub mod spectrum;
 pub mod weighting;

@@ -160,7 +160,7 @@ impl VlzWeighting {
 }
 
 /// Bands n_lo..=n_hi whose upper edge is below Nyquist.
-fn bands_below_nyquist(n_lo: i32, n_hi: i32, fs: f64) -> Result<Vec<Band>, DspError> {
+pub(crate) fn bands_below_nyquist(n_lo: i32, n_hi: i32, fs: f64) -> Result<Vec<Band>, DspError> {
     let b: Vec<Band> = bands(n_lo, n_hi).into_iter().filter(|b| b.upper_hz <= fs / 2.0).collect();
     if b.is_empty() {
         Err(DspError::EmptyBandRange { n_lo, n_hi })

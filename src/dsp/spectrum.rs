@@ -22,7 +22,7 @@
 use super::window::{HannForm, Window};
 use super::{check_finite, check_fs, DspError};
 use num_complex::Complex;
-use realfft::{RealFftPlanner, RealToComplex};
+use realfft::RealToComplex;
 use std::sync::Arc;
 
 /// What is removed from each segment before windowing.
@@ -128,7 +128,7 @@ impl WelchAnalyzer {
         }
         let hop = ((nfft as f64 * (1.0 - opts.overlap)).round() as usize).clamp(1, nfft);
         let w = Window::hann(nfft, opts.window)?;
-        let fft = RealFftPlanner::<f32>::new().plan_fft_forward(nfft);
+        let fft = super::plans::forward_f32(nfft);
         let input = fft.make_input_vec();
         let output = fft.make_output_vec();
         let scratch = fft.make_scratch_vec();

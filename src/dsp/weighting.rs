@@ -23,7 +23,6 @@
 
 use super::{check_finite, check_fs, Band, DspError};
 use num_complex::Complex64;
-use realfft::RealFftPlanner;
 use std::f64::consts::{PI, SQRT_2};
 
 /// Zero padding appended before the frequency-domain weighting, s (see the module docs).
@@ -221,10 +220,11 @@ pub fn apply_weighting(x: &[f32], fs: f64, weighting: Weighting) -> Result<Vec<f
         return Ok(Vec::new());
     }
     let pad = (WEIGHTING_PAD_S * fs).ceil() as usize;
-    let m = next_fast_len(x.len() + pad);
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(m);
-    let inv = planner.plan_fft_inverse(m);
+    // A power of two: records of similar length share the transform length, so the cached plan
+    // and weighting table are reused (more padding than the minimum changes nothing but speed).
+    let m = (x.len() + pad).next_power_of_two();
+    let (fwd, inv) = super::plans::pair_f64(m);
+    let table = super::plans::weighting_table(weighting, m, fs);
     // The record mean is removed first: every weighting here has H(0) = 0 anyway, and a DC
     // offset would otherwise enter as a step at the record start (and end) whose high-pass
     // transient dominates running RMS and MTVV.
@@ -235,10 +235,8 @@ pub fn apply_weighting(x: &[f32], fs: f64, weighting: Weighting) -> Result<Vec<f
     }
     let mut spec = fwd.make_output_vec();
     fwd.process(&mut buf, &mut spec).map_err(|e| DspError::Fft(e.to_string()))?;
-    let df = fs / m as f64;
     let last = spec.len() - 1;
-    for (k, s) in spec.iter_mut().enumerate() {
-        let h = weighting.response(k as f64 * df).unwrap_or_default();
+    for (k, (s, h)) in spec.iter_mut().zip(table.iter()).enumerate() {
         *s *= h / m as f64;
         if k == 0 || (k == last && m % 2 == 0) {
             // DC and (even m) Nyquist must be real for a real inverse transform

@@ -4,7 +4,9 @@
 //!
 //! It reuses the foundation's pieces rather than re-implementing them: block quality through
 //! `source::quality::check_series` (gaps, overlaps, time jumps, NaN/Inf, the `FLAG_*` bits),
-//! band analysis through `dsp::analyze_axis` with the site's settings (`app::convert`), the
+//! interval analysis through `dsp::interval::IntervalAnalyzer` with the site's settings
+//! (`app::convert`; the batch `analyze_axis` numbers, with the hybrid's filter-bank bands
+//! streamed so they stay continuous and resolved across intervals), the
 //! streaming `detect::Detector`, and the replay's event analysis (`app::replay::event_doc`, the
 //! paper's one-window method) with its criteria assessment. Invariant 4 holds: a block with an
 //! issue of its own is never analysed; a break in continuity (gap, overlap, jump, rate change)
@@ -14,12 +16,13 @@
 //! interval is a whole number of blocks and its end is where a resumed replay restarts.
 
 use crate::app::convert::{self, profile_criteria};
-use crate::app::replay::event_doc;
+use crate::app::replay::event_analysis;
 use crate::app::segments::AxisSegment;
 use crate::config::{Axis as SiteAxis, Site};
 use crate::criteria::{self, Assessment, Criterion, Measured};
 use crate::detect::{Detection, Detector, DetectorConfig};
-use crate::dsp::{self, running, AnalysisConfig, BandSpectrum};
+use crate::dsp::interval::{IntervalAnalyzer, IntervalOptions, IntervalResult};
+use crate::dsp::{self, AnalysisConfig, BandSpectrum};
 use crate::report::model::EventDoc;
 use crate::sample::{Axis, SampleBlock};
 use crate::source::quality::{check_series, IssueKind};
@@ -93,8 +96,8 @@ struct Segment {
     ring_start: u64,
     /// Recent raw blocks (same span as `ring`).
     blocks: VecDeque<SampleBlock>,
-    interval: Vec<f32>,
-    interval_t0: TimestampNs,
+    /// Start of the open interval (the first block pushed into it).
+    interval_t0: Option<TimestampNs>,
 }
 
 /// The analysis state of one sensor.
@@ -112,6 +115,9 @@ pub struct SensorAnalyzer {
     ring_s: f64,
     prev: Option<SampleBlock>,
     seg: Option<Segment>,
+    /// The interval analyser, built for the rate of the first segment and rebuilt only when the
+    /// rate changes; restarted at every new segment.
+    interval: Option<IntervalAnalyzer>,
 }
 
 fn pick_axis(profile_axes: &[SiteAxis], present: &[Axis]) -> Option<Axis> {
@@ -154,6 +160,7 @@ impl SensorAnalyzer {
             ring_s: d.pre_roll_s + d.max_duration_s + d.post_roll_s + 2.0 * interval_s + 5.0,
             prev: None,
             seg: None,
+            interval: None,
         }
     }
 
@@ -240,6 +247,12 @@ impl SensorAnalyzer {
             .map(|v| if scale == 1.0 { *v } else { (f64::from(*v) * scale) as f32 })
             .collect();
         let dcfg = self.dcfg.clone();
+        if self.seg.is_none() {
+            if let Err(e) = self.start_interval_analyzer(fs) {
+                out.errors
+                    .push(format!("sensor {}: interval analysis unavailable: {e}", self.sensor));
+            }
+        }
         let seg = self.seg.get_or_insert_with(|| Segment {
             t0: block.t0,
             fs,
@@ -248,36 +261,38 @@ impl SensorAnalyzer {
             ring: VecDeque::new(),
             ring_start: 0,
             blocks: VecDeque::new(),
-            interval: Vec::new(),
-            interval_t0: block.t0,
+            interval_t0: None,
         });
         seg.ring.extend(x.iter().copied());
         seg.blocks.push_back(block.clone());
         let max_ring = (self.ring_s * fs) as usize;
-        while seg.ring.len() > max_ring {
-            seg.ring.pop_front();
-            seg.ring_start += 1;
-        }
+        let excess = seg.ring.len().saturating_sub(max_ring);
+        seg.ring.drain(..excess);
+        seg.ring_start += excess as u64;
         let ring_t0 = seg.t0.add_seconds(seg.ring_start as f64 / fs);
         while seg.blocks.len() > 1 && seg.blocks.get(1).is_some_and(|b| b.t0 <= ring_t0) {
             seg.blocks.pop_front();
         }
         let found = seg.detector.push(&x);
-        if seg.interval.is_empty() {
-            seg.interval_t0 = block.t0;
-        }
-        seg.interval.extend_from_slice(&x);
+        let start = *seg.interval_t0.get_or_insert(block.t0);
         let mut seg = match self.seg.take() {
             Some(s) => s,
             None => return,
         };
         self.events_from(&mut seg, found, out);
+        let Some(ia) = self.interval.as_mut() else {
+            self.seg = Some(seg);
+            return;
+        };
+        // the block was checked finite (a block with NaN/Inf is never analysed)
+        if let Err(e) = ia.push(&x) {
+            out.errors.push(format!("sensor {}: {e}", self.sensor));
+        }
         let need = (self.interval_s * fs).round().max(2.0) as usize;
-        if seg.interval.len() >= need {
-            let samples = std::mem::take(&mut seg.interval);
-            let start = seg.interval_t0;
+        if ia.buffered() >= need {
+            seg.interval_t0 = None;
             let end = block.t0.add_seconds(block.duration_s());
-            match self.interval_value(&samples, fs, start, end) {
+            match ia.close().map(|a| self.interval_value(a, start, end)) {
                 Ok(v) => out.intervals.push(v),
                 Err(e) => out.errors.push(format!(
                     "sensor {}: interval at {} not analysed: {e}",
@@ -315,21 +330,15 @@ impl SensorAnalyzer {
             };
             let start = axseg.t0;
             let end = seg.t0.add_seconds(hi as f64 / fs);
-            match event_doc(0, &local, &axseg, start, &self.acfg_event, &self.crit) {
-                Ok(doc) => {
+            match event_analysis(0, &local, &axseg, start, &self.acfg_event, &self.crit) {
+                Ok((doc, spectrum)) => {
                     let blocks = seg
                         .blocks
                         .iter()
                         .filter(|b| b.t0.add_seconds(b.duration_s()) > start && b.t0 < end)
                         .cloned()
                         .collect();
-                    let spectrum = dsp::analyze_axis(
-                        &axseg.x,
-                        fs,
-                        &AnalysisConfig { window_s: axseg.x.len() as f64 / fs, ..self.acfg_event },
-                    )
-                    .ok()
-                    .map(|a| a.spectrum);
+                    let spectrum = Some(spectrum);
                     out.events.push(EventValue {
                         sensor: self.sensor.clone(),
                         doc,
@@ -349,50 +358,56 @@ impl SensorAnalyzer {
         }
     }
 
+    /// Builds (or, at the same rate, restarts) the interval analyser for a new segment.
+    fn start_interval_analyzer(&mut self, fs: f64) -> Result<(), dsp::DspError> {
+        match &mut self.interval {
+            Some(ia) if ia.fs() == fs => {
+                ia.restart();
+                Ok(())
+            }
+            _ => {
+                self.interval = None;
+                let needs = |q: criteria::LevelQuantity| {
+                    self.crit.iter().any(|(c, _)| {
+                        matches!(&c.kind, criteria::CriterionKind::SingleLevel { quantity, .. } if *quantity == q)
+                    })
+                };
+                let opts = IntervalOptions {
+                    analysis: self.acfg,
+                    jgj_vlmax: needs(criteria::LevelQuantity::JgjVlMax),
+                    vdb_max: needs(criteria::LevelQuantity::VdbMax),
+                };
+                self.interval = Some(IntervalAnalyzer::new(fs, opts)?);
+                Ok(())
+            }
+        }
+    }
+
     fn interval_value(
         &self,
-        x: &[f32],
-        fs: f64,
+        a: IntervalResult,
         start: TimestampNs,
         end: TimestampNs,
-    ) -> Result<IntervalValue, dsp::DspError> {
-        let a = dsp::analyze_axis(x, fs, &self.acfg)?;
-        let long = x.len() as f64 >= fs;
-        let needs = |q: criteria::LevelQuantity| {
-            self.crit.iter().any(|(c, _)| {
-                matches!(&c.kind, criteria::CriterionKind::SingleLevel { quantity, .. } if *quantity == q)
-            })
-        };
-        let jgj = if long && needs(criteria::LevelQuantity::JgjVlMax) {
-            Some(running::jgj_vlmax(x, fs, 1.0, 0.25)?.level.value)
-        } else {
-            None
-        };
-        let vdb = if long && needs(criteria::LevelQuantity::VdbMax) {
-            Some(running::vdb_max(x, fs, 1.0, 0.25)?.value)
-        } else {
-            None
-        };
-        let vlz = a.overall.vlz_db.map(|d| d.value);
+    ) -> IntervalValue {
         let measured = Measured {
             spectrum: &a.spectrum,
-            vlz_max_db: vlz,
-            vlz_weighting: Some(a.overall.vlz_weighting.name()),
-            jgj_vlmax_db: jgj,
-            vdb_max: vdb,
+            vlz_max_db: a.vlz_db,
+            vlz_weighting: Some(self.acfg.vlz_weighting.name()),
+            jgj_vlmax_db: a.jgj_vlmax_db,
+            vdb_max: a.vdb_max,
             z_level_db: None,
         };
         let assessments =
             self.crit.iter().map(|(c, wm)| criteria::assess(c, &measured, *wm)).collect();
-        Ok(IntervalValue {
+        IntervalValue {
             sensor: self.sensor.clone(),
             start,
             end,
-            rms: a.overall.accel_rms,
-            peak: a.overall.peak,
-            vlz_db: vlz,
+            rms: a.stats.rms,
+            peak: a.stats.peak,
+            vlz_db: a.vlz_db,
             spectrum: a.spectrum,
             assessments,
-        })
+        }
     }
 }

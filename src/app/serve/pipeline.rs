@@ -19,6 +19,7 @@ use super::status::{BandValue, MarginValue, Shared};
 use crate::alert::{rules, AlertEngine, EngineState, HealthObservation};
 use crate::app::convert;
 use crate::config::Site;
+use crate::sample::SampleBlock;
 use crate::sink::mcap_events::{self, BandLevel, EventRecording, EventStats};
 use crate::sink::sqlite::writer::WriterCmd;
 use crate::sink::sqlite::{Batch, EventRow, HealthRow, IntervalRow, Retention};
@@ -35,6 +36,11 @@ use tokio_util::sync::CancellationToken;
 
 /// Longest time a batch without notifications waits before it is committed.
 pub const COMMIT_EVERY: Duration = Duration::from_millis(250);
+
+/// Most source events taken from the queue for one analysis round. Only what is already
+/// queued is taken (a live source delivers one block at a time and waits for nothing); a replay
+/// running ahead fills rounds, whose sensors are analysed in parallel.
+pub const ANALYSIS_BATCH: usize = 256;
 
 /// The sensor name used for daemon-wide health conditions.
 pub const DAEMON: &str = "daemon";
@@ -68,6 +74,23 @@ impl PipelineSettings {
             check_every: Duration::from_secs_f64(c.health.check_every_s),
         }
     }
+}
+
+/// What the apply phase needs of a block once the block itself went to its analyser.
+struct BlockMeta {
+    channel: String,
+    t0: TimestampNs,
+    end: TimestampNs,
+    n: u64,
+}
+
+/// One sensor's share of an analysis round: topic, its analyser, its blocks (item index, block).
+type Group = (String, SensorAnalyzer, Vec<(usize, SampleBlock)>);
+
+/// A source event waiting for the apply phase.
+enum Pending {
+    Block(BlockMeta),
+    Other(LiveEvent),
 }
 
 /// The pipeline state.
@@ -141,50 +164,117 @@ impl Pipeline {
 
     /// Handles one source event.
     pub async fn handle(&mut self, item: SourceItem) {
+        self.handle_many(vec![item]).await;
+    }
+
+    /// Handles a run of source events in their order. The blocks among them are analysed first,
+    /// sensors in parallel (each sensor's blocks in order, on the rayon pool); then every event
+    /// is applied in arrival order, so alerts, rows and their sequence numbers are exactly those
+    /// of one-by-one handling. Valid because a sensor's analysis depends only on its own blocks.
+    pub async fn handle_many(&mut self, items: Vec<SourceItem>) {
+        let mut pending = Vec::with_capacity(items.len());
+        let mut blocks = Vec::new();
+        for (i, item) in items.into_iter().enumerate() {
+            match item.event {
+                LiveEvent::Block(b) => {
+                    let meta = BlockMeta {
+                        channel: b.channel.clone(),
+                        t0: b.t0,
+                        end: b.t0.add_seconds(b.duration_s()),
+                        n: b.len() as u64,
+                    };
+                    blocks.push((i, b));
+                    pending.push((item.sent, Pending::Block(meta)));
+                }
+                other => pending.push((item.sent, Pending::Other(other))),
+            }
+        }
+        let mut outputs = self.analyse_blocks(blocks, pending.len());
+        for (i, (sent, p)) in pending.into_iter().enumerate() {
+            let out = outputs.get_mut(i).and_then(Option::take);
+            self.apply(sent, p, out).await;
+        }
+    }
+
+    /// Whether the resume point says the block was already analysed before a restart.
+    fn resumed_skip(&self, sensor: &str, b: &SampleBlock) -> bool {
+        self.resume.get(sensor).is_some_and(|r| b.t0.0 < *r)
+    }
+
+    /// Runs the analysers on `blocks` (item index, block), creating analysers on first sight;
+    /// one output per item index (of `n_items`), `None` for non-blocks and skipped blocks.
+    fn analyse_blocks(
+        &mut self,
+        blocks: Vec<(usize, SampleBlock)>,
+        n_items: usize,
+    ) -> Vec<Option<BlockOutput>> {
+        let mut jobs: BTreeMap<String, Vec<(usize, SampleBlock)>> = BTreeMap::new();
+        for (i, b) in blocks {
+            let site = self.site.clone();
+            let interval_s = self.settings.interval_s;
+            let an = self.analyzers.entry(b.channel.clone()).or_insert_with(|| {
+                SensorAnalyzer::new(&site, &b.channel, &b.sensor_id, interval_s)
+            });
+            let sensor = an.sensor.clone();
+            if !self.resumed_skip(&sensor, &b) {
+                jobs.entry(b.channel.clone()).or_default().push((i, b));
+            }
+        }
+        let mut groups: Vec<Group> = jobs
+            .into_iter()
+            .filter_map(|(topic, blocks)| {
+                let an = self.analyzers.remove(&topic)?;
+                Some((topic, an, blocks))
+            })
+            .collect();
+        let run = |g: &mut Group| {
+            std::mem::take(&mut g.2)
+                .into_iter()
+                .map(|(i, b)| (i, g.1.push(b)))
+                .collect::<Vec<(usize, BlockOutput)>>()
+        };
+        let results: Vec<Vec<(usize, BlockOutput)>> = if groups.len() > 1 {
+            use rayon::prelude::*;
+            let mut par = || groups.par_iter_mut().map(run).collect();
+            // On the multi-thread runtime, tell tokio this worker is busy for a while.
+            if tokio::runtime::Handle::try_current()
+                .is_ok_and(|h| h.runtime_flavor() == tokio::runtime::RuntimeFlavor::MultiThread)
+            {
+                tokio::task::block_in_place(par)
+            } else {
+                par()
+            }
+        } else {
+            groups.iter_mut().map(run).collect()
+        };
+        for (topic, an, _) in groups {
+            self.analyzers.insert(topic, an);
+        }
+        let mut out: Vec<Option<BlockOutput>> = (0..n_items).map(|_| None).collect();
+        for (i, o) in results.into_iter().flatten() {
+            out[i] = Some(o);
+        }
+        out
+    }
+
+    /// Applies one source event; `analysed` is its block's analysis (from
+    /// [`analyse_blocks`](Self::analyse_blocks)).
+    async fn apply(&mut self, sent: Instant, event: Pending, analysed: Option<BlockOutput>) {
         let now = Instant::now();
-        let lag = now.saturating_duration_since(item.sent).as_secs_f64();
+        let lag = now.saturating_duration_since(sent).as_secs_f64();
         self.max_lag_since_check = self.max_lag_since_check.max(lag);
-        match item.event {
-            LiveEvent::Block(b) => {
-                let topic = b.channel.clone();
-                let site = self.site.clone();
-                let interval_s = self.settings.interval_s;
-                let an = self.analyzers.entry(topic.clone()).or_insert_with(|| {
-                    SensorAnalyzer::new(&site, &topic, &b.sensor_id, interval_s)
-                });
-                let sensor = an.sensor.clone();
-                let end = b.t0.add_seconds(b.duration_s());
-                let n = b.len() as u64;
-                let skip = self.resume.get(&sensor).is_some_and(|r| b.t0.0 < *r);
-                {
-                    let mut st = self.shared.lock();
-                    st.counters.blocks += 1;
-                    st.counters.samples += n;
-                    st.lag_s = lag;
-                    st.max_lag_s = st.max_lag_s.max(lag);
-                    st.last_progress = Some(std::time::Instant::now());
-                    let s = st.sensors.entry(sensor.clone()).or_default();
-                    if s.sensor.is_empty() || s.curves.is_empty() {
-                        s.sensor = sensor.clone();
-                        s.topic = topic.clone();
-                        s.curves = convert::velocity_curves(an.criteria());
-                    }
-                    s.blocks += 1;
-                    s.samples += n;
-                    s.last_block_ns = Some(end.0);
-                    if skip {
-                        st.counters.blocks_resumed_skip += 1;
-                    }
-                }
-                self.last_data.insert(sensor.clone(), (end, now));
-                if self.latest.is_none_or(|(t, _)| end > t) {
-                    self.latest = Some((end, now));
-                }
-                if skip {
-                    return;
-                }
-                let out = an.push(b);
-                self.absorb(&sensor, out);
+        let event = match event {
+            Pending::Block(m) => {
+                self.apply_block(m, lag, now, analysed);
+                self.maybe_commit().await;
+                return;
+            }
+            Pending::Other(e) => e,
+        };
+        match event {
+            LiveEvent::Block(_) => {
+                // blocks arrive as Pending::Block (handle_many converts them)
+                tracing::error!("unconverted block event (not analysed)");
             }
             LiveEvent::Presence { sensor, online, at } => {
                 self.presence.insert(sensor.clone(), (online, at));
@@ -238,6 +328,45 @@ impl Pipeline {
             }
         }
         self.maybe_commit().await;
+    }
+
+    /// The bookkeeping of one block (counters, status, liveness) and its analysis output.
+    fn apply_block(&mut self, m: BlockMeta, lag: f64, now: Instant, analysed: Option<BlockOutput>) {
+        let Some(an) = self.analyzers.get(&m.channel) else {
+            // analyse_blocks created it; only a logic error gets here
+            tracing::error!(topic = m.channel, "block without an analyser (not analysed)");
+            return;
+        };
+        let sensor = an.sensor.clone();
+        let (topic, end, n) = (m.channel.clone(), m.end, m.n);
+        let skip = self.resume.get(&sensor).is_some_and(|r| m.t0.0 < *r);
+        {
+            let mut st = self.shared.lock();
+            st.counters.blocks += 1;
+            st.counters.samples += n;
+            st.lag_s = lag;
+            st.max_lag_s = st.max_lag_s.max(lag);
+            st.last_progress = Some(std::time::Instant::now());
+            let s = st.sensors.entry(sensor.clone()).or_default();
+            if s.sensor.is_empty() || s.curves.is_empty() {
+                s.sensor = sensor.clone();
+                s.topic = topic.clone();
+                s.curves = convert::velocity_curves(an.criteria());
+            }
+            s.blocks += 1;
+            s.samples += n;
+            s.last_block_ns = Some(end.0);
+            if skip {
+                st.counters.blocks_resumed_skip += 1;
+            }
+        }
+        self.last_data.insert(sensor.clone(), (end, now));
+        if self.latest.is_none_or(|(t, _)| end > t) {
+            self.latest = Some((end, now));
+        }
+        if let Some(out) = analysed {
+            self.absorb(&sensor, out);
+        }
     }
 
     fn mark(&mut self) {
@@ -624,7 +753,16 @@ pub async fn run(
         tokio::select! {
             item = rx.recv() => match item {
                 Some(item) => {
-                    p.handle(item).await;
+                    // take what is already queued (up to ANALYSIS_BATCH) so the blocks of
+                    // different sensors can be analysed in parallel
+                    let mut items = vec![item];
+                    while items.len() < ANALYSIS_BATCH {
+                        match rx.try_recv() {
+                            Ok(i) => items.push(i),
+                            Err(_) => break,
+                        }
+                    }
+                    p.handle_many(items).await;
                     p.shared.lock().queue_len = rx.len();
                 }
                 None => break,
