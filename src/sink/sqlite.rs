@@ -311,6 +311,22 @@ impl Store {
             .map_err(sq(&self.path, "deleting from the outbox"))
     }
 
+    /// [`delivered`](Self::delivered) for many rows in one transaction (the writer coalesces the
+    /// deliveries that queue up during an alert burst: one commit instead of one per row).
+    pub fn delivered_many(&mut self, rows: &[(String, u64)]) -> Result<(), StoreError> {
+        let tx = self.conn.transaction().map_err(sq(&self.path, "deleting from the outbox"))?;
+        {
+            let mut st = tx
+                .prepare_cached("DELETE FROM outbox WHERE sink = ?1 AND seq = ?2")
+                .map_err(sq(&self.path, "deleting from the outbox"))?;
+            for (sink, seq) in rows {
+                st.execute(params![sink, *seq as i64])
+                    .map_err(sq(&self.path, "deleting from the outbox"))?;
+            }
+        }
+        tx.commit().map_err(sq(&self.path, "deleting from the outbox"))
+    }
+
     /// Deletes rows older than the retention ages, relative to `now_ns` (data time). Returns the
     /// number of rows deleted.
     pub fn apply_retention(&mut self, now_ns: i64, r: &Retention) -> Result<usize, StoreError> {

@@ -192,8 +192,11 @@ impl Pipeline {
         let mut outputs = self.analyse_blocks(blocks, pending.len());
         for (i, (sent, p)) in pending.into_iter().enumerate() {
             let out = outputs.get_mut(i).and_then(Option::take);
-            self.apply(sent, p, out).await;
+            self.apply(sent, p, out);
         }
+        // one commit per round: the notifications of a burst (every sensor closing its interval
+        // at the same block boundary) go to SQLite and the sinks together
+        self.maybe_commit().await;
     }
 
     /// Whether the resume point says the block was already analysed before a restart.
@@ -259,14 +262,13 @@ impl Pipeline {
 
     /// Applies one source event; `analysed` is its block's analysis (from
     /// [`analyse_blocks`](Self::analyse_blocks)).
-    async fn apply(&mut self, sent: Instant, event: Pending, analysed: Option<BlockOutput>) {
+    fn apply(&mut self, sent: Instant, event: Pending, analysed: Option<BlockOutput>) {
         let now = Instant::now();
         let lag = now.saturating_duration_since(sent).as_secs_f64();
         self.max_lag_since_check = self.max_lag_since_check.max(lag);
         let event = match event {
             Pending::Block(m) => {
                 self.apply_block(m, lag, now, analysed);
-                self.maybe_commit().await;
                 return;
             }
             Pending::Other(e) => e,
@@ -327,7 +329,6 @@ impl Pipeline {
                 self.mark();
             }
         }
-        self.maybe_commit().await;
     }
 
     /// The bookkeeping of one block (counters, status, liveness) and its analysis output.

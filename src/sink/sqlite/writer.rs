@@ -34,6 +34,9 @@ pub struct WriterStats {
     pub retention_deleted: AtomicU64,
 }
 
+/// Most outbox deletions committed in one transaction.
+pub const DELIVERED_RUN: usize = 1024;
+
 /// Starts the writer thread. It ends when every sender is dropped (after a final WAL checkpoint).
 pub fn spawn(
     mut store: Store,
@@ -43,7 +46,31 @@ pub fn spawn(
     stats: Arc<WriterStats>,
 ) -> std::io::Result<JoinHandle<()>> {
     std::thread::Builder::new().name("sqlite-writer".into()).spawn(move || {
-        while let Some(cmd) = rx.blocking_recv() {
+        let mut next: Option<WriterCmd> = None;
+        while let Some(cmd) = next.take().or_else(|| rx.blocking_recv()) {
+            // Coalesce the deliveries already queued (an alert burst reports hundreds) into one
+            // transaction; the first other command ends the run and is handled next, in order.
+            let cmd = match cmd {
+                WriterCmd::Delivered { sink, seq } => {
+                    let mut rows = vec![(sink, seq)];
+                    while rows.len() < DELIVERED_RUN {
+                        match rx.try_recv() {
+                            Ok(WriterCmd::Delivered { sink, seq }) => rows.push((sink, seq)),
+                            Ok(other) => {
+                                next = Some(other);
+                                break;
+                            }
+                            Err(_) => break,
+                        }
+                    }
+                    if let Err(e) = store.delivered_many(&rows) {
+                        stats.errors.fetch_add(1, Ordering::Relaxed);
+                        tracing::error!(error = %e, rows = rows.len(), "outbox delete failed");
+                    }
+                    continue;
+                }
+                other => other,
+            };
             match cmd {
                 WriterCmd::Batch(b) => match store.commit(&b, &sinks) {
                     Ok(()) => {
@@ -58,6 +85,7 @@ pub fn spawn(
                     }
                 },
                 WriterCmd::Delivered { sink, seq } => {
+                    // (handled above; kept for exhaustiveness)
                     if let Err(e) = store.delivered(&sink, seq) {
                         stats.errors.fetch_add(1, Ordering::Relaxed);
                         tracing::error!(error = %e, sink, seq, "outbox delete failed");
