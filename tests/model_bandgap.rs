@@ -2,9 +2,10 @@
 //! cases: the empty lattice, the 1D bilayer (Rytov), the lumped local-resonance estimate, mesh
 //! convergence, Hermitian structure and symmetry; and the paper's cell (computed, not pinned).
 
+use metrovib::config::piles::MaterialReading;
 use metrovib::model::bandgap::{
-    self, lumped::lumped_gap, BandOptions, BlochSystem, Elastic, Fill, Mesh, MeshOptions,
-    Polarisation, UnitCell,
+    self, lumped::lumped_gap, material::CONSISTENCY_TOLERANCE, BandOptions, BlochSystem, Elastic,
+    Fill, Lattice, MaterialSpec, Mesh, MeshOptions, Polarisation, UnitCell,
 };
 use std::f64::consts::PI;
 
@@ -69,15 +70,22 @@ fn hermitian_and_zero_mode_at_gamma() {
     }
 }
 
-/// Free-wave frequencies c·|k + G|/2π folded into the first zone, lowest `n`, for speeds `cs`.
+/// Free-wave frequencies c·|k + G|/2π folded into the first zone, lowest `n`, for speeds `cs`
+/// (square lattice).
 fn folded(k: [f64; 2], a: f64, speeds: &[f64], n: usize) -> Vec<f64> {
     let g = 2.0 * PI / a;
+    folded_by(k, [[g, 0.0], [0.0, g]], speeds, n)
+}
+
+/// The same for reciprocal vectors b₁, b₂.
+fn folded_by(k: [f64; 2], b: [[f64; 2]; 2], speeds: &[f64], n: usize) -> Vec<f64> {
     let mut f = Vec::new();
     for i in -4i32..=4 {
         for j in -4i32..=4 {
-            let q = ((k[0] + g * f64::from(i)).powi(2) + (k[1] + g * f64::from(j)).powi(2)).sqrt();
+            let (fi, fj) = (f64::from(i), f64::from(j));
+            let q = [k[0] + fi * b[0][0] + fj * b[1][0], k[1] + fi * b[0][1] + fj * b[1][1]];
             for c in speeds {
-                f.push(c * q / (2.0 * PI));
+                f.push(c * (q[0] * q[0] + q[1] * q[1]).sqrt() / (2.0 * PI));
             }
         }
     }
@@ -110,6 +118,138 @@ fn empty_lattice_folds_free_waves() {
     }
     assert!(rel(folded([p, 0.0], a, &[cs], 2)[1], cs / (2.0 * a)) < 1e-12);
     assert!(rel(folded([p, p], a, &[cs], 4)[3], cs * 2f64.sqrt() / (2.0 * a)) < 1e-12);
+}
+
+/// Free-wave frequencies of the triangular lattice (a₁ = (a, 0), a₂ = (a/2, a√3/2)): reciprocal
+/// b₁ = (2π/a)(1, −1/√3), b₂ = (2π/a)(0, 2/√3).
+fn folded_triangular(k: [f64; 2], a: f64, speeds: &[f64], n: usize) -> Vec<f64> {
+    let g = 2.0 * PI / a;
+    folded_by(k, [[g, -g / 3f64.sqrt()], [0.0, 2.0 * g / 3f64.sqrt()]], speeds, n)
+}
+
+#[test]
+fn triangular_empty_lattice_at_gamma_m_k() {
+    let m = soil();
+    let a = 1.5;
+    let cell = UnitCell::homogeneous(a, m).with_lattice(Lattice::Triangular);
+    let mesh = Mesh::o_grid(&cell, &MeshOptions { n_theta: 18, radial_size_m: 0.1 }).expect("mesh");
+    // The hexagonal cell has the primitive-cell area a²√3/2.
+    assert!(rel(mesh.area(), a * a * 3f64.sqrt() / 2.0) < 1e-6, "area {}", mesh.area());
+    let (cs, cp) = (m.vs(), m.vp());
+    let gm = [PI / a, PI / (3f64.sqrt() * a)];
+    let kk = [4.0 * PI / (3.0 * a), 0.0];
+    let sys_o = BlochSystem::new(&mesh, Polarisation::OutOfPlane).expect("sys");
+    let sys_i = BlochSystem::new(&mesh, Polarisation::InPlane).expect("sys");
+    for k in [[0.0, 0.0], gm, kk, [0.5 * gm[0], 0.2 * gm[1]]] {
+        for (sys, speeds) in [(&sys_o, vec![cs]), (&sys_i, vec![cs, cp])] {
+            let fe = sys.frequencies(k, 7).expect("eig");
+            let want = folded_triangular(k, a, &speeds, 7);
+            for (f, w) in fe.iter().zip(&want) {
+                let ok = if *w < 1e-9 { *f < 1e-3 * cs / a } else { rel(*f, *w) < 0.005 };
+                assert!(ok, "{:?} k = {k:?}: FE {fe:?} vs {want:?}", sys.polarisation());
+            }
+        }
+    }
+    // The analytic values themselves: M at c/(√3a) (two-fold), K at 2c/(3a) (three-fold),
+    // Γ's first folded ring at 2c/(√3a) (six-fold).
+    let f_m = folded_triangular(gm, a, &[cs], 2);
+    assert!(rel(f_m[0], cs / (3f64.sqrt() * a)) < 1e-12 && rel(f_m[1], f_m[0]) < 1e-12);
+    let f_k = folded_triangular(kk, a, &[cs], 3);
+    assert!(rel(f_k[2], 2.0 * cs / (3.0 * a)) < 1e-12);
+    let f_g = folded_triangular([0.0, 0.0], a, &[cs], 7);
+    assert!(rel(f_g[6], 2.0 * cs / (3f64.sqrt() * a)) < 1e-12);
+}
+
+#[test]
+fn triangular_paper_cell_has_a_local_resonance_gap() {
+    // The same pile on a triangular lattice of the same spacing: the resonator is unchanged,
+    // the matrix mass per pile drops by √3/2, so the lumped upper edge rises.
+    let cell = paper_cell().with_lattice(Lattice::Triangular);
+    let opts = BandOptions { n_path: 16, n_scan: 3, n_bands: 6, ..BandOptions::default() };
+    let bs = bandgap::band_structure(&cell, &[Polarisation::OutOfPlane], &opts).expect("bands");
+    let oop = bs.out_of_plane.expect("oop");
+    assert_eq!(oop.k_points[0].label, Some("Γ"));
+    assert!(oop.k_points.iter().any(|k| k.label == Some("K")));
+    let g = oop.gaps.first().copied().expect("a gap");
+    let mm = soil().rho_kg_m3 * cell.matrix_area_m2();
+    let mc = 2500.0 * PI * 0.16;
+    let k = 2.0 * PI * rubber_a().mu_pa / 1.25f64.ln();
+    let f0 = (k / mc).sqrt() / (2.0 * PI);
+    let f_up = f0 * (1.0 + mc / mm).sqrt();
+    eprintln!(
+        "triangular paper cell gap {:.3}–{:.3} Hz (lumped {f0:.3}–{f_up:.3})",
+        g.lower_hz, g.upper_hz
+    );
+    assert!(g.lower_hz > 0.93 * f0 && g.lower_hz < 1.05 * f0, "{g:?} vs {f0}");
+    assert!(g.upper_hz > 0.93 * f_up && g.upper_hz < 1.05 * f_up, "{g:?} vs {f_up}");
+}
+
+#[test]
+fn materials_given_either_way_and_the_paper_inconsistencies() {
+    let tol = CONSISTENCY_TOLERANCE;
+    // The paper's rubber: E = 0.3 MPa, ν = 0.463, ρ = 1300 with Vs = 39, Vp = 969 m/s.
+    let rubber = MaterialSpec::new(0.3e6, 0.463, 1300.0, Some(39.0), Some(969.0));
+    let r = rubber.resolve(MaterialReading::ENu, "sleeve", tol).expect("resolve");
+    assert_eq!(r.used, MaterialReading::ENu);
+    assert_eq!(r.warnings.len(), 2, "{:?}", r.warnings);
+    let w = r.warnings[0].to_string();
+    assert!(w.contains("sleeve.shear_wave_velocity_m_s") && w.contains("given 39"), "{w}");
+    assert!(w.contains("8.88") && w.contains("using (E, ν, ρ)"), "{w}");
+    assert!(rel(r.elastic.mu_pa, 1.0253e5) < 1e-3);
+    // The other reading: G = ρVs² = 1.977 MPa (19.3 × reading A), still warned.
+    let r = rubber.resolve(MaterialReading::Velocities, "sleeve", tol).expect("resolve");
+    assert_eq!(r.used, MaterialReading::Velocities);
+    assert!(rel(r.elastic.mu_pa, 1300.0 * 39.0 * 39.0) < 1e-12 && r.warnings.len() == 2);
+    assert!(r.warnings[1].to_string().contains("using (Vs, Vp, ρ)"));
+    // Soil layer 3 (silt): Vs = 360 m/s printed, (E, ν, ρ) imply 345.0 m/s (4.3 % > 2 %).
+    let silt = MaterialSpec::new(680e6, 0.36, 2100.0, Some(360.0), None);
+    let r = silt.resolve(MaterialReading::ENu, "model.soil.layers[2]", tol).expect("silt");
+    assert_eq!(r.warnings.len(), 1);
+    assert!(rel(r.warnings[0].implied, 345.03) < 1e-4, "{}", r.warnings[0]);
+    // Velocities with Vs only: Vp from ν, and Vs = 360 used.
+    let r = silt.resolve(MaterialReading::Velocities, "silt", tol).expect("silt");
+    assert!(rel(r.elastic.vs(), 360.0) < 1e-12);
+    let nu_back = {
+        let (vs, vp) = (r.elastic.vs(), r.elastic.vp());
+        let q = (vp / vs).powi(2);
+        (q - 2.0) / (2.0 * (q - 1.0))
+    };
+    assert!((nu_back - 0.36).abs() < 1e-12);
+    // Layer 2 (silty clay, Vs 290 vs 289.8 implied) is consistent: no warning.
+    let clay = MaterialSpec::new(458e6, 0.45, 1880.0, Some(290.0), None);
+    assert!(clay.resolve(MaterialReading::ENu, "clay", tol).expect("clay").warnings.is_empty());
+    // A material given only as (Vs, Vp, ρ) works under either reading, without warnings.
+    let only_v = MaterialSpec::velocities(290.0, 961.8, 1880.0);
+    for reading in [MaterialReading::ENu, MaterialReading::Velocities] {
+        let r = only_v.resolve(reading, "v", tol).expect("velocities only");
+        assert_eq!(r.used, MaterialReading::Velocities);
+        assert!(r.warnings.is_empty() && rel(r.elastic.vp(), 961.8) < 1e-12);
+    }
+    // Neither reading complete: an error naming the key.
+    let none = MaterialSpec { density_kg_m3: 1000.0, ..MaterialSpec::default() };
+    let e = none.resolve(MaterialReading::ENu, "rings[0].material", tol).expect_err("incomplete");
+    assert!(e.to_string().contains("rings[0].material"), "{e}");
+}
+
+#[test]
+fn site_material_checks_flag_the_rubber_and_soil_layer_3() {
+    let site = metrovib::config::Site::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/calibration/tianjin-line3"
+    )))
+    .expect("site");
+    let checks = bandgap::from_config::site_material_checks(&site.model, MaterialReading::ENu)
+        .expect("checks");
+    let keys: Vec<&str> = checks.iter().map(|c| c.key.as_str()).collect();
+    for k in [
+        "model.piles.local_resonance.sleeve.shear_wave_velocity_m_s",
+        "model.piles.local_resonance.sleeve.p_wave_velocity_m_s",
+        "model.soil.layers[2].shear_wave_velocity_m_s",
+    ] {
+        assert!(keys.contains(&k), "{k} not in {keys:?}");
+    }
+    // Layers 1 and 2 print consistent Vs.
+    assert!(!keys.iter().any(|k| k.starts_with("model.soil.layers[0]") || k.starts_with("model.soil.layers[1]")), "{keys:?}");
 }
 
 /// Rytov: cos(k a) = cos(k1 d1)cos(k2 d2) − ½(Z1/Z2 + Z2/Z1) sin(k1 d1) sin(k2 d2).

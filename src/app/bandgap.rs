@@ -2,13 +2,13 @@
 //! in a TOML file), both polarisations, as a `metrovib.bandgap/1` JSON document and a band
 //! diagram SVG, plus the paper's pile-length rule with its numbers. App wiring (anyhow).
 
-use crate::config::material::Material;
 use crate::config::piles::MaterialReading;
 use crate::config::Site;
-use crate::model::bandgap::from_config::{elastic, matrix_layer, site_cell, PileKind};
+use crate::model::bandgap::from_config::{matrix_layer, site_cell, site_material_checks, PileKind};
 use crate::model::bandgap::lumped::lumped_gap;
+use crate::model::bandgap::material::{MaterialSpec, CONSISTENCY_TOLERANCE};
 use crate::model::bandgap::{
-    self, BandOptions, BandStructure, Bands, Fill, Polarisation, Ring, UnitCell,
+    self, BandOptions, BandStructure, Bands, Fill, Lattice, Polarisation, Ring, UnitCell,
 };
 use crate::report::bandplot::{band_diagram_svg, BandFamily};
 use anyhow::{bail, Context, Result};
@@ -33,16 +33,20 @@ pub struct BandgapRun {
     pub options: BandOptions,
 }
 
-/// A unit cell described in TOML (the `--cell FILE` format).
+/// A unit cell described in TOML (the `--cell FILE` format). Every material may be given as
+/// (E, ν, ρ), as (Vs, Vp, ρ) or both ([`MaterialSpec`]).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CellFile {
-    /// Lattice constant a, m (square lattice).
+    /// Lattice constant a, m.
     pub lattice_constant_m: f64,
+    /// `square` (default) or `triangular`.
+    #[serde(default)]
+    pub lattice: Option<String>,
     #[serde(default)]
     pub material_reading: MaterialReading,
     /// The matrix (soil).
-    pub matrix: Material,
+    pub matrix: MaterialSpec,
     /// Rings from the centre out.
     pub rings: Vec<CellFileRing>,
 }
@@ -55,7 +59,7 @@ pub struct CellFileRing {
     #[serde(default)]
     pub void: bool,
     #[serde(default)]
-    pub material: Option<Material>,
+    pub material: Option<MaterialSpec>,
 }
 
 #[derive(Debug, Serialize)]
@@ -125,36 +129,42 @@ pub struct BandgapOutput {
     pub summary: String,
 }
 
-fn load_cell_file(path: &Path) -> Result<(UnitCell, Vec<String>)> {
+fn load_cell_file(
+    path: &Path,
+    reading: Option<MaterialReading>,
+) -> Result<(UnitCell, Vec<String>)> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let de = toml::Deserializer::new(&text);
     let f: CellFile = serde_path_to_error::deserialize(de)
         .map_err(|e| anyhow::anyhow!("{}: {}: {}", path.display(), e.path(), e.inner()))?;
+    let reading = reading.unwrap_or(f.material_reading);
     let mut warnings = Vec::new();
     let mut problems = Vec::new();
-    let mut check = |m: &Material, key: &str| {
-        let (p, w) = m.validate(key);
-        problems.extend(p.iter().map(ToString::to_string));
-        warnings.extend(w.iter().map(ToString::to_string));
-    };
-    check(&f.matrix, "matrix");
-    for (i, r) in f.rings.iter().enumerate() {
-        if let Some(m) = &r.material {
-            check(m, &format!("rings[{i}].material"));
+    let tol = CONSISTENCY_TOLERANCE;
+    let mut resolve = |m: &MaterialSpec, key: &str| match m.resolve(reading, key, tol) {
+        Ok(r) => {
+            warnings.extend(r.warnings.iter().map(ToString::to_string));
+            Some(r.elastic)
         }
-    }
-    let matrix = elastic(&f.matrix, f.material_reading, "matrix")?;
+        Err(e) => {
+            problems.push(e.to_string());
+            None
+        }
+    };
+    let matrix = resolve(&f.matrix, "matrix");
+    let mut other = Vec::new();
     let mut rings = Vec::new();
     for (i, r) in f.rings.iter().enumerate() {
         let key = format!("rings[{i}]");
         let fill = match (&r.material, r.void) {
-            (Some(m), false) => {
-                Fill::Solid(elastic(m, f.material_reading, &format!("{key}.material"))?)
-            }
+            (Some(m), false) => match resolve(m, &format!("{key}.material")) {
+                Some(e) => Fill::Solid(e),
+                None => continue,
+            },
             (None, true) => Fill::Void,
             _ => {
-                problems.push(format!("{key}: give either a material or void = true"));
+                other.push(format!("{key}: give either a material or void = true"));
                 continue;
             }
         };
@@ -164,10 +174,20 @@ fn load_cell_file(path: &Path) -> Result<(UnitCell, Vec<String>)> {
             name: if r.void { "void" } else { "ring" },
         });
     }
-    if !problems.is_empty() {
-        bail!("{}: {}", path.display(), problems.join("; "));
-    }
-    let cell = UnitCell { lattice_constant_m: f.lattice_constant_m, rings, matrix };
+    let lattice = match f.lattice.as_deref() {
+        None | Some("square") => Lattice::Square,
+        Some("triangular") => Lattice::Triangular,
+        Some(x) => {
+            other.push(format!("lattice: {x:?} is not one of \"square\", \"triangular\""));
+            Lattice::Square
+        }
+    };
+    problems.extend(other);
+    let matrix = match (matrix, problems.is_empty()) {
+        (Some(m), true) => m,
+        _ => bail!("{}: {}", path.display(), problems.join("; ")),
+    };
+    let cell = UnitCell { lattice_constant_m: f.lattice_constant_m, lattice, rings, matrix };
     cell.validate().with_context(|| path.display().to_string())?;
     Ok((cell, warnings))
 }
@@ -218,15 +238,24 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
     let mut reading_used = r.reading.unwrap_or_default();
     match &r.source {
         CellSource::File(p) => {
-            let (c, w) = load_cell_file(p)?;
+            let (c, w) = load_cell_file(p, r.reading)?;
             warnings.extend(w);
             cells.push((p.display().to_string(), c));
         }
         CellSource::Site { site, piles } => {
             let s = Site::load(site)?;
             reading_used = r.reading.unwrap_or(s.model.piles.material_reading);
+            // Wave-speed consistency of every soil layer and pile material (the model's check,
+            // naming the reading used); the site's other pile/soil warnings as they are.
+            let checks = site_material_checks(&s.model, reading_used)?;
+            warnings.extend(checks.iter().map(ToString::to_string));
             for w in &s.warnings {
-                if w.path.starts_with("model.piles") || w.path.starts_with("model.soil") {
+                let covered = checks.iter().any(|c| c.key == w.path);
+                let speed = w.path.ends_with("wave_velocity_m_s");
+                if (w.path.starts_with("model.piles") || w.path.starts_with("model.soil"))
+                    && !covered
+                    && !speed
+                {
                     warnings.push(w.to_string());
                 }
             }

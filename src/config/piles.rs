@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Piles {
-    /// Lattice type; only `square` is known.
+    /// Lattice type: `square` or `triangular` (band structure only; finite rows need square).
     pub lattice: String,
     /// Lattice (period) constant a, m.
     pub lattice_constant_m: f64,
@@ -80,7 +80,7 @@ pub struct PipePile {
 
 pub(crate) fn check_piles(p: &Piles, first_layer_vs_m_s: Option<f64>, ck: &mut Checker) {
     let b = "model.piles";
-    ck.one_of(&format!("{b}.lattice"), &p.lattice, &["square"]);
+    ck.one_of(&format!("{b}.lattice"), &p.lattice, &["square", "triangular"]);
     ck.positive(&format!("{b}.lattice_constant_m"), p.lattice_constant_m);
     if p.n_rows == 0 {
         ck.err(&format!("{b}.n_rows"), "must be at least 1");

@@ -75,11 +75,45 @@ pub struct Ring {
     pub name: &'static str,
 }
 
-/// A square unit cell of side `a` with one pile at its centre.
+/// The Bravais lattice of the pile pattern (one pile per primitive cell).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Lattice {
+    /// a₁ = (a, 0), a₂ = (0, a); the cell is the square [−a/2, a/2]².
+    #[default]
+    Square,
+    /// a₁ = (a, 0), a₂ = (a/2, a√3/2); the cell is the hexagonal Wigner–Seitz cell (inradius
+    /// a/2, vertices at 30° + 60°·n) and the zone path Γ–M–K–Γ.
+    Triangular,
+}
+
+impl Lattice {
+    pub fn name(self) -> &'static str {
+        match self {
+            Lattice::Square => "square",
+            Lattice::Triangular => "triangular",
+        }
+    }
+    /// The primitive vectors a₁, a₂ for lattice constant `a`, m.
+    pub fn vectors(self, a: f64) -> [[f64; 2]; 2] {
+        match self {
+            Lattice::Square => [[a, 0.0], [0.0, a]],
+            Lattice::Triangular => [[a, 0.0], [0.5 * a, 0.5 * 3f64.sqrt() * a]],
+        }
+    }
+    /// Area of the primitive cell, m².
+    pub fn cell_area(self, a: f64) -> f64 {
+        let [p, q] = self.vectors(a);
+        (p[0] * q[1] - p[1] * q[0]).abs()
+    }
+}
+
+/// A unit cell of lattice constant `a` with one pile at its centre.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnitCell {
-    /// Lattice constant a, m.
+    /// Lattice constant a (nearest-neighbour pile spacing), m.
     pub lattice_constant_m: f64,
+    /// Square (default) or triangular.
+    pub lattice: Lattice,
     /// Rings from the centre outwards (strictly increasing radii, the last < a/2).
     pub rings: Vec<Ring>,
     /// The matrix (soil) between the pile and the cell boundary.
@@ -91,6 +125,7 @@ impl UnitCell {
     pub fn coated(a: f64, r1: f64, r2: f64, core: Elastic, sleeve: Elastic, soil: Elastic) -> Self {
         UnitCell {
             lattice_constant_m: a,
+            lattice: Lattice::Square,
             rings: vec![
                 Ring { outer_radius_m: r1, fill: Fill::Solid(core), name: "core" },
                 Ring { outer_radius_m: r2, fill: Fill::Solid(sleeve), name: "sleeve" },
@@ -102,6 +137,7 @@ impl UnitCell {
     pub fn pipe(a: f64, ri: f64, ro: f64, inner: Fill, wall: Elastic, soil: Elastic) -> Self {
         UnitCell {
             lattice_constant_m: a,
+            lattice: Lattice::Square,
             rings: vec![
                 Ring { outer_radius_m: ri, fill: inner, name: "void" },
                 Ring { outer_radius_m: ro, fill: Fill::Solid(wall), name: "wall" },
@@ -113,9 +149,22 @@ impl UnitCell {
     pub fn homogeneous(a: f64, m: Elastic) -> Self {
         UnitCell {
             lattice_constant_m: a,
+            lattice: Lattice::Square,
             rings: vec![Ring { outer_radius_m: 0.3 * a, fill: Fill::Solid(m), name: "matrix" }],
             matrix: m,
         }
+    }
+
+    /// The same cell on another lattice.
+    pub fn with_lattice(mut self, lattice: Lattice) -> UnitCell {
+        self.lattice = lattice;
+        self
+    }
+
+    /// Matrix area per cell, m² (the cell area minus the pile's).
+    pub fn matrix_area_m2(&self) -> f64 {
+        let r = self.rings.last().map_or(0.0, |r| r.outer_radius_m);
+        self.lattice.cell_area(self.lattice_constant_m) - std::f64::consts::PI * r * r
     }
 
     /// Checks radii and materials; errors name the ring.

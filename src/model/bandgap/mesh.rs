@@ -12,7 +12,7 @@
 //! ring simply has no elements (a traction-free hole). A striped (1D layered) cell for the
 //! Rytov check is generated on a structured grid.
 
-use super::cell::{Elastic, Fill, UnitCell};
+use super::cell::{Elastic, Fill, Lattice, UnitCell};
 use super::BandgapError;
 use std::collections::HashMap;
 use std::f64::consts::PI;
@@ -42,10 +42,15 @@ pub struct Element {
     pub material: Elastic,
 }
 
-/// A periodic mesh of the square cell [−a/2, a/2]².
+/// A periodic mesh: of the square cell [−a/2, a/2]², of the hexagonal Wigner–Seitz cell, or of
+/// a strip periodic in one direction only (the finite-row supercell).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
     pub lattice_constant_m: f64,
+    pub lattice: Lattice,
+    /// Translations (m) under which the mesh is periodic: the two lattice vectors of a unit
+    /// cell, or one vector for a strip. Nodes related by ±1 of each are Bloch partners.
+    pub periods: Vec<[f64; 2]>,
     pub nodes: Vec<[f64; 2]>,
     pub elements: Vec<Element>,
 }
@@ -53,6 +58,8 @@ pub struct Mesh {
 #[derive(Debug, Clone, Copy)]
 enum Shape {
     Square(f64),
+    /// Regular hexagon of the given inradius, vertices at 30° + 60°·n.
+    Hexagon(f64),
     Circle(f64),
 }
 
@@ -64,6 +71,12 @@ impl Shape {
             Shape::Square(h) => {
                 let m = c.abs().max(s.abs());
                 [h * c / m, h * s / m]
+            }
+            Shape::Hexagon(h) => {
+                let sector = PI / 3.0;
+                let normal = (th / sector).round() * sector;
+                let r = h / (th - normal).cos();
+                [r * c, r * s]
             }
         }
     }
@@ -94,10 +107,18 @@ impl Mesh {
     /// The O-grid mesh of `cell`.
     pub fn o_grid(cell: &UnitCell, opts: &MeshOptions) -> Result<Mesh, BandgapError> {
         cell.validate()?;
-        if opts.n_theta < 8 || opts.n_theta % 4 != 0 {
+        let (sides, min) = match cell.lattice {
+            Lattice::Square => (4, 8),
+            Lattice::Triangular => (6, 12),
+        };
+        if opts.n_theta < min || opts.n_theta % sides != 0 {
             return Err(BandgapError::Invalid {
                 key: "mesh.n_theta".into(),
-                reason: format!("{} must be a multiple of 4 and at least 8", opts.n_theta),
+                reason: format!(
+                    "{} must be a multiple of {sides} and at least {min} ({} lattice)",
+                    opts.n_theta,
+                    cell.lattice.name()
+                ),
             });
         }
         if !(opts.radial_size_m.is_finite() && opts.radial_size_m > 0.0) {
@@ -115,8 +136,14 @@ impl Mesh {
         let mut surfaces = Vec::new();
         let mut zones = Vec::new();
         let first = cell.rings[0];
-        match first.fill {
-            Fill::Solid(m) => {
+        match (first.fill, cell.lattice) {
+            (Fill::Solid(m), Lattice::Triangular) => {
+                let b = 0.6 * first.outer_radius_m;
+                surfaces.push(Shape::Hexagon(b));
+                zones.push(m);
+                hex_core_block(b, nt / 6, m, &mut ns, &mut elements);
+            }
+            (Fill::Solid(m), Lattice::Square) => {
                 let b = 0.45 * first.outer_radius_m;
                 surfaces.push(Shape::Square(b));
                 zones.push(m);
@@ -137,7 +164,7 @@ impl Mesh {
                     }
                 }
             }
-            Fill::Void => {}
+            (Fill::Void, _) => {}
         }
         for (i, r) in cell.rings.iter().enumerate() {
             surfaces.push(Shape::Circle(r.outer_radius_m));
@@ -149,10 +176,19 @@ impl Mesh {
                 None => zones.push(cell.matrix),
             }
         }
-        surfaces.push(Shape::Square(h));
+        let theta0 = match cell.lattice {
+            Lattice::Square => {
+                surfaces.push(Shape::Square(h));
+                -PI / 4.0
+            }
+            Lattice::Triangular => {
+                surfaces.push(Shape::Hexagon(h));
+                PI / 6.0
+            }
+        };
         debug_assert_eq!(surfaces.len(), zones.len() + 1);
         let n_ang = 2 * nt;
-        let theta = |j: usize| -PI / 4.0 + (j % n_ang) as f64 * PI / nt as f64;
+        let theta = |j: usize| theta0 + (j % n_ang) as f64 * PI / nt as f64;
         for (z, mat) in zones.iter().enumerate() {
             let (s0, s1) = (surfaces[z], surfaces[z + 1]);
             let thick = mean_gap(s0, s1);
@@ -175,7 +211,14 @@ impl Mesh {
                 }
             }
         }
-        Ok(Mesh { lattice_constant_m: a, nodes: ns.nodes, elements })
+        let periods = cell.lattice.vectors(a).to_vec();
+        Ok(Mesh {
+            lattice_constant_m: a,
+            lattice: cell.lattice,
+            periods,
+            nodes: ns.nodes,
+            elements,
+        })
     }
 
     /// A striped cell for the 1D (Rytov) check: layers across x with the given thicknesses
@@ -219,36 +262,68 @@ impl Mesh {
             }
             x0 += d;
         }
-        Ok(Mesh { lattice_constant_m: a, nodes: ns.nodes, elements })
+        let periods = Lattice::Square.vectors(a).to_vec();
+        Ok(Mesh {
+            lattice_constant_m: a,
+            lattice: Lattice::Square,
+            periods,
+            nodes: ns.nodes,
+            elements,
+        })
     }
 
-    /// The Bloch map: for every node, the index of its master node and the lattice shift
-    /// (sx, sy) ∈ {0, 1}² such that node = master + (sx·a, sy·a). Nodes on x = +a/2 or
-    /// y = +a/2 are slaves; every other node is its own master with shift (0, 0).
-    pub fn periodic_map(&self) -> Result<Vec<(usize, u8, u8)>, BandgapError> {
+    /// The Bloch map: for every node, the index of its master node and the lattice shift s
+    /// (m) such that node = master + s. The nodes of one class of Bloch partners (related by
+    /// ±1 of each period) share the lowest-numbered one as master; every other node is its own
+    /// master with shift (0, 0).
+    pub fn periodic_map(&self) -> Result<Vec<(usize, [f64; 2])>, BandgapError> {
         let a = self.lattice_constant_m;
-        let h = a / 2.0;
-        let tol = 1e-7 * a;
         let q = 1e-9 * a;
         let key = |p: [f64; 2]| ((p[0] / q).round() as i64, (p[1] / q).round() as i64);
         let index: HashMap<(i64, i64), usize> =
             self.nodes.iter().enumerate().map(|(i, &p)| (key(p), i)).collect();
+        let mut shifts: Vec<[f64; 2]> = Vec::new();
+        match self.periods.as_slice() {
+            [p] => shifts.extend([[p[0], p[1]], [-p[0], -p[1]]]),
+            [p, r] => {
+                for n1 in -1i32..=1 {
+                    for n2 in -1i32..=1 {
+                        if n1 != 0 || n2 != 0 {
+                            let (f1, f2) = (f64::from(n1), f64::from(n2));
+                            shifts.push([f1 * p[0] + f2 * r[0], f1 * p[1] + f2 * r[1]]);
+                        }
+                    }
+                }
+            }
+            _ => {
+                return Err(BandgapError::Mesh {
+                    reason: format!("{} periods: one or two are supported", self.periods.len()),
+                })
+            }
+        }
         let mut out = Vec::with_capacity(self.nodes.len());
         for (i, &p) in self.nodes.iter().enumerate() {
-            let sx = u8::from((p[0] - h).abs() < tol);
-            let sy = u8::from((p[1] - h).abs() < tol);
-            if sx == 0 && sy == 0 {
-                out.push((i, 0, 0));
-                continue;
+            // The lowest-numbered partner p − s of node i (p = master + s).
+            let mut best = (i, [0.0, 0.0]);
+            for s in &shifts {
+                if let Some(&j) = index.get(&key([p[0] - s[0], p[1] - s[1]])) {
+                    if j < best.0 {
+                        best = (j, *s);
+                    }
+                }
             }
-            let m = [p[0] - a * f64::from(sx), p[1] - a * f64::from(sy)];
-            let j = index.get(&key(m)).copied().ok_or_else(|| BandgapError::Mesh {
-                reason: format!(
-                    "node {i} at ({:.6}, {:.6}) m has no periodic partner at ({:.6}, {:.6}) m",
-                    p[0], p[1], m[0], m[1]
-                ),
-            })?;
-            out.push((j, sx, sy));
+            out.push(best);
+        }
+        // Every class must have a single master: a partner's master is its own.
+        for (i, &(m, _)) in out.iter().enumerate() {
+            if out[m].0 != m {
+                return Err(BandgapError::Mesh {
+                    reason: format!(
+                        "node {i}: its partner {m} has master {} (partners not transitive)",
+                        out[m].0
+                    ),
+                });
+            }
         }
         Ok(out)
     }
@@ -280,4 +355,39 @@ fn mean_gap(s0: Shape, s1: Shape) -> f64 {
         })
         .sum::<f64>()
         / n as f64
+}
+
+/// The central hexagonal block of a triangular-lattice O-grid: three rhombi O–V₂ₖ–V₂ₖ₊₁–V₂ₖ₊₂
+/// (V_n at 30° + 60°·n on the hexagon of inradius `b`), each an m × m tensor grid at parameters
+/// ½(1 + tan ψ / tan 30°), ψ uniform in [−30°, 30°], so that its boundary nodes lie on the
+/// uniform rays of the surrounding rings.
+fn hex_core_block(b: f64, m: usize, mat: Elastic, ns: &mut NodeSet, out: &mut Vec<Element>) {
+    let rc = b * 2.0 / 3f64.sqrt();
+    let v = |n: usize| {
+        let th = PI / 6.0 + n as f64 * PI / 3.0;
+        [rc * th.cos(), rc * th.sin()]
+    };
+    let t30 = (PI / 6.0).tan();
+    let par: Vec<f64> = (0..=2 * m)
+        .map(|p| {
+            let psi = -PI / 6.0 + p as f64 * (PI / 3.0) / (2 * m) as f64;
+            0.5 * (1.0 + psi.tan() / t30)
+        })
+        .collect();
+    for k in 0..3 {
+        let (e1, e2) = (v(2 * k), v(2 * k + 2));
+        for ex in 0..m {
+            for ey in 0..m {
+                let mut nodes = [0usize; 9];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let (s, t) = (par[2 * ex + i], par[2 * ey + j]);
+                        nodes[3 * i + j] = ns.id([s * e1[0] + t * e2[0], s * e1[1] + t * e2[1]]);
+                    }
+                }
+                // (s, t) with e1 → e2 counter-clockwise keeps det J > 0.
+                out.push(Element { nodes, material: mat });
+            }
+        }
+    }
 }

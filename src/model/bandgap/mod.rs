@@ -10,19 +10,23 @@
 //! * [`path`]: k-points and gap extraction.
 //! * [`lumped`]: the lumped local-resonance estimate used as a check.
 //!
-//! Scope and limits: a square lattice only (a triangular lattice needs a hexagonal O-grid and is
-//! not implemented); k_z = 0 (infinitely long piles; real rows are 24 m long in a layered
+//! * [`material`]: materials given as (E, ν, ρ) and/or (Vs, Vp, ρ), the reading, the checks.
+//!
+//! Lattices: square (Γ–X–M–Γ) and triangular (hexagonal Wigner–Seitz cell, Γ–M–K–Γ).
+//! Scope and limits: k_z = 0 (infinitely long piles; real rows are 24 m long in a layered
 //! half-space, so the 2D gap is a design indicator, not an attenuation).
 
 pub mod cell;
 pub mod element;
 pub mod from_config;
 pub mod lumped;
+pub mod material;
 pub mod mesh;
 pub mod path;
 pub mod solve;
 
-pub use cell::{Elastic, Fill, Ring, UnitCell};
+pub use cell::{Elastic, Fill, Lattice, Ring, UnitCell};
+pub use material::{MaterialSpec, MaterialWarning};
 pub use mesh::{Mesh, MeshOptions};
 pub use path::{Gap, KPoint};
 pub use solve::{BlochSystem, Polarisation};
@@ -96,10 +100,10 @@ pub struct BandStructure {
 pub fn bands(mesh: &Mesh, pol: Polarisation, opts: &BandOptions) -> Result<Bands, BandgapError> {
     let sys = BlochSystem::new(mesh, pol)?;
     let a = mesh.lattice_constant_m;
-    let path = path::gamma_x_m_gamma(a, opts.n_path);
+    let path = path::lattice_path(mesh.lattice, a, opts.n_path);
     let n_path = path.len();
     let mut k_points = path;
-    k_points.extend(path::ibz_scan(a, opts.n_scan));
+    k_points.extend(path::lattice_scan(mesh.lattice, a, opts.n_scan));
     let freqs: Result<Vec<Vec<f64>>, BandgapError> =
         k_points.par_iter().map(|kp| sys.frequencies(kp.k, opts.n_bands)).collect();
     let frequencies_hz = freqs?;

@@ -1,7 +1,8 @@
 //! Wavevectors and band gaps: the Γ–X–M–Γ path of the square lattice's irreducible Brillouin
-//! zone, a coarse scan of the whole irreducible triangle (to catch extrema off the path), and
+//! zone (Γ–M–K–Γ for the triangular lattice), a coarse scan of the whole irreducible triangle (to catch extrema off the path), and
 //! the extraction of gaps from band extrema over all sampled k.
 
+use super::cell::Lattice;
 use std::f64::consts::PI;
 
 /// One sampled wavevector.
@@ -19,27 +20,80 @@ pub struct KPoint {
 /// closing Γ), spaced in proportion to segment length.
 pub fn gamma_x_m_gamma(a: f64, n: usize) -> Vec<KPoint> {
     let p = PI / a;
-    let corners: [([f64; 2], &'static str); 4] =
-        [([0.0, 0.0], "Γ"), ([p, 0.0], "X"), ([p, p], "M"), ([0.0, 0.0], "Γ")];
-    let lens = [p, p, p * 2f64.sqrt()];
-    let total: f64 = lens.iter().sum();
-    let n = n.max(4);
+    polyline(&[([0.0, 0.0], "Γ"), ([p, 0.0], "X"), ([p, p], "M"), ([0.0, 0.0], "Γ")], n)
+}
+
+/// The triangular lattice's path Γ–M–K–Γ (a₁ = (a, 0), a₂ = (a/2, a√3/2)): M = (π/a, π/(√3a))
+/// at |M| = 2π/(√3a), K = (4π/(3a), 0).
+pub fn gamma_m_k_gamma(a: f64, n: usize) -> Vec<KPoint> {
+    let m = [PI / a, PI / (3f64.sqrt() * a)];
+    let k = [4.0 * PI / (3.0 * a), 0.0];
+    polyline(&[([0.0, 0.0], "Γ"), (m, "M"), (k, "K"), ([0.0, 0.0], "Γ")], n)
+}
+
+/// The path of `lattice`.
+pub fn lattice_path(lattice: Lattice, a: f64, n: usize) -> Vec<KPoint> {
+    match lattice {
+        Lattice::Square => gamma_x_m_gamma(a, n),
+        Lattice::Triangular => gamma_m_k_gamma(a, n),
+    }
+}
+
+/// The interior scan of `lattice`'s irreducible zone.
+pub fn lattice_scan(lattice: Lattice, a: f64, n: usize) -> Vec<KPoint> {
+    match lattice {
+        Lattice::Square => ibz_scan(a, n),
+        Lattice::Triangular => {
+            let m = [PI / a, PI / (3f64.sqrt() * a)];
+            let k = [4.0 * PI / (3.0 * a), 0.0];
+            triangle_scan([0.0, 0.0], m, k, n)
+        }
+    }
+}
+
+/// About `n` points along the closed polyline of labelled corners.
+fn polyline(corners: &[([f64; 2], &'static str)], n: usize) -> Vec<KPoint> {
+    let segs = corners.len() - 1;
+    let len = |i: usize| {
+        let (p, q) = (corners[i].0, corners[i + 1].0);
+        ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt()
+    };
+    let total: f64 = (0..segs).map(len).sum();
+    let n = n.max(segs + 1);
     let mut out = Vec::new();
     let mut s0 = 0.0;
-    for seg in 0..3 {
+    for seg in 0..segs {
         let (k0, k1) = (corners[seg].0, corners[seg + 1].0);
-        let m = ((n - 1) as f64 * lens[seg] / total).round().max(1.0) as usize;
+        let m = ((n - 1) as f64 * len(seg) / total).round().max(1.0) as usize;
         for i in 0..m {
             let t = i as f64 / m as f64;
             out.push(KPoint {
                 k: [k0[0] + t * (k1[0] - k0[0]), k0[1] + t * (k1[1] - k0[1])],
-                path_s: s0 + t * lens[seg],
+                path_s: s0 + t * len(seg),
                 label: (i == 0).then_some(corners[seg].1),
             });
         }
-        s0 += lens[seg];
+        s0 += len(seg);
     }
-    out.push(KPoint { k: [0.0, 0.0], path_s: s0, label: Some("Γ") });
+    let last = corners[segs];
+    out.push(KPoint { k: last.0, path_s: s0, label: Some(last.1) });
+    out
+}
+
+/// Interior points of the triangle (p0, p1, p2) on a barycentric grid of `n` intervals.
+fn triangle_scan(p0: [f64; 2], p1: [f64; 2], p2: [f64; 2], n: usize) -> Vec<KPoint> {
+    let mut out = Vec::new();
+    for i in 1..n {
+        for j in 1..n.saturating_sub(i) {
+            let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+            let w = 1.0 - u - v;
+            out.push(KPoint {
+                k: [w * p0[0] + u * p1[0] + v * p2[0], w * p0[1] + u * p1[1] + v * p2[1]],
+                path_s: f64::NAN,
+                label: None,
+            });
+        }
+    }
     out
 }
 

@@ -1,5 +1,5 @@
 //! The Bloch–Floquet eigenproblem of a meshed cell: element matrices computed once, master–slave
-//! reduction u_slave = u_master·e^{i k·(s_x a, s_y a)} applied during assembly (so
+//! reduction u_slave = u_master·e^{i k·s} (s the lattice shift) applied during assembly (so
 //! K_red = TᴴKT and M_red = TᴴMT are Hermitian by construction), and a dense Hermitian
 //! generalized eigen-solve per wavevector: Cholesky M = LLᴴ, A = L⁻¹KL⁻ᴴ, eigenvalues of A
 //! (faer, no eigenvectors). Frequencies f = √max(λ, 0)/2π, ascending.
@@ -44,7 +44,6 @@ impl Polarisation {
 #[derive(Debug, Clone)]
 pub struct BlochSystem {
     pol: Polarisation,
-    a: f64,
     /// Per element: the reduced index of each local dof's master, its lattice shift, and the
     /// element matrices (row-major, real).
     elems: Vec<ElementData>,
@@ -54,7 +53,7 @@ pub struct BlochSystem {
 #[derive(Debug, Clone)]
 struct ElementData {
     red: Vec<usize>,
-    shift: Vec<(u8, u8)>,
+    shift: Vec<[f64; 2]>,
     k: Vec<f64>,
     m: Vec<f64>,
 }
@@ -66,7 +65,7 @@ impl BlochSystem {
         // Reduced numbering over master nodes, in node order (deterministic).
         let mut red_node = vec![usize::MAX; mesh.nodes.len()];
         let mut n_master = 0;
-        for (i, &(m, _, _)) in map.iter().enumerate() {
+        for (i, &(m, _)) in map.iter().enumerate() {
             if m == i {
                 red_node[i] = n_master;
                 n_master += 1;
@@ -94,15 +93,15 @@ impl BlochSystem {
             let mut red = Vec::with_capacity(9 * dpn);
             let mut shift = Vec::with_capacity(9 * dpn);
             for &n in &e.nodes {
-                let (master, sx, sy) = map[n];
+                let (master, sh) = map[n];
                 for d in 0..dpn {
                     red.push(red_node[master] * dpn + d);
-                    shift.push((sx, sy));
+                    shift.push(sh);
                 }
             }
             elems.push(ElementData { red, shift, k, m });
         }
-        Ok(BlochSystem { pol, a: mesh.lattice_constant_m, elems, n_red: n_master * dpn })
+        Ok(BlochSystem { pol, elems, n_red: n_master * dpn })
     }
 
     /// Reduced degrees of freedom.
@@ -119,8 +118,8 @@ impl BlochSystem {
         let n = self.n_red;
         let mut km = Mat::<C64>::zeros(n, n);
         let mut mm = Mat::<C64>::zeros(n, n);
-        let ph = |s: (u8, u8)| {
-            let arg = (k[0] * f64::from(s.0) + k[1] * f64::from(s.1)) * self.a;
+        let ph = |s: [f64; 2]| {
+            let arg = k[0] * s[0] + k[1] * s[1];
             C64::new(arg.cos(), arg.sin())
         };
         for e in &self.elems {
