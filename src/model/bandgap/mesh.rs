@@ -83,23 +83,26 @@ impl Shape {
 }
 
 /// Deduplicates nodes by position (quantum 1e-9·a), so shared nodes are created once.
-struct NodeSet {
+pub(super) struct NodeSet {
     q: f64,
     map: HashMap<(i64, i64), usize>,
     nodes: Vec<[f64; 2]>,
 }
 
 impl NodeSet {
-    fn new(a: f64) -> Self {
+    pub(super) fn new(a: f64) -> Self {
         NodeSet { q: 1e-9 * a, map: HashMap::new(), nodes: Vec::new() }
     }
-    fn id(&mut self, p: [f64; 2]) -> usize {
+    pub(super) fn id(&mut self, p: [f64; 2]) -> usize {
         let key = ((p[0] / self.q).round() as i64, (p[1] / self.q).round() as i64);
         let n = self.nodes.len();
         *self.map.entry(key).or_insert_with(|| {
             self.nodes.push(p);
             n
         })
+    }
+    pub(super) fn into_nodes(self) -> Vec<[f64; 2]> {
+        self.nodes
     }
 }
 
@@ -337,6 +340,20 @@ impl Mesh {
     pub fn coords(&self, e: &Element) -> [[f64; 2]; 9] {
         e.nodes.map(|n| self.nodes[n])
     }
+}
+
+/// Reduced numbering over the master nodes of a [`Mesh::periodic_map`], in node order
+/// (deterministic): the reduced index of every master (`usize::MAX` for slaves) and the count.
+pub fn reduced_numbering(map: &[(usize, [f64; 2])]) -> (Vec<usize>, usize) {
+    let mut red_node = vec![usize::MAX; map.len()];
+    let mut n_master = 0;
+    for (i, &(m, _)) in map.iter().enumerate() {
+        if m == i {
+            red_node[i] = n_master;
+            n_master += 1;
+        }
+    }
+    (red_node, n_master)
 }
 
 fn unreachable_void() -> Result<Elastic, BandgapError> {

@@ -10,12 +10,14 @@
 //! * [`path`]: k-points and gap extraction.
 //! * [`lumped`]: the lumped local-resonance estimate used as a check.
 //!
+//! * [`barrier`]: transmission through N finite rows (supercell, PML, insertion loss).
 //! * [`material`]: materials given as (E, ν, ρ) and/or (Vs, Vp, ρ), the reading, the checks.
 //!
 //! Lattices: square (Γ–X–M–Γ) and triangular (hexagonal Wigner–Seitz cell, Γ–M–K–Γ).
 //! Scope and limits: k_z = 0 (infinitely long piles; real rows are 24 m long in a layered
 //! half-space, so the 2D gap is a design indicator, not an attenuation).
 
+pub mod barrier;
 pub mod cell;
 pub mod element;
 pub mod from_config;

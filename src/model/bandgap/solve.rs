@@ -62,15 +62,7 @@ impl BlochSystem {
     /// Builds the element matrices and the dof map.
     pub fn new(mesh: &Mesh, pol: Polarisation) -> Result<BlochSystem, BandgapError> {
         let map = mesh.periodic_map()?;
-        // Reduced numbering over master nodes, in node order (deterministic).
-        let mut red_node = vec![usize::MAX; mesh.nodes.len()];
-        let mut n_master = 0;
-        for (i, &(m, _)) in map.iter().enumerate() {
-            if m == i {
-                red_node[i] = n_master;
-                n_master += 1;
-            }
-        }
+        let (red_node, n_master) = super::mesh::reduced_numbering(&map);
         let dpn = pol.dofs_per_node();
         let mut elems = Vec::with_capacity(mesh.elements.len());
         for (ie, e) in mesh.elements.iter().enumerate() {
