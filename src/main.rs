@@ -167,6 +167,22 @@ enum Command {
         /// when there are two).
         #[arg(long)]
         svg: Option<PathBuf>,
+        /// Also the insertion loss of this many finite rows (2D supercell with PML);
+        /// adds `insertion_loss[]` to the JSON and an `-<pile>-il` SVG.
+        #[arg(long)]
+        rows: Option<usize>,
+        /// Frequency range of the insertion loss, Hz.
+        #[arg(long, default_value = "2-20")]
+        il_hz: String,
+        /// Frequency step of the insertion loss, Hz.
+        #[arg(long, default_value_t = 0.1)]
+        il_step: f64,
+        /// Angle of incidence from the row normal, degrees (out-of-plane only).
+        #[arg(long, default_value_t = 0.0)]
+        incidence_deg: f64,
+        /// Hysteretic loss factor η of every material in the insertion-loss model.
+        #[arg(long, default_value_t = 0.0)]
+        loss_factor: f64,
     },
 }
 
@@ -509,8 +525,16 @@ fn run(cli: Cli) -> Result<()> {
             radial_size,
             json,
             svg,
+            rows,
+            il_hz,
+            il_step,
+            incidence_deg,
+            loss_factor,
         } => {
-            use metrovib::app::bandgap::{run, BandgapRun, CellSource};
+            use metrovib::app::bandgap::{
+                frequency_grid, parse_hz_range, run, BandgapRun, BarrierRun, CellSource,
+            };
+            use metrovib::model::bandgap::barrier::BarrierOptions;
             use metrovib::model::bandgap::from_config::PileKind;
             use metrovib::model::bandgap::{BandOptions, MeshOptions, Polarisation};
             let source = match cell {
@@ -539,7 +563,23 @@ fn run(cli: Cli) -> Result<()> {
                 n_bands: bands,
                 ..BandOptions::default()
             };
-            let out = run(&BandgapRun { source, polarisations, reading, options })?;
+            let barrier = match rows {
+                Some(rows) => {
+                    let (lo, hi) = parse_hz_range(&il_hz)?;
+                    Some(BarrierRun {
+                        rows,
+                        frequencies_hz: frequency_grid(lo, hi, il_step)?,
+                        options: BarrierOptions {
+                            mesh: options.mesh,
+                            incidence_deg,
+                            loss_factor,
+                            ..BarrierOptions::default()
+                        },
+                    })
+                }
+                None => None,
+            };
+            let out = run(&BandgapRun { source, polarisations, reading, options, barrier })?;
             stdout_write(&out.summary)?;
             if let Some(p) = json {
                 write_file(&p, &serde_json::to_string_pretty(&out.json)?)?;

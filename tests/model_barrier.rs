@@ -107,3 +107,44 @@ fn paper_cell_attenuates_inside_its_band_gap_more_with_more_rows() {
     );
     assert!(il_pk > 10.0, "8-row IL peak only {il_pk} dB");
 }
+
+#[test]
+fn cli_bandgap_rows_adds_the_insertion_loss() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let json = dir.path().join("b.json");
+    let svg = dir.path().join("b.svg");
+    let (j, s) = (json.to_str().expect("utf8"), svg.to_str().expect("utf8"));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_metrovib"))
+        .args(["bandgap", "--pile", "local-resonance", "--polarisation", "out-of-plane"])
+        .args(["--k-points", "10", "--bands", "4", "--rows", "3", "--il-hz", "6-10"])
+        .args(["--il-step", "0.25", "--json", j, "--svg", s])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("3 rows, out-of-plane (SH)"), "{stdout}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parse");
+    let il = &doc["insertion_loss"][0];
+    assert_eq!(il["rows"], 3);
+    assert_eq!(il["frequency_hz"].as_array().expect("f").len(), 17);
+    let gap = &doc["gaps"][0];
+    let (lo, hi) = (gap["lower_hz"].as_f64().expect("lo"), gap["upper_hz"].as_f64().expect("hi"));
+    // The IL maximum of the 3-row barrier lies inside the computed Bloch gap.
+    let f = il["frequency_hz"].as_array().expect("f");
+    let v = il["insertion_loss_db"].as_array().expect("il");
+    let (i_pk, _) = v.iter().enumerate().fold((0, f64::NEG_INFINITY), |m, (i, x)| {
+        let x = x.as_f64().expect("num");
+        if x > m.1 {
+            (i, x)
+        } else {
+            m
+        }
+    });
+    let f_pk = f[i_pk].as_f64().expect("f");
+    assert!(f_pk > lo && f_pk < hi, "IL peak {f_pk} Hz outside {lo}–{hi}");
+    let il_svg = dir.path().join("b-local-resonance-il.svg");
+    let text = std::fs::read_to_string(&il_svg).expect("il svg");
+    assert!(text.contains("<svg") && text.contains("insertion loss"));
+}

@@ -1,16 +1,18 @@
 //! `metrovib bandgap`: the band structure of the site's pile lattice (or of a unit cell given
 //! in a TOML file), both polarisations, as a `metrovib.bandgap/1` JSON document and a band
-//! diagram SVG, plus the paper's pile-length rule with its numbers. App wiring (anyhow).
+//! diagram SVG, plus the paper's pile-length rule with its numbers; with `--rows N` also the
+//! insertion-loss spectrum of N finite rows (`insertion_loss[]`, an IL SVG). App wiring (anyhow).
 
 use crate::config::piles::MaterialReading;
 use crate::config::Site;
+use crate::model::bandgap::barrier::{barrier_transmission, BarrierOptions, Incident};
 use crate::model::bandgap::from_config::{matrix_layer, site_cell, site_material_checks, PileKind};
 use crate::model::bandgap::lumped::lumped_gap;
 use crate::model::bandgap::material::{MaterialSpec, CONSISTENCY_TOLERANCE};
 use crate::model::bandgap::{
     self, BandOptions, BandStructure, Bands, Fill, Lattice, Polarisation, Ring, UnitCell,
 };
-use crate::report::bandplot::{band_diagram_svg, BandFamily};
+use crate::report::bandplot::{band_diagram_svg, insertion_loss_svg, BandFamily, IlSeries};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -31,6 +33,94 @@ pub struct BandgapRun {
     pub polarisations: Vec<Polarisation>,
     pub reading: Option<MaterialReading>,
     pub options: BandOptions,
+    /// Finite-row transmission: the number of rows and the frequencies (Hz), or none.
+    pub barrier: Option<BarrierRun>,
+}
+
+/// The finite-row insertion-loss part of a run.
+#[derive(Debug, Clone)]
+pub struct BarrierRun {
+    pub rows: usize,
+    pub frequencies_hz: Vec<f64>,
+    pub options: BarrierOptions,
+}
+
+/// A frequency range `LO-HI` in Hz (e.g. `7-9`, `2.5-30`).
+pub fn parse_hz_range(text: &str) -> Result<(f64, f64)> {
+    let (lo, hi) = text
+        .split_once('-')
+        .with_context(|| format!("frequency range {text:?}: expected LO-HI in Hz, e.g. 7-9"))?;
+    let p = |v: &str| -> Result<f64> {
+        v.trim()
+            .parse::<f64>()
+            .with_context(|| format!("frequency range {text:?}: {v:?} is not a number"))
+    };
+    let (lo, hi) = (p(lo)?, p(hi)?);
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        bail!("frequency range {text:?}: need 0 < LO < HI");
+    }
+    Ok((lo, hi))
+}
+
+/// Frequencies lo, lo + step, … ≤ hi (Hz).
+pub fn frequency_grid(lo: f64, hi: f64, step: f64) -> Result<Vec<f64>> {
+    if !(lo > 0.0 && hi > lo && step > 0.0 && (hi - lo) / step < 1e5) {
+        bail!("frequency range {lo}–{hi} Hz with step {step} Hz: need 0 < lo < hi, step > 0");
+    }
+    let n = ((hi - lo) / step + 1e-9).floor() as usize;
+    Ok((0..=n).map(|i| lo + step * i as f64).collect())
+}
+
+#[derive(Debug, Serialize)]
+struct IlOut {
+    wave: &'static str,
+    rows: usize,
+    incidence_deg: f64,
+    loss_factor: f64,
+    frequency_hz: Vec<f64>,
+    insertion_loss_db: Vec<f64>,
+    transmission: Vec<f64>,
+}
+
+/// The insertion-loss spectra of `cell` for the waves of `pols`, and their SVG.
+fn insertion_loss(
+    name: &str,
+    cell: &UnitCell,
+    pols: &[Polarisation],
+    b: &BarrierRun,
+    gaps: &[(f64, f64)],
+) -> Result<(Vec<IlOut>, String)> {
+    let mut out = Vec::new();
+    let mut series = Vec::new();
+    for &p in pols {
+        let waves: &[Incident] = match p {
+            Polarisation::OutOfPlane => &[Incident::Sh],
+            Polarisation::InPlane => &[Incident::P, Incident::Sv],
+        };
+        for &w in waves {
+            let mut o = b.options;
+            if w != Incident::Sh {
+                o.incidence_deg = 0.0;
+            }
+            let pts = barrier_transmission(cell, b.rows, w, &b.frequencies_hz, &o)
+                .with_context(|| format!("{name}: {} rows, {}", b.rows, w.name()))?;
+            series.push(IlSeries {
+                label: w.name().to_string(),
+                points: pts.iter().map(|q| (q.frequency_hz, q.insertion_loss_db)).collect(),
+            });
+            out.push(IlOut {
+                wave: w.name(),
+                rows: b.rows,
+                incidence_deg: o.incidence_deg,
+                loss_factor: o.loss_factor,
+                frequency_hz: pts.iter().map(|q| q.frequency_hz).collect(),
+                insertion_loss_db: pts.iter().map(|q| q.insertion_loss_db).collect(),
+                transmission: pts.iter().map(|q| q.transmission).collect(),
+            });
+        }
+    }
+    let title = format!("Insertion loss, {} rows: {name}", b.rows);
+    Ok((out, insertion_loss_svg(&title, &series, gaps)?))
 }
 
 /// A unit cell described in TOML (the `--cell FILE` format). Every material may be given as
@@ -94,6 +184,8 @@ struct CellOut {
     /// Gaps found only when the zone scan is included (an extremum off Γ–X–M–Γ).
     off_path_extrema: bool,
     lumped_out_of_plane: Option<serde_json::Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    insertion_loss: Option<Vec<IlOut>>,
 }
 
 #[derive(Debug, Serialize)]
@@ -364,6 +456,32 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
         });
         let f_max = if f_first.is_finite() { 3.0 * f_first } else { f_low.max(1.0) };
         svgs.push((name.clone(), diagram(name, &bs, f_max)?));
+        let insertion_loss = match &r.barrier {
+            Some(b) => {
+                let gap_list: Vec<(f64, f64)> = bs
+                    .out_of_plane
+                    .iter()
+                    .flat_map(|o| o.gaps.iter().map(|g| (g.lower_hz, g.upper_hz)))
+                    .collect();
+                let (il, svg) = insertion_loss(name, cell, &r.polarisations, b, &gap_list)?;
+                for s in &il {
+                    let (i, pk) = s.insertion_loss_db.iter().enumerate().fold(
+                        (0, f64::NEG_INFINITY),
+                        |m, (i, v)| if *v > m.1 { (i, *v) } else { m },
+                    );
+                    summary.push_str(&format!(
+                        "  {} rows, {:18} IL max {:6.1} dB at {:.2} Hz\n",
+                        s.rows,
+                        s.wave,
+                        pk,
+                        s.frequency_hz.get(i).copied().unwrap_or(f64::NAN)
+                    ));
+                }
+                svgs.push((format!("{name}-il"), svg));
+                Some(il)
+            }
+            None => None,
+        };
         out_cells.push(CellOut {
             name: name.clone(),
             lattice_constant_m: cell.lattice_constant_m,
@@ -388,6 +506,7 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
             complete_gaps: complete,
             off_path_extrema: off_path,
             lumped_out_of_plane: lumped,
+            insertion_loss,
         });
     }
     if let Some(n) = length_rule.get("required_length_m").and_then(serde_json::Value::as_f64) {
@@ -412,6 +531,15 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
             })
         })
         .collect();
+    let all_il: Vec<serde_json::Value> = out_cells
+        .iter()
+        .flat_map(|c| {
+            c.insertion_loss.iter().flatten().map(move |s| {
+                serde_json::json!({"cell": c.name, "wave": s.wave, "rows": s.rows,
+                                   "frequency_hz": s.frequency_hz, "insertion_loss_db": s.insertion_loss_db})
+            })
+        })
+        .collect();
     let first_bands = out_cells.first().map(|c| serde_json::to_value(&c.bands)).transpose()?;
     let json = serde_json::json!({
         "schema": "metrovib.bandgap/1",
@@ -422,6 +550,7 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
         "gaps": all_gaps,
         "cells": out_cells,
         "pile_length": length_rule,
+        "insertion_loss": all_il,
         "warnings": warnings,
     });
     Ok(BandgapOutput { json, svgs, summary })

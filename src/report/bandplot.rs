@@ -1,8 +1,31 @@
 //! The band-diagram SVG (as the paper's Figs. 12 and 16): band frequencies along Γ–X–M–Γ, one
 //! colour per polarisation, gaps shaded, the symmetry points marked. Plain numbers in, an SVG
-//! string out (plotters), so it depends on nothing of the model.
+//! string out (plotters), so it depends on nothing of the model. Also the insertion-loss
+//! spectrum of a finite-row barrier against frequency, with the band gaps shaded.
 
 use plotters::prelude::*;
+
+const COLOURS: [RGBColor; 3] = [RGBColor(20, 60, 200), RGBColor(210, 40, 30), RGBColor(0, 140, 0)];
+
+/// Draws the legend at `pos` and writes the drawing out.
+fn finish<'a>(
+    chart: &mut ChartContext<
+        'a,
+        SVGBackend<'a>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    root: &DrawingArea<SVGBackend<'a>, plotters::coord::Shift>,
+    pos: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .position(pos)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
 
 /// One polarisation's bands: `bands[n]` is a polyline of (path coordinate, Hz) points.
 #[derive(Debug, Clone)]
@@ -45,7 +68,7 @@ pub fn band_diagram_svg(
             .x_labels(0)
             .draw()
             .map_err(|e| perr(&e))?;
-        let colours = [RGBColor(20, 60, 200), RGBColor(210, 40, 30), RGBColor(0, 140, 0)];
+        let colours = COLOURS;
         for (i, fam) in families.iter().enumerate() {
             let c = colours[i % colours.len()];
             for &(lo, hi) in &fam.gaps {
@@ -92,14 +115,76 @@ pub fn band_diagram_svg(
                 }
             }
         }
+        finish(&mut chart, &root, SeriesLabelPosition::UpperLeft).map_err(|e| perr(&e))?;
+    }
+    Ok(svg)
+}
+
+/// One insertion-loss spectrum: a label and (Hz, dB) points.
+#[derive(Debug, Clone)]
+pub struct IlSeries {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The insertion-loss plot of a finite-row barrier: IL (dB) against frequency, one line per
+/// wave, with the Bloch band gaps `gaps` [lower, upper] Hz shaded for comparison.
+pub fn insertion_loss_svg(
+    title: &str,
+    series: &[IlSeries],
+    gaps: &[(f64, f64)],
+) -> Result<String, super::plot::PlotError> {
+    let perr = |e: &dyn std::fmt::Display| super::plot::PlotError {
+        title: title.to_string(),
+        message: e.to_string(),
+    };
+    let pts = || series.iter().flat_map(|s| s.points.iter()).filter(|p| p.1.is_finite());
+    let f_lo = pts().map(|p| p.0).fold(f64::INFINITY, f64::min);
+    let f_hi = pts().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+    let (f_lo, f_hi) = if f_hi > f_lo { (f_lo, f_hi) } else { (0.0, 1.0) };
+    // Clip the display at 60 dB: lossless resonances reach far beyond and flatten the rest.
+    let il_max = pts().map(|p| p.1).fold(1.0, f64::max).min(60.0) * 1.05;
+    let il_min = pts().map(|p| p.1).fold(0.0, f64::min).max(-20.0);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (620, 400)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| perr(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 17))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(f_lo..f_hi, il_min..il_max)
+            .map_err(|e| perr(&e))?;
         chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
+            .configure_mesh()
+            .x_desc("frequency (Hz)")
+            .y_desc("insertion loss (dB)")
             .draw()
             .map_err(|e| perr(&e))?;
-        root.present().map_err(|e| perr(&e))?;
+        for &(lo, hi) in gaps {
+            if hi > f_lo && lo < f_hi {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(lo.max(f_lo), il_min), (hi.min(f_hi), il_max)],
+                        RGBColor(20, 60, 200).mix(0.12).filled(),
+                    )))
+                    .map_err(|e| perr(&e))?;
+            }
+        }
+        let colours = COLOURS;
+        for (i, s) in series.iter().enumerate() {
+            let c = colours[i % colours.len()];
+            let line = s.points.iter().map(|&(f, v)| (f, v.clamp(il_min, il_max)));
+            chart
+                .draw_series(LineSeries::new(line, c.stroke_width(2)))
+                .map_err(|e| perr(&e))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                });
+        }
+        finish(&mut chart, &root, SeriesLabelPosition::UpperRight).map_err(|e| perr(&e))?;
     }
     Ok(svg)
 }
