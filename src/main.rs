@@ -96,6 +96,9 @@ enum Command {
     /// Predict with the physics model of the reference paper.
     #[command(subcommand)]
     Predict(PredictCommand),
+    /// Design search (row piles).
+    #[command(subcommand)]
+    Design(DesignCommand),
     /// List the criteria catalogue (ids usable in site.toml).
     #[command(after_help = "Example:\n  metrovib criteria")]
     Criteria,
@@ -244,6 +247,58 @@ enum ImportCommand {
         /// Chunk compression: zstd, lz4 or none.
         #[arg(long, default_value = "zstd")]
         compression: String,
+    },
+}
+
+#[derive(Subcommand)]
+enum DesignCommand {
+    /// Local-resonance row piles whose out-of-plane band gap covers a target band (default:
+    /// the FST natural frequency from the track model ± a margin): lumped prune, FE confirm,
+    /// ranked by coverage then a cost proxy, with the paper's pile-length rule.
+    #[command(
+        after_help = "Examples:\n  metrovib design piles --site calibration/tianjin-line3 --target-hz 7-9\n  \
+                            metrovib design piles --fst sfst --margin 0.1 --json out/design.json"
+    )]
+    Piles {
+        #[arg(long, default_value = DEFAULT_SITE)]
+        site: PathBuf,
+        /// Target band LO-HI, Hz (default: the --fst natural frequency ± --margin).
+        #[arg(long)]
+        target_hz: Option<String>,
+        /// FST variant for the default target.
+        #[arg(long, default_value = "sfst")]
+        fst: String,
+        /// Relative margin around the natural frequency.
+        #[arg(long, default_value_t = 0.1)]
+        margin: f64,
+        /// Lattice constant range MIN,MAX,STEP (m).
+        #[arg(long, default_value = "1.0,2.5,0.25")]
+        spacing: String,
+        /// Pile (sleeve outer) diameter range MIN,MAX,STEP (m).
+        #[arg(long, default_value = "0.6,1.4,0.1")]
+        diameter: String,
+        /// Sleeve thickness range MIN,MAX,STEP (m); MIN is the manufacturable minimum.
+        #[arg(long, default_value = "0.05,0.25,0.025")]
+        sleeve: String,
+        /// Soil clearance: r2 ≤ a/2 − clearance (m).
+        #[arg(long, default_value_t = 0.2)]
+        clearance: f64,
+        /// Rows (cost proxy); default: the site's.
+        #[arg(long)]
+        rows: Option<usize>,
+        #[arg(long, value_enum)]
+        reading: Option<ReadingArg>,
+        /// Candidates printed.
+        #[arg(long, default_value_t = 10)]
+        top: usize,
+        /// Minimum fraction of the target covered by the FE gap.
+        #[arg(long, default_value_t = 0.8)]
+        min_coverage: f64,
+        /// Design points confirmed by the FE solve.
+        #[arg(long, default_value_t = 40)]
+        fe_candidates: usize,
+        #[arg(long)]
+        json: Option<PathBuf>,
     },
 }
 
@@ -602,6 +657,58 @@ fn run(cli: Cli) -> Result<()> {
                     };
                     write_file(&path, text)?;
                 }
+            }
+        }
+        Command::Design(DesignCommand::Piles {
+            site,
+            target_hz,
+            fst,
+            margin,
+            spacing,
+            diameter,
+            sleeve,
+            clearance,
+            rows,
+            reading,
+            top,
+            min_coverage,
+            fe_candidates,
+            json,
+        }) => {
+            use metrovib::app::bandgap::parse_hz_range;
+            use metrovib::app::design::{run, DesignRun};
+            let triple = |s: &str, what: &str| -> Result<(f64, f64, f64)> {
+                let v: Vec<f64> = s
+                    .split(',')
+                    .map(|x| x.trim().parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|e| anyhow::anyhow!("--{what} {s:?}: {e}"))?;
+                match v.as_slice() {
+                    [a, b, c] => Ok((*a, *b, *c)),
+                    _ => anyhow::bail!("--{what} {s:?}: expected MIN,MAX,STEP"),
+                }
+            };
+            let out = run(&DesignRun {
+                site,
+                target_hz: target_hz.as_deref().map(parse_hz_range).transpose()?,
+                fst,
+                margin,
+                spacing_m: triple(&spacing, "spacing")?,
+                diameter_m: triple(&diameter, "diameter")?,
+                sleeve_m: triple(&sleeve, "sleeve")?,
+                clearance_m: clearance,
+                rows,
+                reading: reading.map(|r| match r {
+                    ReadingArg::ENu => metrovib::config::piles::MaterialReading::ENu,
+                    ReadingArg::Velocities => metrovib::config::piles::MaterialReading::Velocities,
+                }),
+                top,
+                min_coverage,
+                fe_candidates,
+            })?;
+            stdout_write(&out.summary)?;
+            if let Some(p) = json {
+                write_file(&p, &serde_json::to_string_pretty(&out.json)?)?;
             }
         }
         Command::Criteria => {

@@ -6,6 +6,7 @@
 use crate::config::piles::MaterialReading;
 use crate::config::Site;
 use crate::model::bandgap::barrier::{barrier_transmission, BarrierOptions, Incident};
+use crate::model::bandgap::design::pile_length;
 use crate::model::bandgap::from_config::{matrix_layer, site_cell, site_material_checks, PileKind};
 use crate::model::bandgap::lumped::lumped_gap;
 use crate::model::bandgap::material::{MaterialSpec, CONSISTENCY_TOLERANCE};
@@ -359,16 +360,16 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
                 s.model.soil.layers.first().map(|l| l.material().vs_m_s()).unwrap_or(f64::NAN);
             let [lo, hi] = s.model.piles.target_band_gap_hz;
             let fc = 0.5 * (lo + hi);
-            let rule = 1.6 * vs1 / fc;
-            let invert = s.model.tunnel.invert_depth_m();
-            let needed = rule.max(invert);
+            let pl = pile_length(vs1, fc, s.model.tunnel.invert_depth_m());
+            let needed = pl.required_m;
             length_rule = serde_json::json!({
                 "rule": "longer than 1.6·λ_sv of soil layer 1 at the gap centre, and below the tunnel invert (§4.2)",
                 "layer1_vs_m_s": vs1,
                 "gap_centre_hz": fc,
-                "one_point_six_lambda_m": rule,
-                "tunnel_invert_depth_m": invert,
+                "one_point_six_lambda_m": pl.one_point_six_lambda_m,
+                "tunnel_invert_depth_m": pl.tunnel_invert_depth_m,
                 "required_length_m": needed,
+                "governs": pl.governs,
                 "configured_length_m": s.model.piles.length_m,
                 "satisfied": s.model.piles.length_m >= needed,
                 "matrix_layer": s.model.soil.layers.get(li).map(|l| l.name.clone()),
@@ -511,10 +512,11 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
     }
     if let Some(n) = length_rule.get("required_length_m").and_then(serde_json::Value::as_f64) {
         summary.push_str(&format!(
-            "pile length rule: 1.6·λ_sv = {:.1} m, tunnel invert {:.1} m → ≥ {:.1} m; configured {} m\n",
+            "pile length rule: 1.6·λ_sv = {:.1} m, tunnel invert {:.1} m → ≥ {:.1} m ({} governs); configured {} m\n",
             length_rule["one_point_six_lambda_m"].as_f64().unwrap_or(f64::NAN),
             length_rule["tunnel_invert_depth_m"].as_f64().unwrap_or(f64::NAN),
             n,
+            length_rule["governs"].as_str().unwrap_or("?"),
             length_rule["configured_length_m"]
         ));
     }

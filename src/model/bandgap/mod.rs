@@ -11,6 +11,7 @@
 //! * [`lumped`]: the lumped local-resonance estimate used as a check.
 //!
 //! * [`barrier`]: transmission through N finite rows (supercell, PML, insertion loss).
+//! * [`design`]: the design search over (a, r1, r2, sleeve material), lumped prune + FE confirm.
 //! * [`material`]: materials given as (E, ν, ρ) and/or (Vs, Vp, ρ), the reading, the checks.
 //!
 //! Lattices: square (Γ–X–M–Γ) and triangular (hexagonal Wigner–Seitz cell, Γ–M–K–Γ).
@@ -19,6 +20,7 @@
 
 pub mod barrier;
 pub mod cell;
+pub mod design;
 pub mod element;
 pub mod from_config;
 pub mod lumped;
