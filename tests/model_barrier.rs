@@ -148,3 +148,40 @@ fn cli_bandgap_rows_adds_the_insertion_loss() {
     let text = std::fs::read_to_string(&il_svg).expect("il svg");
     assert!(text.contains("<svg") && text.contains("insertion loss"));
 }
+
+#[test]
+fn in_plane_waves_are_stopped_in_the_in_plane_gap() {
+    let cell = paper_cell();
+    let bs = bandgap::band_structure(
+        &cell,
+        &[Polarisation::InPlane],
+        &BandOptions { n_path: 12, n_scan: 0, n_bands: 8, ..BandOptions::default() },
+    )
+    .expect("bands");
+    let gap = bs.in_plane.expect("in-plane").gaps[0];
+    let freqs: Vec<f64> = (0..=36).map(|i| 12.0 + 0.5 * i as f64).collect();
+    for inc in [Incident::P, Incident::Sv] {
+        let pts =
+            barrier_transmission(&cell, 3, inc, &freqs, &BarrierOptions::default()).expect("il");
+        let pk = pts.iter().copied().fold(pts[0], |b, p| {
+            if p.insertion_loss_db > b.insertion_loss_db {
+                p
+            } else {
+                b
+            }
+        });
+        eprintln!(
+            "{}: IL max {:.1} dB at {} Hz, gap {:.2}–{:.2}",
+            inc.name(),
+            pk.insertion_loss_db,
+            pk.frequency_hz,
+            gap.lower_hz,
+            gap.upper_hz
+        );
+        assert!(
+            pk.frequency_hz >= gap.lower_hz && pk.frequency_hz <= gap.upper_hz,
+            "{pk:?} vs {gap:?}"
+        );
+        assert!(pk.insertion_loss_db > 20.0, "{pk:?}");
+    }
+}
