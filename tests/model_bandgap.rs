@@ -482,3 +482,58 @@ fn cli_bandgap_cell_file_errors_name_the_key() {
     assert!(!ok);
     assert!(stderr.contains("cell.toml") && stderr.contains("colour"), "{stderr}");
 }
+
+#[test]
+fn cli_bandgap_cell_file_with_velocities_only_and_a_triangular_lattice() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let cell = dir.path().join("tri.toml");
+    let json = dir.path().join("tri.json");
+    // The matrix given only as (Vs, Vp, ρ) (silty clay), the sleeve only as (E, ν, ρ).
+    std::fs::write(
+        &cell,
+        "lattice_constant_m = 1.5\nlattice = \"triangular\"\n[matrix]\n\
+         shear_wave_velocity_m_s = 289.8\np_wave_velocity_m_s = 961.8\ndensity_kg_m3 = 1880\n\
+         [[rings]]\nouter_radius_m = 0.4\n[rings.material]\nyoungs_modulus_pa = 35e9\n\
+         poisson_ratio = 0.25\ndensity_kg_m3 = 2500\n[[rings]]\nouter_radius_m = 0.5\n\
+         [rings.material]\nyoungs_modulus_pa = 0.3e6\npoisson_ratio = 0.463\ndensity_kg_m3 = 1300\n",
+    )
+    .expect("write");
+    let (c, j) = (cell.to_str().expect("utf8"), json.to_str().expect("utf8"));
+    let args = [
+        "bandgap",
+        "--cell",
+        c,
+        "--polarisation",
+        "out-of-plane",
+        "--k-points",
+        "10",
+        "--bands",
+        "4",
+        "--n-theta",
+        "12",
+        "--json",
+        j,
+    ];
+    let (ok, stdout, stderr) = run_cli(&args);
+    assert!(ok, "{stdout}\n{stderr}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parse");
+    let labels: Vec<String> = doc["bands"]
+        .as_array()
+        .expect("bands")
+        .iter()
+        .filter_map(|b| b["label"].as_str().map(String::from))
+        .collect();
+    assert_eq!(labels, ["Γ", "M", "K", "Γ"]);
+    let m = &doc["cells"][0]["matrix"];
+    assert!(rel(m["vs_m_s"].as_f64().expect("vs"), 289.8) < 1e-9, "{m}");
+    let g = &doc["gaps"][0];
+    assert!(
+        g["lower_hz"].as_f64().expect("lo") > 6.5 && g["upper_hz"].as_f64().expect("hi") > 9.0,
+        "{g}"
+    );
+    // n_theta must suit the hexagon.
+    let bad = ["bandgap", "--cell", c, "--k-points", "6", "--n-theta", "8"];
+    let (ok, _, stderr) = run_cli(&bad);
+    assert!(!ok && stderr.contains("multiple of 6"), "{stderr}");
+}
