@@ -185,3 +185,30 @@ fn in_plane_waves_are_stopped_in_the_in_plane_gap() {
         assert!(pk.insertion_loss_db > 20.0, "{pk:?}");
     }
 }
+
+#[test]
+fn oblique_sh_through_a_layer_matches_the_analytic_transmission() {
+    // SH at 30° from the normal: the Bloch phase e^{i k_y a} carries k_y = k₁ sin θ; inside
+    // the layer k₂ₓ = √(k₂² − k_y²), and the impedances are Zᵢ = μᵢ·kᵢₓ.
+    let soft = Elastic::from_velocities(100.0, 300.0, 1500.0);
+    let d = 0.5;
+    let layers = [(0.5, soil()), (d, soft), (0.5, soil())];
+    let mesh = Mesh::striped(&layers, 2, 0.05).expect("mesh");
+    let opts = BarrierOptions { incidence_deg: 30.0, ..BarrierOptions::default() };
+    let b = Barrier::new(&mesh, soil(), 1, 60.0, &opts).expect("barrier");
+    for f in [10.0, 25.0, 40.0, 60.0] {
+        let w = 2.0 * PI * f;
+        let k1 = w / soil().vs();
+        let ky = k1 * 0.5;
+        let k1x = (k1 * k1 - ky * ky).sqrt();
+        let k2 = w / soft.vs();
+        let k2x = (k2 * k2 - ky * ky).sqrt();
+        let r = soil().mu_pa * k1x / (soft.mu_pa * k2x);
+        let rr = r + 1.0 / r;
+        let want =
+            1.0 / ((k2x * d).cos().powi(2) + 0.25 * rr * rr * (k2x * d).sin().powi(2)).sqrt();
+        let got = b.solve(Incident::Sh, f, &opts).expect("solve").transmission.sqrt();
+        eprintln!("30° SH {f} Hz: |T| FE {got:.5}, analytic {want:.5}");
+        assert!((got - want).abs() < 0.005 * want, "{f} Hz: {got} vs {want}");
+    }
+}
