@@ -95,14 +95,16 @@ pub struct DesignOptions {
 }
 
 impl DesignOptions {
-    /// Coarse defaults: 10 path points, no scan, 4 bands, the default cell mesh.
+    /// Coarse defaults: 10 path points, no scan, 4 bands, a coarse mesh (8 elements around,
+    /// 0.2 m radially: the paper cell's gap edges within 0.05 % of the default mesh's, at
+    /// about a tenth of the cost).
     pub fn new(target_hz: (f64, f64), layer1_vs_m_s: f64, tunnel_invert_depth_m: f64) -> Self {
         DesignOptions {
             target_hz,
             fe_candidates: 24,
             min_coverage: 0.8,
             band: BandOptions {
-                mesh: MeshOptions::default(),
+                mesh: MeshOptions { n_theta: 8, radial_size_m: 0.2 },
                 n_path: 10,
                 n_scan: 0,
                 n_bands: 4,

@@ -5,18 +5,24 @@
 
 use crate::config::piles::MaterialReading;
 use crate::config::Site;
-use crate::model::bandgap::barrier::{barrier_transmission, BarrierOptions, Incident};
 use crate::model::bandgap::design::pile_length;
 use crate::model::bandgap::from_config::{matrix_layer, site_cell, site_material_checks, PileKind};
 use crate::model::bandgap::lumped::lumped_gap;
-use crate::model::bandgap::material::{MaterialSpec, CONSISTENCY_TOLERANCE};
 use crate::model::bandgap::{
-    self, BandOptions, BandStructure, Bands, Fill, Lattice, Polarisation, Ring, UnitCell,
+    self, BandOptions, BandStructure, Bands, Fill, Polarisation, UnitCell,
 };
-use crate::report::bandplot::{band_diagram_svg, insertion_loss_svg, BandFamily, IlSeries};
-use anyhow::{bail, Context, Result};
-use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use crate::report::bandplot::{band_diagram_svg, BandFamily};
+use anyhow::Result;
+use serde::Serialize;
+use std::path::PathBuf;
+
+mod cell_file;
+mod rows;
+
+use cell_file::load_cell_file;
+pub use cell_file::{CellFile, CellFileRing};
+pub use rows::{frequency_grid, parse_hz_range, BarrierRun};
+use rows::{insertion_loss, IlOut};
 
 /// Where the cell comes from.
 #[derive(Debug, Clone)]
@@ -36,121 +42,6 @@ pub struct BandgapRun {
     pub options: BandOptions,
     /// Finite-row transmission: the number of rows and the frequencies (Hz), or none.
     pub barrier: Option<BarrierRun>,
-}
-
-/// The finite-row insertion-loss part of a run.
-#[derive(Debug, Clone)]
-pub struct BarrierRun {
-    pub rows: usize,
-    pub frequencies_hz: Vec<f64>,
-    pub options: BarrierOptions,
-}
-
-/// A frequency range `LO-HI` in Hz (e.g. `7-9`, `2.5-30`).
-pub fn parse_hz_range(text: &str) -> Result<(f64, f64)> {
-    let (lo, hi) = text
-        .split_once('-')
-        .with_context(|| format!("frequency range {text:?}: expected LO-HI in Hz, e.g. 7-9"))?;
-    let p = |v: &str| -> Result<f64> {
-        v.trim()
-            .parse::<f64>()
-            .with_context(|| format!("frequency range {text:?}: {v:?} is not a number"))
-    };
-    let (lo, hi) = (p(lo)?, p(hi)?);
-    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
-        bail!("frequency range {text:?}: need 0 < LO < HI");
-    }
-    Ok((lo, hi))
-}
-
-/// Frequencies lo, lo + step, … ≤ hi (Hz).
-pub fn frequency_grid(lo: f64, hi: f64, step: f64) -> Result<Vec<f64>> {
-    if !(lo > 0.0 && hi > lo && step > 0.0 && (hi - lo) / step < 1e5) {
-        bail!("frequency range {lo}–{hi} Hz with step {step} Hz: need 0 < lo < hi, step > 0");
-    }
-    let n = ((hi - lo) / step + 1e-9).floor() as usize;
-    Ok((0..=n).map(|i| lo + step * i as f64).collect())
-}
-
-#[derive(Debug, Serialize)]
-struct IlOut {
-    wave: &'static str,
-    rows: usize,
-    incidence_deg: f64,
-    loss_factor: f64,
-    frequency_hz: Vec<f64>,
-    insertion_loss_db: Vec<f64>,
-    transmission: Vec<f64>,
-}
-
-/// The insertion-loss spectra of `cell` for the waves of `pols`, and their SVG.
-fn insertion_loss(
-    name: &str,
-    cell: &UnitCell,
-    pols: &[Polarisation],
-    b: &BarrierRun,
-    gaps: &[(f64, f64)],
-) -> Result<(Vec<IlOut>, String)> {
-    let mut out = Vec::new();
-    let mut series = Vec::new();
-    for &p in pols {
-        let waves: &[Incident] = match p {
-            Polarisation::OutOfPlane => &[Incident::Sh],
-            Polarisation::InPlane => &[Incident::P, Incident::Sv],
-        };
-        for &w in waves {
-            let mut o = b.options;
-            if w != Incident::Sh {
-                o.incidence_deg = 0.0;
-            }
-            let pts = barrier_transmission(cell, b.rows, w, &b.frequencies_hz, &o)
-                .with_context(|| format!("{name}: {} rows, {}", b.rows, w.name()))?;
-            series.push(IlSeries {
-                label: w.name().to_string(),
-                points: pts.iter().map(|q| (q.frequency_hz, q.insertion_loss_db)).collect(),
-            });
-            out.push(IlOut {
-                wave: w.name(),
-                rows: b.rows,
-                incidence_deg: o.incidence_deg,
-                loss_factor: o.loss_factor,
-                frequency_hz: pts.iter().map(|q| q.frequency_hz).collect(),
-                insertion_loss_db: pts.iter().map(|q| q.insertion_loss_db).collect(),
-                transmission: pts.iter().map(|q| q.transmission).collect(),
-            });
-        }
-    }
-    let title = format!("Insertion loss, {} rows: {name}", b.rows);
-    Ok((out, insertion_loss_svg(&title, &series, gaps)?))
-}
-
-/// A unit cell described in TOML (the `--cell FILE` format). Every material may be given as
-/// (E, ν, ρ), as (Vs, Vp, ρ) or both ([`MaterialSpec`]).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CellFile {
-    /// Lattice constant a, m.
-    pub lattice_constant_m: f64,
-    /// `square` (default) or `triangular`.
-    #[serde(default)]
-    pub lattice: Option<String>,
-    #[serde(default)]
-    pub material_reading: MaterialReading,
-    /// The matrix (soil).
-    pub matrix: MaterialSpec,
-    /// Rings from the centre out.
-    pub rings: Vec<CellFileRing>,
-}
-
-/// One ring of a [`CellFile`]: `material`, or `void = true` for the innermost ring only.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CellFileRing {
-    pub outer_radius_m: f64,
-    #[serde(default)]
-    pub void: bool,
-    #[serde(default)]
-    pub material: Option<MaterialSpec>,
 }
 
 #[derive(Debug, Serialize)]
@@ -220,69 +111,6 @@ pub struct BandgapOutput {
     pub json: serde_json::Value,
     pub svgs: Vec<(String, String)>,
     pub summary: String,
-}
-
-fn load_cell_file(
-    path: &Path,
-    reading: Option<MaterialReading>,
-) -> Result<(UnitCell, Vec<String>)> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let de = toml::Deserializer::new(&text);
-    let f: CellFile = serde_path_to_error::deserialize(de)
-        .map_err(|e| anyhow::anyhow!("{}: {}: {}", path.display(), e.path(), e.inner()))?;
-    let reading = reading.unwrap_or(f.material_reading);
-    let mut warnings = Vec::new();
-    let mut problems = Vec::new();
-    let tol = CONSISTENCY_TOLERANCE;
-    let mut resolve = |m: &MaterialSpec, key: &str| match m.resolve(reading, key, tol) {
-        Ok(r) => {
-            warnings.extend(r.warnings.iter().map(ToString::to_string));
-            Some(r.elastic)
-        }
-        Err(e) => {
-            problems.push(e.to_string());
-            None
-        }
-    };
-    let matrix = resolve(&f.matrix, "matrix");
-    let mut other = Vec::new();
-    let mut rings = Vec::new();
-    for (i, r) in f.rings.iter().enumerate() {
-        let key = format!("rings[{i}]");
-        let fill = match (&r.material, r.void) {
-            (Some(m), false) => match resolve(m, &format!("{key}.material")) {
-                Some(e) => Fill::Solid(e),
-                None => continue,
-            },
-            (None, true) => Fill::Void,
-            _ => {
-                other.push(format!("{key}: give either a material or void = true"));
-                continue;
-            }
-        };
-        rings.push(Ring {
-            outer_radius_m: r.outer_radius_m,
-            fill,
-            name: if r.void { "void" } else { "ring" },
-        });
-    }
-    let lattice = match f.lattice.as_deref() {
-        None | Some("square") => Lattice::Square,
-        Some("triangular") => Lattice::Triangular,
-        Some(x) => {
-            other.push(format!("lattice: {x:?} is not one of \"square\", \"triangular\""));
-            Lattice::Square
-        }
-    };
-    problems.extend(other);
-    let matrix = match (matrix, problems.is_empty()) {
-        (Some(m), true) => m,
-        _ => bail!("{}: {}", path.display(), problems.join("; ")),
-    };
-    let cell = UnitCell { lattice_constant_m: f.lattice_constant_m, lattice, rings, matrix };
-    cell.validate().with_context(|| path.display().to_string())?;
-    Ok((cell, warnings))
 }
 
 fn gaps_out(b: &Bands) -> Vec<GapOut> {
