@@ -30,10 +30,12 @@ use super::solve::Polarisation;
 use super::{element, BandgapError};
 use crate::model::C64;
 use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
 use rayon::prelude::*;
 use std::f64::consts::PI;
+use std::sync::OnceLock;
 
 /// The incident wave.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -129,6 +131,9 @@ pub struct Barrier {
     source: Vec<(usize, f64)>,
     receiver: Vec<(usize, f64)>,
     pub rows: usize,
+    /// The sparse LU's symbolic analysis per polarisation (out-of-plane, in-plane): the
+    /// pattern depends on neither the frequency nor k_y, so the first solve computes it once.
+    symbolic: [OnceLock<SymbolicLu<usize>>; 2],
 }
 
 fn invalid(key: &str, reason: String) -> BandgapError {
@@ -284,6 +289,7 @@ impl Barrier {
             receiver,
             rows,
             mesh,
+            symbolic: [OnceLock::new(), OnceLock::new()],
         })
     }
 
@@ -384,7 +390,18 @@ impl Barrier {
             let y = self.mesh.nodes[node][1];
             rhs[(dof(node, comp), 0)] += phase(node).conj() * C64::from_polar(wt, ky * y);
         }
-        let lu = a_mat.sp_lu().map_err(|e| eig(format!("sparse LU: {e:?}")))?;
+        let slot = &self.symbolic[usize::from(dpn == 2)];
+        let symb = match slot.get() {
+            Some(sy) => sy.clone(),
+            None => {
+                let sy = SymbolicLu::try_new(a_mat.symbolic())
+                    .map_err(|e| eig(format!("sparse LU analysis: {e:?}")))?;
+                // A concurrent first solve may have stored an equal analysis already.
+                slot.get_or_init(|| sy).clone()
+            }
+        };
+        let lu = Lu::try_new_with_symbolic(symb, a_mat.as_ref())
+            .map_err(|e| eig(format!("sparse LU: {e:?}")))?;
         let u = lu.solve(&rhs);
         let mut u_r = C64::new(0.0, 0.0);
         for &(node, wt) in &self.receiver {
