@@ -1,19 +1,28 @@
 //! `metrovib bandgap`: the band structure of the site's pile lattice (or of a unit cell given
 //! in a TOML file), both polarisations, as a `metrovib.bandgap/1` JSON document and a band
-//! diagram SVG, plus the paper's pile-length rule with its numbers. App wiring (anyhow).
+//! diagram SVG, plus the paper's pile-length rule with its numbers; with `--rows N` also the
+//! insertion-loss spectrum of N finite rows (`insertion_loss[]`, an IL SVG). App wiring (anyhow).
 
-use crate::config::material::Material;
 use crate::config::piles::MaterialReading;
 use crate::config::Site;
-use crate::model::bandgap::from_config::{elastic, matrix_layer, site_cell, PileKind};
+use crate::model::bandgap::design::pile_length;
+use crate::model::bandgap::from_config::{matrix_layer, site_cell, site_material_checks, PileKind};
 use crate::model::bandgap::lumped::lumped_gap;
 use crate::model::bandgap::{
-    self, BandOptions, BandStructure, Bands, Fill, Polarisation, Ring, UnitCell,
+    self, BandOptions, BandStructure, Bands, Fill, Polarisation, UnitCell,
 };
 use crate::report::bandplot::{band_diagram_svg, BandFamily};
-use anyhow::{bail, Context, Result};
-use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use anyhow::Result;
+use serde::Serialize;
+use std::path::PathBuf;
+
+mod cell_file;
+mod rows;
+
+use cell_file::load_cell_file;
+pub use cell_file::{CellFile, CellFileRing};
+pub use rows::{frequency_grid, parse_hz_range, BarrierRun};
+use rows::{insertion_loss, IlOut};
 
 /// Where the cell comes from.
 #[derive(Debug, Clone)]
@@ -31,31 +40,8 @@ pub struct BandgapRun {
     pub polarisations: Vec<Polarisation>,
     pub reading: Option<MaterialReading>,
     pub options: BandOptions,
-}
-
-/// A unit cell described in TOML (the `--cell FILE` format).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CellFile {
-    /// Lattice constant a, m (square lattice).
-    pub lattice_constant_m: f64,
-    #[serde(default)]
-    pub material_reading: MaterialReading,
-    /// The matrix (soil).
-    pub matrix: Material,
-    /// Rings from the centre out.
-    pub rings: Vec<CellFileRing>,
-}
-
-/// One ring of a [`CellFile`]: `material`, or `void = true` for the innermost ring only.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CellFileRing {
-    pub outer_radius_m: f64,
-    #[serde(default)]
-    pub void: bool,
-    #[serde(default)]
-    pub material: Option<Material>,
+    /// Finite-row transmission: the number of rows and the frequencies (Hz), or none.
+    pub barrier: Option<BarrierRun>,
 }
 
 #[derive(Debug, Serialize)]
@@ -90,6 +76,8 @@ struct CellOut {
     /// Gaps found only when the zone scan is included (an extremum off Γ–X–M–Γ).
     off_path_extrema: bool,
     lumped_out_of_plane: Option<serde_json::Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    insertion_loss: Option<Vec<IlOut>>,
 }
 
 #[derive(Debug, Serialize)]
@@ -123,53 +111,6 @@ pub struct BandgapOutput {
     pub json: serde_json::Value,
     pub svgs: Vec<(String, String)>,
     pub summary: String,
-}
-
-fn load_cell_file(path: &Path) -> Result<(UnitCell, Vec<String>)> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let de = toml::Deserializer::new(&text);
-    let f: CellFile = serde_path_to_error::deserialize(de)
-        .map_err(|e| anyhow::anyhow!("{}: {}: {}", path.display(), e.path(), e.inner()))?;
-    let mut warnings = Vec::new();
-    let mut problems = Vec::new();
-    let mut check = |m: &Material, key: &str| {
-        let (p, w) = m.validate(key);
-        problems.extend(p.iter().map(ToString::to_string));
-        warnings.extend(w.iter().map(ToString::to_string));
-    };
-    check(&f.matrix, "matrix");
-    for (i, r) in f.rings.iter().enumerate() {
-        if let Some(m) = &r.material {
-            check(m, &format!("rings[{i}].material"));
-        }
-    }
-    let matrix = elastic(&f.matrix, f.material_reading, "matrix")?;
-    let mut rings = Vec::new();
-    for (i, r) in f.rings.iter().enumerate() {
-        let key = format!("rings[{i}]");
-        let fill = match (&r.material, r.void) {
-            (Some(m), false) => {
-                Fill::Solid(elastic(m, f.material_reading, &format!("{key}.material"))?)
-            }
-            (None, true) => Fill::Void,
-            _ => {
-                problems.push(format!("{key}: give either a material or void = true"));
-                continue;
-            }
-        };
-        rings.push(Ring {
-            outer_radius_m: r.outer_radius_m,
-            fill,
-            name: if r.void { "void" } else { "ring" },
-        });
-    }
-    if !problems.is_empty() {
-        bail!("{}: {}", path.display(), problems.join("; "));
-    }
-    let cell = UnitCell { lattice_constant_m: f.lattice_constant_m, rings, matrix };
-    cell.validate().with_context(|| path.display().to_string())?;
-    Ok((cell, warnings))
 }
 
 fn gaps_out(b: &Bands) -> Vec<GapOut> {
@@ -218,15 +159,24 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
     let mut reading_used = r.reading.unwrap_or_default();
     match &r.source {
         CellSource::File(p) => {
-            let (c, w) = load_cell_file(p)?;
+            let (c, w) = load_cell_file(p, r.reading)?;
             warnings.extend(w);
             cells.push((p.display().to_string(), c));
         }
         CellSource::Site { site, piles } => {
             let s = Site::load(site)?;
             reading_used = r.reading.unwrap_or(s.model.piles.material_reading);
+            // Wave-speed consistency of every soil layer and pile material (the model's check,
+            // naming the reading used); the site's other pile/soil warnings as they are.
+            let checks = site_material_checks(&s.model, reading_used)?;
+            warnings.extend(checks.iter().map(ToString::to_string));
             for w in &s.warnings {
-                if w.path.starts_with("model.piles") || w.path.starts_with("model.soil") {
+                let covered = checks.iter().any(|c| c.key == w.path);
+                let speed = w.path.ends_with("wave_velocity_m_s");
+                if (w.path.starts_with("model.piles") || w.path.starts_with("model.soil"))
+                    && !covered
+                    && !speed
+                {
                     warnings.push(w.to_string());
                 }
             }
@@ -238,16 +188,16 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
                 s.model.soil.layers.first().map(|l| l.material().vs_m_s()).unwrap_or(f64::NAN);
             let [lo, hi] = s.model.piles.target_band_gap_hz;
             let fc = 0.5 * (lo + hi);
-            let rule = 1.6 * vs1 / fc;
-            let invert = s.model.tunnel.invert_depth_m();
-            let needed = rule.max(invert);
+            let pl = pile_length(vs1, fc, s.model.tunnel.invert_depth_m());
+            let needed = pl.required_m;
             length_rule = serde_json::json!({
                 "rule": "longer than 1.6·λ_sv of soil layer 1 at the gap centre, and below the tunnel invert (§4.2)",
                 "layer1_vs_m_s": vs1,
                 "gap_centre_hz": fc,
-                "one_point_six_lambda_m": rule,
-                "tunnel_invert_depth_m": invert,
+                "one_point_six_lambda_m": pl.one_point_six_lambda_m,
+                "tunnel_invert_depth_m": pl.tunnel_invert_depth_m,
                 "required_length_m": needed,
+                "governs": pl.governs,
                 "configured_length_m": s.model.piles.length_m,
                 "satisfied": s.model.piles.length_m >= needed,
                 "matrix_layer": s.model.soil.layers.get(li).map(|l| l.name.clone()),
@@ -335,6 +285,32 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
         });
         let f_max = if f_first.is_finite() { 3.0 * f_first } else { f_low.max(1.0) };
         svgs.push((name.clone(), diagram(name, &bs, f_max)?));
+        let insertion_loss = match &r.barrier {
+            Some(b) => {
+                let gap_list: Vec<(f64, f64)> = bs
+                    .out_of_plane
+                    .iter()
+                    .flat_map(|o| o.gaps.iter().map(|g| (g.lower_hz, g.upper_hz)))
+                    .collect();
+                let (il, svg) = insertion_loss(name, cell, &r.polarisations, b, &gap_list)?;
+                for s in &il {
+                    let (i, pk) = s.insertion_loss_db.iter().enumerate().fold(
+                        (0, f64::NEG_INFINITY),
+                        |m, (i, v)| if *v > m.1 { (i, *v) } else { m },
+                    );
+                    summary.push_str(&format!(
+                        "  {} rows, {:18} IL max {:6.1} dB at {:.2} Hz\n",
+                        s.rows,
+                        s.wave,
+                        pk,
+                        s.frequency_hz.get(i).copied().unwrap_or(f64::NAN)
+                    ));
+                }
+                svgs.push((format!("{name}-il"), svg));
+                Some(il)
+            }
+            None => None,
+        };
         out_cells.push(CellOut {
             name: name.clone(),
             lattice_constant_m: cell.lattice_constant_m,
@@ -359,14 +335,16 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
             complete_gaps: complete,
             off_path_extrema: off_path,
             lumped_out_of_plane: lumped,
+            insertion_loss,
         });
     }
     if let Some(n) = length_rule.get("required_length_m").and_then(serde_json::Value::as_f64) {
         summary.push_str(&format!(
-            "pile length rule: 1.6·λ_sv = {:.1} m, tunnel invert {:.1} m → ≥ {:.1} m; configured {} m\n",
+            "pile length rule: 1.6·λ_sv = {:.1} m, tunnel invert {:.1} m → ≥ {:.1} m ({} governs); configured {} m\n",
             length_rule["one_point_six_lambda_m"].as_f64().unwrap_or(f64::NAN),
             length_rule["tunnel_invert_depth_m"].as_f64().unwrap_or(f64::NAN),
             n,
+            length_rule["governs"].as_str().unwrap_or("?"),
             length_rule["configured_length_m"]
         ));
     }
@@ -383,6 +361,15 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
             })
         })
         .collect();
+    let all_il: Vec<serde_json::Value> = out_cells
+        .iter()
+        .flat_map(|c| {
+            c.insertion_loss.iter().flatten().map(move |s| {
+                serde_json::json!({"cell": c.name, "wave": s.wave, "rows": s.rows,
+                                   "frequency_hz": s.frequency_hz, "insertion_loss_db": s.insertion_loss_db})
+            })
+        })
+        .collect();
     let first_bands = out_cells.first().map(|c| serde_json::to_value(&c.bands)).transpose()?;
     let json = serde_json::json!({
         "schema": "metrovib.bandgap/1",
@@ -393,6 +380,7 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
         "gaps": all_gaps,
         "cells": out_cells,
         "pile_length": length_rule,
+        "insertion_loss": all_il,
         "warnings": warnings,
     });
     Ok(BandgapOutput { json, svgs, summary })
