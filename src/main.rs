@@ -129,6 +129,25 @@ enum Command {
         /// The configuration file.
         file: PathBuf,
     },
+    /// Build the 2.5D ground mesh of the site (soil layers, twin tunnels, invert fill, PML)
+    /// for an f_max, print its node/element/DOF counts and optionally draw it as SVG.
+    #[command(
+        after_help = "Example:\n  metrovib mesh --site calibration/tianjin-line3 --f-max 100 --svg out/mesh.svg"
+    )]
+    Mesh {
+        /// Site directory.
+        #[arg(long, default_value = DEFAULT_SITE)]
+        site: PathBuf,
+        /// Highest frequency the mesh resolves (8 nodes per shear wavelength), Hz.
+        #[arg(long, default_value_t = 100.0)]
+        f_max: f64,
+        /// Force a uniform element size, m (an error if it cannot resolve f_max).
+        #[arg(long)]
+        element_size: Option<f64>,
+        /// Write the mesh drawing here.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
     /// Band structure of the site's pile lattice (or of a unit cell file): both polarisations,
     /// gaps, the pile-length rule, a band-diagram SVG and a `metrovib.bandgap/1` JSON document.
     #[command(after_help = "Examples:\n  metrovib bandgap --site calibration/tianjin-line3\n  \
@@ -496,6 +515,14 @@ fn run(cli: Cli) -> Result<()> {
                 "# {}: valid; effective configuration:\n{effective}",
                 file.display()
             ))?;
+        }
+        Command::Mesh { site, f_max, element_size, svg } => {
+            use metrovib::app::mesh::{run, MeshRun};
+            let out = run(&MeshRun { site, f_max_hz: f_max, element_size_m: element_size })?;
+            stdout_write(&out.summary)?;
+            if let Some(p) = svg {
+                write_file(&p, &out.svg)?;
+            }
         }
         Command::Bandgap {
             site,

@@ -6,6 +6,7 @@ pub mod analyze;
 pub mod bandgap;
 pub mod combine;
 pub mod convert;
+pub mod mesh;
 pub mod predict;
 pub mod read;
 pub mod replay;

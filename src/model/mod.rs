@@ -18,6 +18,7 @@
 //! * `bandgap`: band structure of the periodic row-pile lattice (§4.2–4.3).
 
 pub mod bandgap;
+pub mod ground;
 pub mod irregularity;
 pub mod passage;
 pub mod source_term;

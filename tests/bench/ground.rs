@@ -1,0 +1,114 @@
+//! Benchmark of the 2.5D ground model (issue 5) at the default site (tianjin-line3): mesh +
+//! assembly + symbolic LU at f_max = 100 Hz, one numeric factorisation + solve (4 support
+//! loads, 12 default receivers), and a scaling table over f_max (DOFs, nnz, build and solve
+//! times, peak RSS) with the extrapolated cost of a full 1–100 Hz × k_y transfer grid.
+//! Run: `cargo bench --bench ground`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use metrovib::config::Site;
+use metrovib::model::ground::{default_receivers, Direction, GroundModel, GroundOptions, Load};
+use std::f64::consts::PI;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+fn site() -> Site {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    Site::load(&root.join("calibration/tianjin-line3")).expect("default site")
+}
+
+fn support_loads(m: &GroundModel) -> Vec<Load> {
+    let mut loads = Vec::new();
+    for tube in 0..2 {
+        for off in [-0.7465, 0.7465] {
+            let p = m.support_point(tube, off).expect("support point");
+            loads.push(Load { x_m: p[0], z_m: p[1], direction: Direction::Z });
+        }
+    }
+    loads
+}
+
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM")).map(|l| l.to_string()))
+        .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse::<f64>().ok()))
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+/// One line per f_max: DOFs, nnz, build, one pair (sequential), two pairs on the rayon pool.
+fn scaling_table(site: &Site) {
+    println!(
+        "\nground scaling (default site; one pair = numeric LU + 4-RHS solve, faer sequential):"
+    );
+    println!("f_max_hz  nodes  elements  dofs  nnz  build_s  pair_s  pair_s_2par  peak_rss_mb");
+    let mut fits = Vec::new();
+    for f in [12.5, 25.0, 50.0, 100.0] {
+        let t0 = Instant::now();
+        let m = GroundModel::new(site, &GroundOptions::for_site(site, f)).expect("model");
+        let build = t0.elapsed().as_secs_f64();
+        let loads = support_loads(&m);
+        let rec = default_receivers();
+        let w = 2.0 * PI * f;
+        let t0 = Instant::now();
+        m.solve(w, 0.5 * w / 290.0, &loads, &rec).expect("solve");
+        let one = t0.elapsed().as_secs_f64();
+        let t0 = Instant::now();
+        m.solve_grid(&[(w, 0.2), (w, 0.4)], &loads, &rec).expect("solve_grid");
+        let two = t0.elapsed().as_secs_f64() / 2.0;
+        println!(
+            "{f:>7} {:>6} {:>9} {:>6} {:>9} {build:>7.2} {one:>7.2} {two:>11.2} {:>11.0}",
+            m.mesh.nodes.len(),
+            m.mesh.elements.len(),
+            m.n_dofs(),
+            m.nnz(),
+            peak_rss_mb()
+        );
+        fits.push((f, two));
+    }
+    // Cost of the transfer grid with a mesh per 1/3-octave band (f_max = upper band edge):
+    // 21 bands 1–100 Hz × 3 frequencies, k_y ∈ [0, 1.2·ω/c_R,min] with Δk = 0.03 rad/m
+    // (y-period 2π/Δk ≈ 210 m > a 6-car train), c_R,min ≈ 121 m/s (layer 1).
+    let (f_a, t_a) = fits[fits.len() - 2];
+    let (f_b, t_b) = fits[fits.len() - 1];
+    let p = (t_b / t_a).ln() / (f_b / f_a).ln();
+    let cost = |f: f64| t_b * (f / f_b).powf(p);
+    let mut total = 0.0;
+    let mut pairs = 0usize;
+    for b in 0..21 {
+        let fc = 10f64.powf(b as f64 / 10.0);
+        let f_edge = fc * 2f64.powf(1.0 / 6.0);
+        for j in [-1.0, 0.0, 1.0] {
+            let f = fc * 2f64.powf(j / 9.0);
+            let nk = ((1.2 * 2.0 * PI * f / 121.0) / 0.03).ceil() as usize + 1;
+            pairs += nk;
+            total += nk as f64 * cost(f_edge.max(12.5));
+        }
+    }
+    println!(
+        "solve cost ∝ f_max^{p:.2}; full grid: {pairs} (ω, k_y) pairs, ≈ {:.0} min wall on 2 cores \
+         (meshes per band, both cores busy)",
+        total / 60.0
+    );
+}
+
+fn bench(c: &mut Criterion) {
+    let site = site();
+    scaling_table(&site);
+    let opts = GroundOptions::for_site(&site, 100.0);
+    let mut g = c.benchmark_group("ground");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    g.bench_function("mesh_assembly_symbolic_f100", |b| {
+        b.iter(|| GroundModel::new(&site, &opts).expect("model"))
+    });
+    let m = GroundModel::new(&site, &opts).expect("model");
+    let loads = support_loads(&m);
+    let rec = default_receivers();
+    g.measurement_time(Duration::from_secs(60));
+    g.bench_function("one_pair_factor_solve_f100", |b| {
+        b.iter(|| m.solve(2.0 * PI * 100.0, 1.0, &loads, &rec).expect("solve"))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
