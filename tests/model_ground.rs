@@ -351,3 +351,24 @@ fn bad_input_gets_clear_errors() {
     let e = m.solve(-1.0, 0.0, &[], &[]).unwrap_err();
     assert!(matches!(e, GroundError::BadPair { field: "omega", .. }), "{e}");
 }
+
+#[test]
+fn lu_and_symmetric_lblt_solvers_agree() {
+    let s = site();
+    let mk = |solver| {
+        let opts = GroundOptions { solver, ..GroundOptions::for_site(&s, 12.5) };
+        GroundModel::new(&s, &opts).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (lu, lblt) = (mk(SparseSolver::Lu), mk(SparseSolver::SymmetricLblt));
+    let p = lu.support_point(1, -0.7).expect("support point");
+    let loads: Vec<Load> =
+        Direction::ALL.iter().map(|&d| Load { x_m: p[0], z_m: p[1], direction: d }).collect();
+    let rec = default_receivers();
+    let pairs = [(2.0 * PI * 8.0, 0.0), (2.0 * PI * 12.0, 0.2), (2.0 * PI * 5.0, -0.1)];
+    let a = lu.solve_grid(&pairs, &loads, &rec).expect("lu");
+    let b = lblt.solve_grid(&pairs, &loads, &rec).expect("lblt");
+    for (x, y) in a.iter().zip(&b) {
+        let e = rel_err(&y.u, &x.u);
+        assert!(e < 1e-8, "ω {} k {}: {e}", x.omega, x.k_y);
+    }
+}

@@ -6,7 +6,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use metrovib::config::Site;
-use metrovib::model::ground::{default_receivers, Direction, GroundModel, GroundOptions, Load};
+use metrovib::model::ground::{
+    default_receivers, Direction, GroundModel, GroundOptions, Load, SparseSolver,
+};
 use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -40,11 +42,22 @@ fn scaling_table(site: &Site) {
     println!(
         "\nground scaling (default site; one pair = numeric LU + 4-RHS solve, faer sequential):"
     );
-    println!("f_max_hz  nodes  elements  dofs  nnz  build_s  pair_s  pair_s_2par  peak_rss_mb");
+    println!(
+        "solver  f_max_hz  nodes  elements  dofs  nnz  build_s  pair_s  pair_s_2par  peak_rss_mb"
+    );
     let mut fits = Vec::new();
-    for f in [12.5, 25.0, 50.0, 100.0] {
+    let runs = [
+        (SparseSolver::Lu, 25.0),
+        (SparseSolver::Lu, 50.0),
+        (SparseSolver::SymmetricLblt, 12.5),
+        (SparseSolver::SymmetricLblt, 25.0),
+        (SparseSolver::SymmetricLblt, 50.0),
+        (SparseSolver::SymmetricLblt, 100.0),
+    ];
+    for (solver, f) in runs {
         let t0 = Instant::now();
-        let m = GroundModel::new(site, &GroundOptions::for_site(site, f)).expect("model");
+        let opts = GroundOptions { solver, ..GroundOptions::for_site(site, f) };
+        let m = GroundModel::new(site, &opts).expect("model");
         let build = t0.elapsed().as_secs_f64();
         let loads = support_loads(&m);
         let rec = default_receivers();
@@ -56,39 +69,47 @@ fn scaling_table(site: &Site) {
         m.solve_grid(&[(w, 0.2), (w, 0.4)], &loads, &rec).expect("solve_grid");
         let two = t0.elapsed().as_secs_f64() / 2.0;
         println!(
-            "{f:>7} {:>6} {:>9} {:>6} {:>9} {build:>7.2} {one:>7.2} {two:>11.2} {:>11.0}",
+            "{solver:?} {f:>7} {:>6} {:>9} {:>6} {:>9} {build:>7.2} {one:>7.2} {two:>11.2} {:>11.0}",
             m.mesh.nodes.len(),
             m.mesh.elements.len(),
             m.n_dofs(),
             m.nnz(),
             peak_rss_mb()
         );
-        fits.push((f, two));
+        if solver == SparseSolver::SymmetricLblt {
+            fits.push((f, two));
+        }
     }
-    // Cost of the transfer grid with a mesh per 1/3-octave band (f_max = upper band edge):
-    // 21 bands 1–100 Hz × 3 frequencies, k_y ∈ [0, 1.2·ω/c_R,min] with Δk = 0.03 rad/m
-    // (y-period 2π/Δk ≈ 210 m > a 6-car train), c_R,min ≈ 121 m/s (layer 1).
+    // Cost of the transfer grid with a mesh per 1/3-octave band (f_max = 1.25 × the upper band
+    // edge, the mesh-convergence rule): 21 bands 1–100 Hz × 3 (or 2) frequencies, k_y ∈ [0,
+    // 1.2·ω/c_R,min] with Δk = 0.03 (0.06) rad/m (y-period 2π/Δk ≈ 210 (105) m), c_R,min ≈
+    // 121 m/s (layer 1); per-pair cost from the power law fitted to the two largest meshes.
     let (f_a, t_a) = fits[fits.len() - 2];
     let (f_b, t_b) = fits[fits.len() - 1];
     let p = (t_b / t_a).ln() / (f_b / f_a).ln();
     let cost = |f: f64| t_b * (f / f_b).powf(p);
-    let mut total = 0.0;
-    let mut pairs = 0usize;
-    for b in 0..21 {
-        let fc = 10f64.powf(b as f64 / 10.0);
-        let f_edge = fc * 2f64.powf(1.0 / 6.0);
-        for j in [-1.0, 0.0, 1.0] {
-            let f = fc * 2f64.powf(j / 9.0);
-            let nk = ((1.2 * 2.0 * PI * f / 121.0) / 0.03).ceil() as usize + 1;
-            pairs += nk;
-            total += nk as f64 * cost(f_edge.max(12.5));
+    println!("per-pair cost (2 in parallel) ∝ f_max^{p:.2} between {f_a} and {f_b} Hz");
+    for (label, dk, per_band) in [("full", 0.03, 3usize), ("reduced", 0.06, 2usize)] {
+        let mut total = 0.0;
+        let mut pairs = 0usize;
+        for b in 0..21 {
+            let fc = 10f64.powf(b as f64 / 10.0);
+            let f_mesh = 1.25 * fc * 2f64.powf(1.0 / 6.0);
+            for j in 0..per_band {
+                let f = fc
+                    * 2f64
+                        .powf((j as f64 - (per_band as f64 - 1.0) / 2.0) / (3.0 * per_band as f64));
+                let nk = ((1.2 * 2.0 * PI * f / 121.0) / dk).ceil() as usize + 1;
+                pairs += nk;
+                total += nk as f64 * cost(f_mesh.max(12.5));
+            }
         }
+        println!(
+            "{label} grid (Δk_y = {dk} rad/m, {per_band} ω per band, mesh f_max = 1.25 × band edge): \
+             {pairs} pairs, ≈ {:.0} min wall on 2 cores",
+            total / 60.0
+        );
     }
-    println!(
-        "solve cost ∝ f_max^{p:.2}; full grid: {pairs} (ω, k_y) pairs, ≈ {:.0} min wall on 2 cores \
-         (meshes per band, both cores busy)",
-        total / 60.0
-    );
 }
 
 fn bench(c: &mut Criterion) {

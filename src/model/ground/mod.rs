@@ -25,6 +25,7 @@ pub mod bessel;
 mod builder;
 pub mod element;
 pub mod error;
+pub mod factor;
 pub mod locate;
 pub mod mesh;
 mod ogrid;
@@ -35,6 +36,7 @@ pub mod shape;
 pub mod solve;
 
 pub use error::GroundError;
+pub use factor::SparseSolver;
 pub use mesh::{build_mesh, DomainBox, Element, Mesh};
 pub use options::{BoundaryKind, Damping, GroundOptions, PmlOptions, PmlSpeed};
 pub use section::{Layer, Medium, Section, Tube};

@@ -2,6 +2,7 @@
 //! (PML or Liu viscous-spring), damping model, tunnel-interior geometry, with documented
 //! defaults and range checks.
 
+use super::factor::SparseSolver;
 use super::section::DEFAULT_FILL_DEPTH_M;
 use super::GroundError;
 use crate::config::Site;
@@ -91,6 +92,8 @@ pub struct GroundOptions {
     pub lining_elements: usize,
     /// Use 3:1 transitions under a slow top layer.
     pub transition: bool,
+    /// Sparse direct solver.
+    pub solver: SparseSolver,
 }
 
 impl Default for GroundOptions {
@@ -109,6 +112,7 @@ impl Default for GroundOptions {
             ogrid_margin_m: 1.5,
             lining_elements: 2,
             transition: true,
+            solver: SparseSolver::SymmetricLblt,
         }
     }
 }

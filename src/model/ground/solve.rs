@@ -13,6 +13,7 @@
 //! receiver) and reads the response at the load points.
 
 use super::assembly::Operator;
+use super::factor::Symbolic;
 use super::locate::{locate, Location, PointWeights};
 use super::mesh::{build_mesh, Mesh};
 use super::options::GroundOptions;
@@ -20,10 +21,7 @@ use super::section::Section;
 use super::GroundError;
 use crate::config::Site;
 use crate::model::C64;
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::lu::{factorize_symbolic_lu, NumericLu, SymbolicLu};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Conj, Mat, Par};
+use faer::Mat;
 use rayon::prelude::*;
 
 /// A force direction / displacement component.
@@ -101,8 +99,7 @@ pub struct GroundModel {
     /// The mesh.
     pub mesh: Mesh,
     operator: Operator,
-    pattern: SymbolicSparseColMat<usize>,
-    symbolic: SymbolicLu<usize>,
+    symbolic: Symbolic,
 }
 
 impl GroundModel {
@@ -118,18 +115,10 @@ impl GroundModel {
     ) -> Result<GroundModel, GroundError> {
         let mesh = build_mesh(&section, &options)?;
         let operator = Operator::new(&mesh, &options);
-        let p = &operator.pattern;
-        let pattern =
-            SymbolicSparseColMat::new_checked(p.n, p.n, p.col_ptr.clone(), None, p.row_idx.clone());
-        let symbolic =
-            factorize_symbolic_lu(pattern.as_ref(), Default::default()).map_err(|e| {
-                GroundError::Factorisation {
-                    omega: 0.0,
-                    k_y: 0.0,
-                    detail: format!("symbolic: {e:?}"),
-                }
-            })?;
-        Ok(GroundModel { section, options, mesh, operator, pattern, symbolic })
+        let symbolic = Symbolic::new(&operator.pattern, options.solver).map_err(|e| {
+            GroundError::Factorisation { omega: 0.0, k_y: 0.0, detail: format!("symbolic: {e}") }
+        })?;
+        Ok(GroundModel { section, options, mesh, operator, symbolic })
     }
 
     /// Number of DOFs.
@@ -273,20 +262,6 @@ impl GroundModel {
         }
         let fail = |detail: String| GroundError::Factorisation { omega, k_y, detail };
         let vals = self.operator.values(&self.mesh, &self.options, omega, k_y);
-        let a = SparseColMatRef::<usize, C64>::new(self.pattern.as_ref(), &vals);
-        let mut numeric = NumericLu::<usize, C64>::new();
-        let req = self.symbolic.factorize_numeric_lu_scratch::<C64>(Par::Seq, Default::default());
-        let mut buf = MemBuffer::try_new(req).map_err(|e| fail(format!("scratch: {e:?}")))?;
-        let lu = self
-            .symbolic
-            .factorize_numeric_lu(
-                &mut numeric,
-                a,
-                Par::Seq,
-                MemStack::new(&mut buf),
-                Default::default(),
-            )
-            .map_err(|e| fail(format!("{e:?}")))?;
         let n = self.n_dofs();
         let mut rhs = Mat::<C64>::zeros(n, loads.len());
         for (j, (w, d)) in loads.iter().enumerate() {
@@ -294,9 +269,7 @@ impl GroundModel {
                 rhs[(3 * node + *d as usize, j)] += C64::new(v, 0.0);
             }
         }
-        let req = self.symbolic.solve_in_place_scratch::<C64>(loads.len(), Par::Seq);
-        let mut buf = MemBuffer::try_new(req).map_err(|e| fail(format!("scratch: {e:?}")))?;
-        lu.solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(&mut buf));
+        self.symbolic.solve(&self.operator.pattern, &vals, &mut rhs).map_err(fail)?;
         let nr = receivers.len();
         let mut u = vec![[C64::new(0.0, 0.0); 3]; loads.len() * nr];
         for j in 0..loads.len() {
