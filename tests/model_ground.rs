@@ -372,3 +372,45 @@ fn lu_and_symmetric_lblt_solvers_agree() {
         assert!(e < 1e-8, "ω {} k {}: {e}", x.omega, x.k_y);
     }
 }
+
+#[test]
+fn liu_boundary_and_rayleigh_damping_options_run() {
+    // The Liu viscous-spring box (no PML) on the half-space against the wavenumber-integral
+    // reference: 7.6 % when measured (the PML model of the same mesh density: 3.7 %, mostly
+    // discretisation), so the springs and dashpots reflect a few % of the surface wave.
+    let omega = 2.0 * PI * 20.0;
+    let opts = GroundOptions {
+        f_max_hz: 20.0,
+        nodes_per_wavelength: 12.0,
+        x_min_m: -30.0,
+        x_max_m: 30.0,
+        depth_m: 30.0,
+        boundary: BoundaryKind::LiuViscousSpring {
+            alpha_normal: 1.33,
+            alpha_tangential: 0.67,
+            source: [0.0, 0.0],
+        },
+        ..GroundOptions::default()
+    };
+    let m = GroundModel::from_section(Section::homogeneous(soil()), opts)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(m.mesh.elements.iter().filter(|e| e.pml).count(), 0);
+    let rec = [Receiver { x_m: 8.0, z_m: 0.0 }, Receiver { x_m: 16.0, z_m: 0.0 }];
+    let load = [Load { x_m: 0.0, z_m: 0.0, direction: Direction::Z }];
+    let t = m.solve(omega, 0.0, &load, &rec).expect("liu");
+    let an: Vec<[C64; 3]> = [8.0, 16.0]
+        .iter()
+        .map(|&x| halfspace_surface_25d(&soil(), omega, 0.0, x, 2, 40.0 * omega / 200.0, 400_000))
+        .collect();
+    let e = rel_err(&t.u, &an);
+    println!("Liu boundary, half-space 20 Hz: max error {:.1} % (PML: 3.7 %)", 100.0 * e);
+    assert!(e.is_finite() && e < 0.12, "{e}");
+    // Rayleigh damping: ζ(20 Hz) = α/2ω + βω/2 = 0.0077 < 0.02: less attenuation at 16 m.
+    let ray = GroundOptions {
+        damping: Damping::Rayleigh { alpha_per_s: 0.373, beta_s: 9.454e-5 },
+        ..opts
+    };
+    let m = GroundModel::from_section(Section::homogeneous(soil()), ray).expect("rayleigh");
+    let r = m.solve(omega, 0.0, &load, &rec).expect("rayleigh");
+    assert!(r.get(0, 1)[2].norm() > t.get(0, 1)[2].norm());
+}

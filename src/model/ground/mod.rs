@@ -14,8 +14,10 @@
 //! * `mesh`, `builder`, `ogrid`, `shape`: the body-fitted Q8 mesh.
 //! * `element`, `pml`, `assembly`: 2.5D element matrices, PML stretching, the fixed sparse
 //!   pattern and Z(ω, k_y) values.
-//! * `locate`, `solve`: loads and receivers in the mesh, `GroundModel` (symbolic LU once,
-//!   numeric LU per pair, rayon over pairs, reciprocity).
+//! * `factor`: the sparse direct solvers (symmetric LBLᵀ of the real equivalent of D·Z·D⁻¹ by
+//!   default, complex LU as an option), symbolic once, numeric per pair.
+//! * `locate`, `solve`: loads and receivers in the mesh, `GroundModel` (rayon over pairs,
+//!   reciprocity).
 //! * `analytic`, `bessel`: independent reference solutions for validation (full-space 2.5D
 //!   Green's function, half-space wavenumber integral).
 
