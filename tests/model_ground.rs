@@ -84,18 +84,23 @@ fn fullspace_matches_tadeu_kausel_green_function() {
     }
 }
 
-#[test]
-fn halfspace_surface_matches_wavenumber_integral() {
-    let opts = GroundOptions {
+/// The 20 Hz half-space case: 12 nodes per λ_s at the test frequency (the Rayleigh wave's
+/// numerical dispersion at 8–10 is a few % of phase over two wavelengths: 10 → 5.2 %,
+/// 16 → 1.5 % error), box 60 m × 30 m.
+fn halfspace_opts() -> GroundOptions {
+    GroundOptions {
         f_max_hz: 20.0,
-        // 12 nodes per λ_s at the test frequency: the Rayleigh wave's numerical dispersion
-        // at 8–10 is a few % of phase over two wavelengths (10: 5.2 %, 16: 1.5 % error).
         nodes_per_wavelength: 12.0,
         x_min_m: -30.0,
         x_max_m: 30.0,
         depth_m: 30.0,
         ..GroundOptions::default()
-    };
+    }
+}
+
+#[test]
+fn halfspace_surface_matches_wavenumber_integral() {
+    let opts = halfspace_opts();
     let m = GroundModel::from_section(Section::homogeneous(soil()), opts)
         .unwrap_or_else(|e| panic!("{e}"));
     let omega = 2.0 * PI * 20.0;
@@ -380,17 +385,12 @@ fn liu_boundary_and_rayleigh_damping_options_run() {
     // discretisation), so the springs and dashpots reflect a few % of the surface wave.
     let omega = 2.0 * PI * 20.0;
     let opts = GroundOptions {
-        f_max_hz: 20.0,
-        nodes_per_wavelength: 12.0,
-        x_min_m: -30.0,
-        x_max_m: 30.0,
-        depth_m: 30.0,
         boundary: BoundaryKind::LiuViscousSpring {
             alpha_normal: 1.33,
             alpha_tangential: 0.67,
             source: [0.0, 0.0],
         },
-        ..GroundOptions::default()
+        ..halfspace_opts()
     };
     let m = GroundModel::from_section(Section::homogeneous(soil()), opts)
         .unwrap_or_else(|e| panic!("{e}"));
