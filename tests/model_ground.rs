@@ -414,3 +414,35 @@ fn liu_boundary_and_rayleigh_damping_options_run() {
     let r = m.solve(omega, 0.0, &load, &rec).expect("rayleigh");
     assert!(r.get(0, 1)[2].norm() > t.get(0, 1)[2].norm());
 }
+
+#[test]
+fn mesh_is_valid_over_resolutions_and_geometries() {
+    // build_mesh checks every Jacobian; it must succeed (or fail with a clear geometry error)
+    // for a range of f_max, fill depths and tube spacings.
+    let s = site();
+    for f in [5.0, 10.0, 30.0, 70.0, 140.0] {
+        for fill in [0.6, 1.0, 1.6] {
+            for spacing in [8.0, 12.0, 20.0] {
+                let opts = GroundOptions { fill_depth_m: fill, ..GroundOptions::for_site(&s, f) };
+                let mut sec = Section::from_site(&s, fill).expect("section");
+                sec.tubes[0].x_m = -spacing / 2.0;
+                sec.tubes[1].x_m = spacing / 2.0;
+                match build_mesh(&sec, &opts) {
+                    Ok(m) => {
+                        assert!(m
+                            .elements
+                            .iter()
+                            .any(|e| m.material_names[e.material] == "track bed (invert fill)"));
+                        if spacing == 12.0 && fill == 1.0 {
+                            println!("f_max {f}: {} nodes", m.nodes.len());
+                        }
+                    }
+                    Err(GroundError::Geometry(msg)) => {
+                        println!("f {f}, fill {fill}, spacing {spacing}: {msg}")
+                    }
+                    Err(e) => panic!("f {f}, fill {fill}, spacing {spacing}: {e}"),
+                }
+            }
+        }
+    }
+}
