@@ -57,6 +57,8 @@ impl Pattern {
                 col_ptr.push(row_idx.len());
             }
         }
+        // Every node of an element is in the adjacency of every other (built just above), so
+        // the search always succeeds; the fallback 0 is unreachable.
         let slot = |b: usize, a: usize| adj[b].binary_search(&(a as u32)).unwrap_or(0) as u32;
         let elem_slot = mesh
             .elements

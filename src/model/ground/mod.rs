@@ -40,6 +40,8 @@ pub mod solve;
 pub use error::GroundError;
 pub use factor::SparseSolver;
 pub use mesh::{build_mesh, DomainBox, Element, Mesh};
-pub use options::{BoundaryKind, Damping, GroundOptions, PmlOptions, PmlSpeed};
+pub use options::{
+    BoundaryKind, Damping, GroundOptions, PmlOptions, PmlSpeed, CONVERGED_MESH_FACTOR,
+};
 pub use section::{Layer, Medium, Section, Tube};
 pub use solve::{default_receivers, Direction, GroundModel, Load, Receiver, Transfer};

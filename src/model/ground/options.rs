@@ -117,10 +117,21 @@ impl Default for GroundOptions {
     }
 }
 
+/// Build a band's mesh for f_max = this × the band's upper edge: with 8 nodes per λ_s the band
+/// level then changes by < 0.5 dB under refinement (0.17 dB measured at 0.71·f_max, 0.58 dB at
+/// 0.9·f_max; `tests/model_ground.rs::mesh_convergence_band_levels_within_half_db`).
+pub const CONVERGED_MESH_FACTOR: f64 = 1.25;
+
 impl GroundOptions {
     /// Defaults for a site at `f_max_hz`: depth from `model.fe.height_m`.
     pub fn for_site(site: &Site, f_max_hz: f64) -> GroundOptions {
         GroundOptions { f_max_hz, depth_m: site.model.fe.height_m, ..GroundOptions::default() }
+    }
+
+    /// Defaults for a site whose mesh serves frequencies up to `upper_edge_hz` (a band's upper
+    /// edge) with the converged-mesh margin [`CONVERGED_MESH_FACTOR`].
+    pub fn for_band(site: &Site, upper_edge_hz: f64) -> GroundOptions {
+        GroundOptions::for_site(site, CONVERGED_MESH_FACTOR * upper_edge_hz)
     }
 
     /// The paper's Rayleigh damping (site `[model.fe.rayleigh]`) instead of hysteretic.
