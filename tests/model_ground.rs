@@ -446,3 +446,30 @@ fn mesh_is_valid_over_resolutions_and_geometries() {
         }
     }
 }
+
+#[test]
+fn mesh_cli_prints_counts_and_writes_svg() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let svg = dir.path().join("mesh.svg");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_metrovib"))
+        .args(["mesh", "--site"])
+        .arg(root.join("calibration/tianjin-line3"))
+        .args(["--f-max", "10", "--svg"])
+        .arg(&svg)
+        .output()
+        .expect("run metrovib mesh");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("DOFs") && text.contains("track bed (invert fill)"), "{text}");
+    let body = std::fs::read_to_string(&svg).expect("svg");
+    assert!(body.starts_with("<svg") && body.matches("<path").count() > 500);
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_metrovib"))
+        .args(["mesh", "--site"])
+        .arg(root.join("calibration/tianjin-line3"))
+        .args(["--f-max", "100", "--element-size", "1.0"])
+        .output()
+        .expect("run metrovib mesh");
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("cannot resolve 100 Hz"));
+}
