@@ -3,7 +3,7 @@
 //!
 //! * [`SparseSolver::Lu`]: faer's complex supernodal LU with partial pivoting. Its symbolic
 //!   structure is the George–Ng bound from a COLAMD ordering of AᵀA, which for these 2D FE
-//!   patterns fills heavily (≈ 4.5 GB of factors at 134k DOFs).
+//!   patterns fills heavily (9.6 GB peak RSS for two concurrent factorisations at 134k DOFs).
 //! * [`SparseSolver::SymmetricLblt`] (default): Z is not symmetric (Z(k)ᵀ = Z(−k)), but with
 //!   D = diag(1, i, 1) per node Z'' = D·Z·D⁻¹ is complex symmetric (the ik·K1 couplings become
 //!   k·K1, real and symmetric), Z'' = B + iC with B, C real symmetric. The real symmetric
