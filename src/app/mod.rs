@@ -7,6 +7,7 @@ pub mod bandgap;
 pub mod combine;
 pub mod convert;
 pub mod design;
+pub mod mesh;
 pub mod predict;
 pub mod read;
 pub mod replay;
