@@ -33,7 +33,7 @@ use zenoh::Session;
 
 const SITE: &str = "tianjin-line3";
 const SENSOR: &str = "p36";
-const WAIT: Duration = Duration::from_secs(30);
+const WAIT: Duration = Duration::from_secs(60);
 const FS: f64 = 256.0;
 /// Block length in samples (0.25 s).
 const N: usize = 64;
@@ -394,8 +394,11 @@ async fn alertmanager_lists_the_live_alarm_then_resolves_it() {
     let (am, a) = wait_alarm_listed(am).await;
     check_labels(&a);
     // Quiet again: the alarm clears and Alertmanager no longer lists it (resolved).
+    // 30 s: the interval's low bands come from the streaming filter bank, whose 1–2.5 Hz
+    // band-passes ring down over several seconds after the loud phase (a 40 dB decay of the
+    // 1 Hz band takes ≈ 6 s), so the alarms in those bands clear only after that.
     let quiet = tokio::spawn(async move {
-        p.run(8.0, 1e-7).await;
+        p.run(30.0, 1e-7).await;
         p
     });
     let cfg = d.config.clone();
