@@ -41,7 +41,9 @@
 //!   files) and writing, CSV import, and the per-sensor data-quality report.
 //! - `dsp`: windows, Welch PSD, bin→band maps with fractional edge weights, the Butterworth
 //!   filter bank, weightings (Wk, Wd, Wm, ISO 2631-1:1985 z, JGJ/T 170), levels, running RMS,
-//!   MTVV, VDV, VLz,max, JGJ/T 170 VLmax.
+//!   MTVV, VDV, VLz,max, JGJ/T 170 VLmax; for the daemon, the streaming filter bank
+//!   (`bank_stream`, state carried across blocks), the per-interval analyser (`interval`, the
+//!   batch numbers at a fraction of the cost) and per-thread FFT-plan caches (`plans`).
 //! - `criteria`: the catalogue of limit curves and single-number limits, and the assessment of a
 //!   measured spectrum (margin per band, worst band, pass/warning/fail, strictest VC class).
 //! - `detect`: the streaming pass-by detector.
@@ -55,7 +57,11 @@
 //!   band-wise transfer from irregularity level to support-force level; the full-passage
 //!   reference), `source_term_fast` (the same transfer in ≈ 0.4 s, the one a calibration loop
 //!   calls), `bandgap` (pile-lattice unit cell: periodic Q9 O-grid, Bloch reduction, both
-//!   polarisations, gaps; issue 7).
+//!   polarisations, gaps, square and triangular lattices, (E, ν, ρ)/(Vs, Vp, ρ) materials with
+//!   consistency warnings, the N-row barrier transmission supercell, the pile design search;
+//!   issue 7), `ground` (the 2.5D FE tunnel–soil cross-section: body-fitted Q8 mesh from the
+//!   site, K0 + i·k_y·K1 + k_y²·K2 − ω²M, PML or Liu boundary, symbolic-once sparse solves per
+//!   (ω, k_y), reciprocity; issue 5).
 //!   Support-force representation for the ground model: per-support spectra (and time
 //!   histories) over a window centred on the receiver, on the grid ω_k = 2πkΔf; the compact
 //!   per-(ω, β) cell-0 solve (`TrackModel::cell_response`, any cell n by e^{−iβnL_s}, Eq. 16)
