@@ -104,13 +104,16 @@ fn replay_16_sensors_as_fast_as_possible() {
     let at =
         |f: f64| split.get(((split.len() as f64 - 1.0) * f) as usize).copied().unwrap_or((0, 0));
     let (a0, f0) = at(0.1);
-    let (a1, f1) = at(1.0);
+    let (am, fm) = at(0.5);
+    let (a1, f1) = at(0.9);
     println!(
-        "anonymous RSS {} → {} MB, file-backed + shared {} → {} MB (10 % → end); CPU (user + \
-         system, to the last sample) {:.1} s = {:.0} % of one core over the run",
+        "anonymous RSS {} / {} / {} MB, file-backed + shared {} / {} / {} MB (10 / 50 / 90 %); \
+         CPU (user + system, to the last sample) {:.1} s = {:.0} % of one core over the run",
         a0 / 1024,
+        am / 1024,
         a1 / 1024,
         f0 / 1024,
+        fm / 1024,
         f1 / 1024,
         cpu_ticks as f64 / 100.0,
         100.0 * cpu_ticks as f64 / 100.0 / took

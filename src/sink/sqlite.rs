@@ -160,6 +160,7 @@ impl Store {
         conn.busy_timeout(Duration::from_secs(5)).map_err(sq(path, "setting busy_timeout"))?;
         conn.pragma_update(None, "journal_mode", "WAL").map_err(sq(path, "enabling WAL"))?;
         conn.pragma_update(None, "synchronous", "NORMAL").map_err(sq(path, "synchronous"))?;
+        conn.pragma_update(None, "cache_size", CACHE_KIB).map_err(sq(path, "cache_size"))?;
         conn.execute_batch(SCHEMA).map_err(sq(path, "creating the schema"))?;
         let found: Option<i64> = conn
             .query_row("SELECT MAX(version) FROM schema_version", [], |r| r.get(0))
@@ -354,6 +355,11 @@ impl Store {
 }
 
 /// A read-only connection for queries (HTTP API, dispatcher).
+/// Page cache per connection, as SQLite's negative-KiB form (−512 = 512 KiB). The default is
+/// 2 MiB per connection; the daemon holds one writer and one reader per sink, and the caches
+/// filled as the database grew, which showed as resident-memory growth in long replays.
+pub const CACHE_KIB: i64 = -512;
+
 pub fn open_reader(path: &Path) -> Result<Connection, StoreError> {
     let conn = Connection::open_with_flags(
         path,
@@ -361,5 +367,6 @@ pub fn open_reader(path: &Path) -> Result<Connection, StoreError> {
     )
     .map_err(sq(path, "opening read-only"))?;
     conn.busy_timeout(Duration::from_secs(5)).map_err(sq(path, "setting busy_timeout"))?;
+    conn.pragma_update(None, "cache_size", CACHE_KIB).map_err(sq(path, "cache_size"))?;
     Ok(conn)
 }
