@@ -4,7 +4,8 @@
 //!
 //! A cache only changes speed, never a result: a plan is a pure function of its length and a
 //! table of (weighting, length, rate). Each cache holds at most [`MAX_ENTRIES`] entries and is
-//! emptied when full (the working set of a site is a handful of lengths), so memory is bounded.
+//! emptied when full (the working set of a site is a handful of lengths), so memory is bounded;
+//! long one-off f32 transforms (event windows) are not cached at all.
 
 use super::weighting::Weighting;
 use num_complex::Complex64;
@@ -39,8 +40,16 @@ fn bump(count: &'static std::thread::LocalKey<RefCell<usize>>) -> bool {
     })
 }
 
-/// Forward real FFT of length `n`, f32.
+/// Longest transform kept in the f32 plan cache. The lengths that repeat are the analysis
+/// windows (1–8 s); an event window has its own length every time, and caching those plans
+/// (≈ 1 MB each with Bluestein) only filled memory.
+pub const MAX_CACHED_F32: usize = 8192;
+
+/// Forward real FFT of length `n`, f32 (cached up to [`MAX_CACHED_F32`]).
 pub fn forward_f32(n: usize) -> Arc<dyn RealToComplex<f32>> {
+    if n > MAX_CACHED_F32 {
+        return RealFftPlanner::new().plan_fft_forward(n);
+    }
     if bump(&COUNT32) {
         F32.with(|p| *p.borrow_mut() = RealFftPlanner::new());
     }
