@@ -304,16 +304,9 @@ impl Store {
         tx.commit().map_err(sq(&path, "committing"))
     }
 
-    /// Removes a delivered notification from one sink's outbox.
-    pub fn delivered(&mut self, sink: &str, seq: u64) -> Result<(), StoreError> {
-        self.conn
-            .execute("DELETE FROM outbox WHERE sink = ?1 AND seq = ?2", params![sink, seq as i64])
-            .map(|_| ())
-            .map_err(sq(&self.path, "deleting from the outbox"))
-    }
-
-    /// [`delivered`](Self::delivered) for many rows in one transaction (the writer coalesces the
-    /// deliveries that queue up during an alert burst: one commit instead of one per row).
+    /// Removes delivered notifications (sink, seq) from the sinks' outboxes, in one transaction:
+    /// the writer coalesces the deliveries that queue up during an alert burst (one commit
+    /// instead of one per row).
     pub fn delivered_many(&mut self, rows: &[(String, u64)]) -> Result<(), StoreError> {
         let tx = self.conn.transaction().map_err(sq(&self.path, "deleting from the outbox"))?;
         {

@@ -21,6 +21,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a bench harness: a panic is a failure
 
+mod common;
+use common::{cpu_s, now_ns};
+
 use metrovib::sample::SampleBlock;
 use metrovib::sink::{AlertStatus, Notification};
 use metrovib::source::accel_block::{AccelBlock, ACCEL_BLOCK_SCHEMA_NAME};
@@ -38,28 +41,6 @@ const SITE: &str = "tianjin-line3";
 /// Loud/quiet half-period, s.
 const HALF_S: f64 = 3.0;
 const WARMUP_S: f64 = 5.0;
-
-fn now_ns() -> i64 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_nanos() as i64
-}
-
-fn clk_tck() -> f64 {
-    Command::new("getconf")
-        .arg("CLK_TCK")
-        .output()
-        .ok()
-        .and_then(|o| String::from_utf8(o.stdout).ok())
-        .and_then(|s| s.trim().parse().ok())
-        .unwrap_or(100.0)
-}
-
-/// (utime + stime) of process `pid`, s.
-fn cpu_s(pid: u32) -> f64 {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap();
-    let rest = &stat[stat.rfind(')').unwrap() + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    (f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap()) / clk_tck()
-}
 
 fn rss_mb(pid: u32) -> f64 {
     let s = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
@@ -215,7 +196,7 @@ async fn run(
         tick.tick().await;
         if k == warm {
             latencies.lock().unwrap().clear();
-            window = Some((Instant::now(), cpu_s(pid), rss_mb(pid)));
+            window = Some((Instant::now(), cpu_s(&pid.to_string()), rss_mb(pid)));
         }
         let t_first = now_ns() - ((BLOCK - 1) as f64 / FS * 1e9) as i64;
         for (i, p) in pubs.iter().enumerate() {
@@ -236,7 +217,7 @@ async fn run(
     }
     let (w0, c0, r0) = window.expect("window started");
     let wall = w0.elapsed().as_secs_f64();
-    let cpu = cpu_s(pid) - c0;
+    let cpu = cpu_s(&pid.to_string()) - c0;
     let r1 = rss_mb(pid);
     // let the last intervals' alerts arrive
     tokio::time::sleep(Duration::from_millis(1500)).await;

@@ -14,6 +14,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a bench harness: a panic is a failure
 
+mod common;
+use common::{cpu_s, now_ns};
+
 use metrovib::dsp::octave::bands;
 use metrovib::dsp::WelchBandAnalyzer;
 use metrovib::sample::SampleBlock;
@@ -29,30 +32,6 @@ const FS: f64 = 1024.0;
 const BLOCK: usize = 128;
 const PORT: u16 = 18300;
 const SITE: &str = "load";
-
-fn now_ns() -> i64 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_nanos() as i64
-}
-
-/// (utime + stime) of this process, s.
-fn cpu_s() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap();
-    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
-    let rest = &stat[stat.rfind(')').unwrap() + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks: f64 = f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap();
-    ticks / clk_tck()
-}
-
-fn clk_tck() -> f64 {
-    std::process::Command::new("getconf")
-        .arg("CLK_TCK")
-        .output()
-        .ok()
-        .and_then(|o| String::from_utf8(o.stdout).ok())
-        .and_then(|s| s.trim().parse().ok())
-        .unwrap_or(100.0)
-}
 
 async fn publisher(seconds: f64) {
     let mut c = zenoh::Config::default();
@@ -145,7 +124,7 @@ async fn receiver(seconds: f64) {
         };
         let arrival = now_ns();
         if started.is_none() {
-            started = Some((Instant::now(), cpu_s()));
+            started = Some((Instant::now(), cpu_s("self")));
         }
         let last = b.t0.0 + ((b.len() - 1) as f64 / FS * 1e9) as i64;
         latencies_ms.push((arrival - last) as f64 * 1e-6);
@@ -173,7 +152,7 @@ async fn receiver(seconds: f64) {
     }
     let (t_start, cpu_start) = started.expect("no block received");
     let wall = t_start.elapsed().as_secs_f64();
-    let cpu = cpu_s() - cpu_start;
+    let cpu = cpu_s("self") - cpu_start;
     let status = child.wait().unwrap();
     let st = src.stats();
     src.close().await;

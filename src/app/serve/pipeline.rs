@@ -200,8 +200,8 @@ impl Pipeline {
     }
 
     /// Whether the resume point says the block was already analysed before a restart.
-    fn resumed_skip(&self, sensor: &str, b: &SampleBlock) -> bool {
-        self.resume.get(sensor).is_some_and(|r| b.t0.0 < *r)
+    fn resumed_skip(&self, sensor: &str, t0: TimestampNs) -> bool {
+        self.resume.get(sensor).is_some_and(|r| t0.0 < *r)
     }
 
     /// Runs the analysers on `blocks` (item index, block), creating analysers on first sight;
@@ -219,7 +219,7 @@ impl Pipeline {
                 SensorAnalyzer::new(&site, &b.channel, &b.sensor_id, interval_s)
             });
             let sensor = an.sensor.clone();
-            if !self.resumed_skip(&sensor, &b) {
+            if !self.resumed_skip(&sensor, b.t0) {
                 jobs.entry(b.channel.clone()).or_default().push((i, b));
             }
         }
@@ -340,7 +340,7 @@ impl Pipeline {
         };
         let sensor = an.sensor.clone();
         let (topic, end, n) = (m.channel.clone(), m.end, m.n);
-        let skip = self.resume.get(&sensor).is_some_and(|r| m.t0.0 < *r);
+        let skip = self.resumed_skip(&sensor, m.t0);
         {
             let mut st = self.shared.lock();
             st.counters.blocks += 1;

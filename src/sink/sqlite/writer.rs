@@ -48,29 +48,6 @@ pub fn spawn(
     std::thread::Builder::new().name("sqlite-writer".into()).spawn(move || {
         let mut next: Option<WriterCmd> = None;
         while let Some(cmd) = next.take().or_else(|| rx.blocking_recv()) {
-            // Coalesce the deliveries already queued (an alert burst reports hundreds) into one
-            // transaction; the first other command ends the run and is handled next, in order.
-            let cmd = match cmd {
-                WriterCmd::Delivered { sink, seq } => {
-                    let mut rows = vec![(sink, seq)];
-                    while rows.len() < DELIVERED_RUN {
-                        match rx.try_recv() {
-                            Ok(WriterCmd::Delivered { sink, seq }) => rows.push((sink, seq)),
-                            Ok(other) => {
-                                next = Some(other);
-                                break;
-                            }
-                            Err(_) => break,
-                        }
-                    }
-                    if let Err(e) = store.delivered_many(&rows) {
-                        stats.errors.fetch_add(1, Ordering::Relaxed);
-                        tracing::error!(error = %e, rows = rows.len(), "outbox delete failed");
-                    }
-                    continue;
-                }
-                other => other,
-            };
             match cmd {
                 WriterCmd::Batch(b) => match store.commit(&b, &sinks) {
                     Ok(()) => {
@@ -85,10 +62,23 @@ pub fn spawn(
                     }
                 },
                 WriterCmd::Delivered { sink, seq } => {
-                    // (handled above; kept for exhaustiveness)
-                    if let Err(e) = store.delivered(&sink, seq) {
+                    // Coalesce the deliveries already queued (an alert burst reports hundreds)
+                    // into one transaction; the first other command ends the run and is handled
+                    // next, in order.
+                    let mut rows = vec![(sink, seq)];
+                    while rows.len() < DELIVERED_RUN {
+                        match rx.try_recv() {
+                            Ok(WriterCmd::Delivered { sink, seq }) => rows.push((sink, seq)),
+                            Ok(other) => {
+                                next = Some(other);
+                                break;
+                            }
+                            Err(_) => break,
+                        }
+                    }
+                    if let Err(e) = store.delivered_many(&rows) {
                         stats.errors.fetch_add(1, Ordering::Relaxed);
-                        tracing::error!(error = %e, sink, seq, "outbox delete failed");
+                        tracing::error!(error = %e, rows = rows.len(), "outbox delete failed");
                     }
                 }
                 WriterCmd::Retention { now_ns, retention } => {

@@ -1,4 +1,7 @@
-//! What the criterion benches share: the signal length rule and the seeded test signal.
+//! What the benches share: the signal length rule and the seeded test signal (criterion
+//! benches), wall-clock stamps and process CPU time from `/proc` (the live-load harnesses).
+#![allow(dead_code)] // each bench uses a subset
+#![allow(clippy::unwrap_used)] // bench helpers: a panic is a failure
 
 use rand::{Rng, SeedableRng};
 
@@ -34,4 +37,30 @@ pub fn normal(r: &mut impl Rng, n: usize) -> Vec<f32> {
 pub fn signal(n: usize) -> [Vec<f32>; 3] {
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(42);
     [normal(&mut r, n), normal(&mut r, n), normal(&mut r, n)]
+}
+
+/// Wall-clock time, ns since the Unix epoch (the publishers' block stamps).
+pub fn now_ns() -> i64 {
+    let d = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap();
+    d.as_nanos() as i64
+}
+
+/// Clock ticks per second of `/proc/<pid>/stat` times.
+pub fn clk_tck() -> f64 {
+    std::process::Command::new("getconf")
+        .arg("CLK_TCK")
+        .output()
+        .ok()
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or(100.0)
+}
+
+/// utime + stime of process `pid` ("self" for this one), s: every thread included.
+pub fn cpu_s(pid: &str) -> f64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap();
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = &stat[stat.rfind(')').unwrap() + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    (f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap()) / clk_tck()
 }
