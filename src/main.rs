@@ -99,6 +99,9 @@ enum Command {
     /// Design search (row piles).
     #[command(subcommand)]
     Design(DesignCommand),
+    /// The ground transfer cache (2.5D FE, issue 5).
+    #[command(subcommand)]
+    Transfer(TransferCommand),
     /// List the criteria catalogue (ids usable in site.toml).
     #[command(after_help = "Example:\n  metrovib criteria")]
     Criteria,
@@ -322,6 +325,37 @@ enum DesignCommand {
 }
 
 #[derive(Subcommand)]
+enum TransferCommand {
+    /// Build (or check) the site's ground transfer cache under <site>/transfer/.
+    #[command(
+        after_help = "Examples:\n  metrovib transfer build --site calibration/tianjin-line3 --band-hi 50\n  \
+                            metrovib transfer build --band-lo 1 --band-hi 100 --n-omega 2 --force"
+    )]
+    Build {
+        #[arg(long, default_value = DEFAULT_SITE)]
+        site: PathBuf,
+        /// Lowest band, nominal Hz.
+        #[arg(long, default_value_t = 1.0)]
+        band_lo: f64,
+        /// Highest band, nominal Hz.
+        #[arg(long, default_value_t = 100.0)]
+        band_hi: f64,
+        /// Solve frequencies per band.
+        #[arg(long, default_value_t = 2)]
+        n_omega: usize,
+        /// Mesh f_max = this × band upper edge (1.25 = converged, 1.0 = band-edge meshes).
+        #[arg(long, default_value_t = metrovib::model::ground::CONVERGED_MESH_FACTOR)]
+        mesh_factor: f64,
+        /// Extra k_y bisection levels below the base step.
+        #[arg(long, default_value_t = 1)]
+        refine_levels: usize,
+        /// Rebuild even if a valid cache exists.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+#[derive(Subcommand)]
 enum PredictCommand {
     /// Train–floating-slab-track model: FST natural frequency, receptances, wheel–rail forces,
     /// support-force time histories and 1/3-octave levels, insertion loss of CFST and SFST.
@@ -354,6 +388,52 @@ enum PredictCommand {
         /// Frequencies (Hz) of the reported point and moving receptances.
         #[arg(long, value_delimiter = ',', default_value = "10,31.5,63")]
         receptance_freqs: Vec<f64>,
+        #[arg(long)]
+        json: Option<PathBuf>,
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+    /// Full chain: train–track passage → support forces → 2.5D ground transfer (cached under
+    /// <site>/transfer/) → surface receiver: 1/3-octave levels, VC class, insertion loss.
+    #[command(
+        after_help = "Examples:\n  metrovib predict ground --site calibration/tianjin-line3 --scenarios ordinary,cfst,sfst --report out/ground.html\n  \
+                            metrovib predict ground --scenarios cfst --receiver 20 --json out/ground.json"
+    )]
+    Ground {
+        #[arg(long, default_value = DEFAULT_SITE)]
+        site: PathBuf,
+        /// Comma-separated: ordinary, cfst, sfst.
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "ordinary,cfst,sfst")]
+        scenarios: Vec<TrackArg>,
+        /// Receiver lateral distance from the line centreline, m (a table receiver).
+        #[arg(long, default_value_t = 36.0)]
+        receiver: f64,
+        /// Tube the train runs in: 0 = near side (towards the receivers), 1 = far side.
+        #[arg(long, default_value_t = 0)]
+        tube: usize,
+        /// Train speed, m/s (default: the site's).
+        #[arg(long)]
+        speed: Option<f64>,
+        /// Excitation lines per 1/3-octave band.
+        #[arg(long, default_value_t = 2)]
+        lines_per_band: usize,
+        /// Band range of the passage and of the transfer table, nominal Hz.
+        #[arg(long, default_value_t = 1.0)]
+        band_lo: f64,
+        #[arg(long, default_value_t = 100.0)]
+        band_hi: f64,
+        /// Transfer table: solve frequencies per band, mesh factor.
+        #[arg(long, default_value_t = 2)]
+        n_omega: usize,
+        #[arg(long, default_value_t = metrovib::model::ground::CONVERGED_MESH_FACTOR)]
+        mesh_factor: f64,
+        /// Transfer table band range, when it differs from the passage's (e.g. a 1–100 Hz
+        /// table serving a 1–50 Hz passage).
+        #[arg(long)]
+        table_band_hi: Option<f64>,
+        /// Build the transfer table if it is missing or stale (otherwise refuse).
+        #[arg(long)]
+        build: bool,
         #[arg(long)]
         json: Option<PathBuf>,
         #[arg(long)]
@@ -511,6 +591,90 @@ fn run(cli: Cli) -> Result<()> {
                 txt += &format!("  warning: {}: {}\n", w.path, w.message);
             }
             stdout_write(&txt)?;
+        }
+        Command::Transfer(TransferCommand::Build {
+            site,
+            band_lo,
+            band_hi,
+            n_omega,
+            mesh_factor,
+            refine_levels,
+            force,
+        }) => {
+            use metrovib::app::transfer_cache;
+            let s = metrovib::config::Site::load(&site)
+                .with_context(|| format!("loading site {}", site.display()))?;
+            let mut spec = metrovib::model::chain::TableSpec::new(band_lo, band_hi);
+            spec.n_omega = n_omega;
+            spec.mesh_factor = mesh_factor;
+            spec.rules.refine_levels = refine_levels;
+            let dir = transfer_cache::site_dir(&site);
+            let t = if force {
+                transfer_cache::build_and_write(&dir, &s, &spec, true)?
+            } else {
+                transfer_cache::load_or_build(&dir, &s, &spec, true)?
+            };
+            stdout_write(&format!(
+                "transfer table {}: {} bands, {} pairs, hash {}\n",
+                transfer_cache::cache_path(&dir, &spec).display(),
+                t.bands.len(),
+                t.n_pairs(),
+                t.input_hash()
+            ))?;
+        }
+        Command::Predict(PredictCommand::Ground {
+            site,
+            scenarios,
+            receiver,
+            tube,
+            speed,
+            lines_per_band,
+            band_lo,
+            band_hi,
+            n_omega,
+            mesh_factor,
+            table_band_hi,
+            build,
+            json,
+            report,
+        }) => {
+            use metrovib::app::predict_ground;
+            let mut spec =
+                metrovib::model::chain::TableSpec::new(band_lo, table_band_hi.unwrap_or(band_hi));
+            spec.n_omega = n_omega;
+            spec.mesh_factor = mesh_factor;
+            let opts = predict_ground::GroundPredictOptions {
+                site,
+                scenarios: scenarios
+                    .iter()
+                    .map(|t| match t {
+                        TrackArg::Ordinary => TrackVariant::Ordinary,
+                        TrackArg::Cfst => TrackVariant::Fst("cfst"),
+                        TrackArg::Sfst => TrackVariant::Fst("sfst"),
+                    })
+                    .collect(),
+                receiver_x_m: receiver,
+                tube,
+                passage: PassageOptions {
+                    speed_m_s: speed,
+                    band_lo_hz: band_lo,
+                    band_hi_hz: band_hi,
+                    lines_per_band,
+                    ..PassageOptions::default()
+                },
+                spec,
+                build,
+            };
+            let (doc, html) = predict_ground::run(&opts)?;
+            stdout_write(&predict_ground::summary(&doc))?;
+            if let Some(p) = json {
+                write_file(&p, &serde_json::to_string_pretty(&doc)?)?;
+                eprintln!("wrote {}", p.display());
+            }
+            if let Some(p) = report {
+                write_file(&p, &html)?;
+                eprintln!("wrote {}", p.display());
+            }
         }
         Command::Predict(PredictCommand::Track {
             site,

@@ -15,9 +15,12 @@
 //!   moving receptances, wheel–rail coupling (Eq. 14) and support forces (Eqs. 15–17).
 //! * `passage`, `source_term`, `source_term_fast`: one train passage composed of the three, and
 //!   the band-wise source term (reference and fast).
+//! * `chain`: the full chain — transfer table from the ground model, coupling with the
+//!   support forces, receiver predictions (issue 5).
 //! * `bandgap`: band structure of the periodic row-pile lattice (§4.2–4.3).
 
 pub mod bandgap;
+pub mod chain;
 pub mod ground;
 pub mod irregularity;
 pub mod passage;

@@ -2,6 +2,7 @@
 //! self-contained HTML report (`html`) and the terminal event table (`table`).
 
 pub mod bandplot;
+pub mod ground;
 pub mod html;
 pub mod model;
 pub mod plot;

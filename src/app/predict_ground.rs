@@ -1,0 +1,272 @@
+//! `metrovib predict ground`: the full chain on a site — the train–track passage of each
+//! scenario (ordinary, CFST, SFST), its support forces carried through the cached 2.5D ground
+//! transfer table to a surface receiver — as a `metrovib.predict-ground/1` document (band
+//! levels, RMS/peak acceleration, VC class, insertion loss at the receiver against ordinary
+//! track and at the source) and an HTML report (`report::ground`).
+
+use super::transfer_cache;
+use crate::config::Site;
+use crate::criteria::assess::vc_class_coverage;
+use crate::dsp::{BandMethod, BandSpectrum};
+use crate::model::chain::{predict_with_passage, ScenarioPrediction, TableSpec};
+use crate::model::passage::{simulate, track_model, PassageOptions, TrackVariant};
+use anyhow::{bail, Context, Result};
+use serde::Serialize;
+use std::path::PathBuf;
+
+pub const PREDICT_GROUND_SCHEMA: &str = "metrovib.predict-ground/1";
+
+/// Options of a run.
+#[derive(Debug, Clone)]
+pub struct GroundPredictOptions {
+    pub site: PathBuf,
+    pub scenarios: Vec<TrackVariant>,
+    /// Receiver lateral position, m (must be a table receiver).
+    pub receiver_x_m: f64,
+    /// Tube the train runs in (0 = near side).
+    pub tube: usize,
+    pub passage: PassageOptions,
+    pub spec: TableSpec,
+    /// Build a missing or stale cache (otherwise refuse it).
+    pub build: bool,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct GroundBand {
+    pub nominal_hz: f64,
+    /// Vertical acceleration level, dB re 1e-6 m/s² (record mean square).
+    pub accel_db: f64,
+    /// Vertical velocity RMS in the band, m/s.
+    pub velocity_rms: f64,
+    /// Total support-force level, dB re 1 N.
+    pub total_force_db: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct GroundScenario {
+    pub name: &'static str,
+    pub natural_frequency_hz: Option<f64>,
+    pub speed_m_s: f64,
+    pub receiver_x_m: f64,
+    pub tube: usize,
+    /// Over the record, m/s².
+    pub rms_accel: f64,
+    pub peak_accel: f64,
+    /// Lateral acceleration RMS, m/s².
+    pub rms_accel_x: f64,
+    /// Strictest VC class met in the 1–80 Hz bands (None: even VC-A exceeded).
+    pub vc_class: Option<String>,
+    pub bands: Vec<GroundBand>,
+    pub dt_s: f64,
+    /// Vertical acceleration history over the record, m/s².
+    pub accel_history: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct IlBand {
+    pub nominal_hz: f64,
+    /// Receiver level of ordinary track minus the scenario's, dB (positive = quieter).
+    pub receiver_db: f64,
+    /// The same for the total support force (the source insertion loss), dB.
+    pub source_db: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct InsertionLossDoc {
+    pub scenario: &'static str,
+    pub bands: Vec<IlBand>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct TableInfo {
+    pub file: String,
+    pub input_hash: String,
+    pub band_lo_hz: f64,
+    pub band_hi_hz: f64,
+    pub n_omega: usize,
+    pub mesh_factor: f64,
+    pub pairs: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PredictGroundDoc {
+    pub schema: &'static str,
+    pub metrovib_version: &'static str,
+    pub site_id: String,
+    pub receiver_x_m: f64,
+    pub tube: usize,
+    pub lines_per_band: usize,
+    pub window_half_length_m: f64,
+    /// "record mean square over T = 1/Δf": the averaging time of band levels and RMS.
+    pub record_s: f64,
+    pub table: TableInfo,
+    pub scenarios: Vec<GroundScenario>,
+    /// Against ordinary track (when it is one of the scenarios).
+    pub insertion_loss: Vec<InsertionLossDoc>,
+}
+
+/// The strictest VC class of velocity band levels.
+pub fn vc_class(bands: &[crate::model::chain::BandLevel]) -> Option<String> {
+    let spectrum = BandSpectrum {
+        bands: bands
+            .iter()
+            .filter_map(|b| crate::dsp::octave::Band::from_nominal(b.nominal_hz))
+            .collect(),
+        accel_rms: vec![0.0; bands.len()],
+        velocity_rms: bands.iter().map(|b| b.velocity_rms_m_s).collect(),
+        resolved: vec![true; bands.len()],
+        method: vec![BandMethod::Fft; bands.len()],
+    };
+    vc_class_coverage(&spectrum).map(|(c, _)| c)
+}
+
+fn scenario_doc(s: &ScenarioPrediction) -> Result<GroundScenario> {
+    let r = s.receivers.first().context("no receiver in the prediction")?;
+    let rms_x = (r.accel_x_m_s2.iter().map(|a| a * a).sum::<f64>()
+        / r.accel_x_m_s2.len().max(1) as f64)
+        .sqrt();
+    Ok(GroundScenario {
+        name: s.variant.name(),
+        natural_frequency_hz: s.natural_frequency_hz,
+        speed_m_s: s.speed_m_s,
+        receiver_x_m: r.receiver_x_m,
+        tube: s.tube,
+        rms_accel: r.rms_accel_m_s2,
+        peak_accel: r.peak_accel_m_s2,
+        rms_accel_x: rms_x,
+        vc_class: vc_class(&r.bands),
+        bands: r
+            .bands
+            .iter()
+            .zip(&s.total_force_bands)
+            .map(|(b, (_, f))| GroundBand {
+                nominal_hz: b.nominal_hz,
+                accel_db: b.accel_db,
+                velocity_rms: b.velocity_rms_m_s,
+                total_force_db: *f,
+            })
+            .collect(),
+        dt_s: r.dt_s,
+        accel_history: r.accel_m_s2.clone(),
+    })
+}
+
+/// Runs the scenarios and builds the document and the report.
+pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
+    let site =
+        Site::load(&opts.site).with_context(|| format!("loading site {}", opts.site.display()))?;
+    let dir = transfer_cache::site_dir(&opts.site);
+    if opts.scenarios.is_empty() {
+        bail!("--scenarios: at least one of ordinary, cfst, sfst");
+    }
+    let table = if opts.build {
+        transfer_cache::load_or_build(&dir, &site, &opts.spec, true)?
+    } else {
+        transfer_cache::load(&dir, &site, &opts.spec)?
+    };
+    let ri = table.receiver_index(opts.receiver_x_m).with_context(|| {
+        format!(
+            "--receiver {} m is not in the transfer table (receivers {:?} m); rebuild the table \
+             with it or pick one of those",
+            opts.receiver_x_m,
+            table.receivers_x_m()
+        )
+    })?;
+    let speed = opts.passage.speed_m_s.unwrap_or_else(|| site.model.train.speed_m_s());
+    for &v in &opts.scenarios {
+        let (vc, which) = track_model(&site.model, v)?.critical_speed();
+        if speed >= vc {
+            bail!(
+                "speed {speed} m/s is above the critical speed {vc:.1} m/s of {} ({which})",
+                v.name()
+            );
+        }
+    }
+    let mut preds = Vec::new();
+    for &v in &opts.scenarios {
+        let p = simulate(&site.model, v, &opts.passage)
+            .with_context(|| format!("passage on {} track", v.name()))?;
+        preds.push(predict_with_passage(&table, &p, opts.tube, &[ri])?);
+    }
+    let scenarios: Vec<GroundScenario> = preds.iter().map(scenario_doc).collect::<Result<_>>()?;
+    let insertion_loss = match scenarios.iter().find(|s| s.name == "ordinary") {
+        None => Vec::new(),
+        Some(o) => scenarios
+            .iter()
+            .filter(|s| s.name != "ordinary")
+            .map(|s| InsertionLossDoc {
+                scenario: s.name,
+                bands: o
+                    .bands
+                    .iter()
+                    .zip(&s.bands)
+                    .map(|(a, b)| IlBand {
+                        nominal_hz: a.nominal_hz,
+                        receiver_db: a.accel_db - b.accel_db,
+                        source_db: a.total_force_db - b.total_force_db,
+                    })
+                    .collect(),
+            })
+            .collect(),
+    };
+    let doc = PredictGroundDoc {
+        schema: PREDICT_GROUND_SCHEMA,
+        metrovib_version: env!("CARGO_PKG_VERSION"),
+        site_id: site.id.clone(),
+        receiver_x_m: table.receivers_x_m()[ri],
+        tube: opts.tube,
+        lines_per_band: opts.passage.lines_per_band,
+        window_half_length_m: opts.passage.window_half_length_m,
+        record_s: 1.0 / opts.passage.df_hz,
+        table: TableInfo {
+            file: transfer_cache::cache_path(&dir, &opts.spec).display().to_string(),
+            input_hash: table.input_hash().to_string(),
+            band_lo_hz: table.spec.band_lo_hz,
+            band_hi_hz: table.spec.band_hi_hz,
+            n_omega: table.spec.n_omega,
+            mesh_factor: table.spec.mesh_factor,
+            pairs: table.n_pairs(),
+        },
+        scenarios,
+        insertion_loss,
+    };
+    let html = crate::report::ground::render(&doc)?;
+    Ok((doc, html))
+}
+
+/// A one-screen text summary.
+pub fn summary(doc: &PredictGroundDoc) -> String {
+    let mut t = format!(
+        "receiver {} m (tube {}), table {}–{} Hz ({} pairs)\n  band (Hz)",
+        doc.receiver_x_m, doc.tube, doc.table.band_lo_hz, doc.table.band_hi_hz, doc.table.pairs
+    );
+    for s in &doc.scenarios {
+        t += &format!(" {:>9}", s.name);
+    }
+    for il in &doc.insertion_loss {
+        t += &format!("  IL {:<6}", il.scenario);
+    }
+    t += "   (accel dB re 1e-6 m/s²; IL receiver / source dB)\n";
+    let nb = doc.scenarios.first().map_or(0, |s| s.bands.len());
+    for i in 0..nb {
+        t += &format!("  {:>9}", doc.scenarios[0].bands[i].nominal_hz);
+        for s in &doc.scenarios {
+            t += &format!(" {:>9.1}", s.bands[i].accel_db);
+        }
+        for il in &doc.insertion_loss {
+            t += &format!(" {:>5.1}/{:<5.1}", il.bands[i].receiver_db, il.bands[i].source_db);
+        }
+        t += "\n";
+    }
+    for s in &doc.scenarios {
+        t += &format!(
+            "  {}: f0 {}, rms {:.3e} m/s², peak {:.3e} m/s², VC class {}\n",
+            s.name,
+            s.natural_frequency_hz.map_or("-".into(), |f| format!("{f:.2} Hz")),
+            s.rms_accel,
+            s.peak_accel,
+            s.vc_class.as_deref().unwrap_or("none (VC-A exceeded)")
+        );
+    }
+    t
+}

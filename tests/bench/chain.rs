@@ -1,0 +1,52 @@
+//! Benchmark of the full-chain prediction from the committed transfer cache (issue 5 item 5):
+//! per passage = the train–track passage (`model::passage::simulate`, the dominant part) +
+//! the coupling to one receiver (`predict_with_passage`: k_y → Δy synthesis for every support
+//! at every solve frequency, the coherent sum per bin, inverse FFTs, band levels). The coupling
+//! alone is measured separately, and the cache load time is printed.
+//! Run: `cargo bench --bench chain`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use metrovib::app::transfer_cache;
+use metrovib::config::Site;
+use metrovib::model::chain::{predict_with_passage, TableSpec};
+use metrovib::model::passage::{simulate, PassageOptions, TrackVariant};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// The committed cache's band range (kept in step with `calibration/tianjin-line3/transfer/`).
+const TABLE_HI_HZ: f64 = 50.0;
+
+fn bench(c: &mut Criterion) {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("calibration/tianjin-line3");
+    let site = Site::load(&dir).expect("default site");
+    let spec = TableSpec::new(1.0, TABLE_HI_HZ);
+    let t0 = Instant::now();
+    let table = transfer_cache::load(&dir, &site, &spec).expect("committed cache is current");
+    println!(
+        "cache load: {:.3} s ({} pairs, {} bands)",
+        t0.elapsed().as_secs_f64(),
+        table.n_pairs(),
+        table.bands.len()
+    );
+    let ri = table.receiver_index(36.0).expect("36 m receiver");
+    let opts =
+        PassageOptions { band_hi_hz: TABLE_HI_HZ, lines_per_band: 2, ..PassageOptions::default() };
+    let mut g = c.benchmark_group("chain");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    for v in [TrackVariant::Ordinary, TrackVariant::Fst("cfst")] {
+        let p = simulate(&site.model, v, &opts).expect("passage");
+        g.bench_function(format!("coupling_only_{}", v.name()), |b| {
+            b.iter(|| predict_with_passage(&table, &p, 0, &[ri]).expect("coupling"))
+        });
+        g.bench_function(format!("passage_plus_coupling_{}", v.name()), |b| {
+            b.iter(|| {
+                let p = simulate(&site.model, v, &opts).expect("passage");
+                predict_with_passage(&table, &p, 0, &[ri]).expect("coupling")
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
