@@ -321,3 +321,114 @@ fn receiver_level_converges_in_dk_and_kmax() {
     );
     assert!((la - lb).abs() < 0.5, "{la} vs {lb}");
 }
+
+/// The committed cache's band range (`calibration/tianjin-line3/transfer/`).
+const CACHE_HI_HZ: f64 = 50.0;
+
+fn committed() -> (Site, TransferTable) {
+    let site = site();
+    let spec = TableSpec::new(1.0, CACHE_HI_HZ);
+    let t = transfer_cache::load(&site_dir(), &site, &spec).unwrap_or_else(|e| {
+        panic!("{e:#}\n(the site or the builder changed: rebuild the cache with `metrovib transfer build --band-hi {CACHE_HI_HZ}` and re-pin the golden values)")
+    });
+    assert_eq!(t.input_hash(), input_hash(&site, &spec).unwrap(), "rebuild the cache");
+    (site, t)
+}
+
+fn scenario(
+    site: &Site,
+    t: &TransferTable,
+    v: metrovib::model::passage::TrackVariant,
+) -> metrovib::model::chain::ScenarioPrediction {
+    use metrovib::model::passage::PassageOptions;
+    let o = PassageOptions { band_hi_hz: CACHE_HI_HZ, lines_per_band: 1, ..Default::default() };
+    let ri = t.receiver_index(36.0).expect("36 m");
+    metrovib::model::chain::predict_passage(&site.model, t, v, 0, &o, &[ri]).expect("prediction")
+}
+
+/// Golden: the default-site CFST receiver levels at 36 m from the committed cache (default
+/// seed, one line per band). A change of the site, the builder or the coupling fails here.
+#[test]
+fn golden_default_site_levels_at_36_m() {
+    use metrovib::model::passage::TrackVariant;
+    let (site, t) = committed();
+    let s = scenario(&site, &t, TrackVariant::Fst("cfst"));
+    let got: Vec<f64> = s.receivers[0].bands.iter().map(|b| b.accel_db).collect();
+    eprintln!(
+        "golden cfst 36 m: {:?}",
+        got.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()
+    );
+    let want = GOLDEN_CFST_36M;
+    assert_eq!(got.len(), want.len());
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!((g - w).abs() < 0.05, "band {i}: {g} vs golden {w}");
+    }
+}
+
+/// Paper §4.1 (Fig. 10) through the whole chain: CFST amplifies near its natural frequency,
+/// reduces above 20 Hz by about the source insertion loss, and SFST moves the amplification
+/// from the 10 Hz to the 8 Hz band.
+#[test]
+fn full_chain_reproduces_the_paper_comparison() {
+    use metrovib::model::passage::TrackVariant;
+    let (site, t) = committed();
+    let ord = scenario(&site, &t, TrackVariant::Ordinary);
+    let cfst = scenario(&site, &t, TrackVariant::Fst("cfst"));
+    let sfst = scenario(&site, &t, TrackVariant::Fst("sfst"));
+    let lv = |s: &metrovib::model::chain::ScenarioPrediction| -> Vec<(f64, f64, f64)> {
+        s.receivers[0]
+            .bands
+            .iter()
+            .zip(&s.total_force_bands)
+            .map(|(b, (_, f))| (b.nominal_hz, b.accel_db, *f))
+            .collect()
+    };
+    let (o, c, sf) = (lv(&ord), lv(&cfst), lv(&sfst));
+    eprintln!("band  ord  cfst  sfst  | IL_rx cfst  IL_src cfst | IL_rx sfst  IL_src sfst");
+    for i in 0..o.len() {
+        eprintln!(
+            "{:>5} {:6.1} {:6.1} {:6.1} | {:6.1} {:6.1} | {:6.1} {:6.1}",
+            o[i].0,
+            o[i].1,
+            c[i].1,
+            sf[i].1,
+            o[i].1 - c[i].1,
+            o[i].2 - c[i].2,
+            o[i].1 - sf[i].1,
+            o[i].2 - sf[i].2
+        );
+    }
+    let at = |v: &[(f64, f64, f64)], f: f64| *v.iter().find(|b| b.0 == f).expect("band");
+    // Amplification: the band of largest (FST − ordinary) among 5–16 Hz.
+    let peak = |v: &[(f64, f64, f64)]| {
+        o.iter()
+            .zip(v)
+            .filter(|(a, _)| a.0 >= 5.0 && a.0 <= 16.0)
+            .map(|(a, b)| (a.0, b.1 - a.1))
+            .fold((0.0, f64::NEG_INFINITY), |m, x| if x.1 > m.1 { x } else { m })
+    };
+    let (fc, ac) = peak(&c);
+    let (fs, as_) = peak(&sf);
+    eprintln!(
+        "CFST amplification {ac:.1} dB in the {fc} Hz band; SFST {as_:.1} dB in the {fs} Hz band"
+    );
+    assert!(ac > 3.0 && (fc == 10.0 || fc == 8.0 || fc == 12.5), "CFST peak {ac} at {fc}");
+    assert!(as_ > 3.0 && fs < fc, "SFST peak {as_} at {fs} (CFST at {fc})");
+    let c10 = at(&c, 10.0).1 - at(&sf, 10.0).1;
+    eprintln!("SFST below CFST at 10 Hz by {c10:.1} dB");
+    assert!(c10 > 3.0, "SFST should be lower than CFST at 10 Hz: {c10}");
+    // Above 20 Hz: the receiver insertion loss is large and within 2.5 dB of the source's (the
+    // two tracks load the invert differently — springs at ±1.0 m every 1.2 m against fasteners
+    // at ±0.75 m every 0.6 m — so their ground transfers differ at short wavelengths; measured
+    // ≤ 2.1 dB, at 50 Hz).
+    for b in o.iter().filter(|b| b.0 >= 25.0) {
+        let (rx, src) = (b.1 - at(&c, b.0).1, b.2 - at(&c, b.0).2);
+        assert!(rx > 10.0, "{} Hz: receiver IL {rx}", b.0);
+        assert!((rx - src).abs() < 2.5, "{} Hz: receiver IL {rx} vs source IL {src}", b.0);
+    }
+}
+/// Pinned from the committed 1–50 Hz cache (dB re 1e-6 m/s², record mean square over 32 s).
+const GOLDEN_CFST_36M: [f64; 18] = [
+    6.1, 6.47, 11.36, 5.74, 15.92, 14.2, 10.16, 22.07, 28.08, 32.14, 33.24, 27.78, 21.59, 25.77,
+    19.25, 16.06, 25.02, 24.2,
+];
