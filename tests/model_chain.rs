@@ -331,7 +331,7 @@ fn committed() -> (Site, TransferTable) {
     let t = transfer_cache::load(&site_dir(), &site, &spec).unwrap_or_else(|e| {
         panic!("{e:#}\n(the site or the builder changed: rebuild the cache with `metrovib transfer build --band-hi {CACHE_HI_HZ}` and re-pin the golden values)")
     });
-    assert_eq!(t.input_hash(), input_hash(&site, &spec).unwrap(), "rebuild the cache");
+    assert_eq!(t.input_hash(), input_hash(&site, &spec).expect("hash"), "rebuild the cache");
     (site, t)
 }
 
