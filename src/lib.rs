@@ -98,6 +98,7 @@
 
 pub mod alert;
 pub mod app;
+pub mod calibrate;
 pub mod config;
 pub mod criteria;
 pub mod detect;

@@ -1,0 +1,357 @@
+//! The recursive estimator: an extended Kalman filter on θ with a random-walk state, one
+//! update per measured passage (ground-and-piles §5.5).
+//!
+//! * Predict: P ← P + Q, Q diagonal per passage: `q_roughness_db2` for irregularity parameters
+//!   (weeks: grinding, wear), `q_soil` for the soil loss factor and `q_damping` for the track
+//!   damping (seasonal; ln units²).
+//! * Update: innovation ν = y − h(θ⁻) (event-window levels), S = H·P·Hᵀ + R with
+//!   R = D + σ_o²·11ᵀ (the per-passage offset integrated out), K = P·Hᵀ·S⁻¹, θ⁺ = θ⁻ + K·ν
+//!   (projected into the bounds), Joseph form P⁺ = (I − KH)P(I − KH)ᵀ + KRKᵀ.
+//! * Gating: the passage is rejected, with its reason, when the Mahalanobis distance
+//!   d² = νᵀS⁻¹ν exceeds the χ²_m quantile at `gate_probability` (Wilson–Hilferty
+//!   approximation), or when its posterior offset |ô_p| exceeds `max_offset_sigma`·σ_o (a
+//!   different, e.g. heavier, train: a level shift the nuisance prior does not cover).
+//! * Change handling: a step in roughness would otherwise be rejected forever. After
+//!   `change_after` consecutive rejections the irregularity variances are raised to (at least)
+//!   their prior variances and the passage is gated again: if it passes now, a track change
+//!   is assumed and it is accepted (`change_assumed`); a sensor fault or another train, which
+//!   no irregularity change explains, stays rejected (reason says so).
+
+use super::forward::{ForwardModel, PassageObs};
+use super::linalg::chol_solve_multi;
+use super::normal::{passage_covariance, NoiseModel, Normal};
+use super::params::ParamKind;
+use super::CalibError;
+use serde::{Deserialize, Serialize};
+
+/// Settings of the filter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KalmanOptions {
+    /// Random-walk variance per passage of each irregularity parameter, dB².
+    pub q_roughness_db2: f64,
+    /// Random-walk variance per passage of ln η.
+    pub q_soil: f64,
+    /// Random-walk variance per passage of ln(damping).
+    pub q_damping: f64,
+    /// Probability of the χ² gate (0.9999: one good passage in 10 000 is rejected).
+    pub gate_probability: f64,
+    /// Offset gate, in units of σ_o.
+    pub max_offset_sigma: f64,
+    /// Consecutive rejections after which a genuine change is assumed.
+    pub change_after: u32,
+}
+
+impl Default for KalmanOptions {
+    fn default() -> Self {
+        KalmanOptions {
+            q_roughness_db2: 0.01,
+            q_soil: 1e-6,
+            q_damping: 1e-5,
+            gate_probability: 0.9999,
+            max_offset_sigma: 4.0,
+            change_after: 3,
+        }
+    }
+}
+
+/// The outcome of one update.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum UpdateOutcome {
+    Accepted {
+        d2: f64,
+        limit: f64,
+        /// RMS of the innovation after the offset, dB (the misfit drift detection watches).
+        misfit_db: f64,
+        offset_db: f64,
+        /// True when this update followed `change_after` rejections (covariance raised).
+        change_assumed: bool,
+    },
+    Rejected {
+        d2: f64,
+        limit: f64,
+        offset_db: f64,
+        reason: String,
+    },
+}
+
+/// The filter state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Kalman {
+    /// State, internal coordinates.
+    pub u: Vec<f64>,
+    /// Covariance, row-major n×n.
+    pub p: Vec<f64>,
+    pub opts: KalmanOptions,
+    pub consecutive_rejections: u32,
+    pub accepted: u64,
+    pub rejected: u64,
+}
+
+/// Upper χ²_m quantile at probability `prob` (Wilson–Hilferty; within ≈ 1 % for m ≥ 3).
+pub fn chi2_quantile(m: usize, prob: f64) -> f64 {
+    let z = normal_quantile(prob);
+    let m = m.max(1) as f64;
+    let a = 2.0 / (9.0 * m);
+    m * (1.0 - a + z * a.sqrt()).powi(3)
+}
+
+/// Standard normal quantile (Acklam's rational approximation, |error| < 1.2e-9 in 0.02–0.98
+/// after refinement is not needed at this use).
+#[allow(clippy::excessive_precision)] // the published coefficients, verbatim
+fn normal_quantile(p: f64) -> f64 {
+    let p = p.clamp(1e-12, 1.0 - 1e-12);
+    let a = [
+        -39.696830286653757,
+        220.94609842452050,
+        -275.92851044696869,
+        138.35775186726900,
+        -30.664798066147160,
+        2.5066282774592392,
+    ];
+    let b = [
+        -54.476098798224058,
+        161.58583685804089,
+        -155.69897985988661,
+        66.801311887719720,
+        -13.280681552885721,
+    ];
+    let c = [
+        -7.7848940024302926e-3,
+        -0.32239645804113648,
+        -2.4007582771618381,
+        -2.5497325393437338,
+        4.3746641414649902,
+        2.9381639826987831,
+    ];
+    let d = [7.7846957090414622e-3, 0.32246712907003983, 2.4451341373271170, 3.7544086477043100];
+    let q = |q: f64| {
+        (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5])
+            / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        q((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -q((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let x = p - 0.5;
+        let r = x * x;
+        (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * x
+            / (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0)
+    }
+}
+
+impl Kalman {
+    /// Starts from the prior (or a snapshot: `u`, `p` given).
+    pub fn new(
+        model: &ForwardModel,
+        state: Option<(Vec<f64>, Vec<f64>)>,
+        opts: KalmanOptions,
+    ) -> Kalman {
+        let n = model.n_params();
+        let (u, p) = state.unwrap_or_else(|| {
+            let mut p = vec![0.0; n * n];
+            for (k, par) in model.params.params.iter().enumerate() {
+                p[k * n + k] = par.prior_std * par.prior_std;
+            }
+            (model.params.prior_internal(), p)
+        });
+        Kalman { u, p, opts, consecutive_rejections: 0, accepted: 0, rejected: 0 }
+    }
+
+    fn q(&self, kind: &ParamKind) -> f64 {
+        match kind {
+            ParamKind::RoughnessNode { .. }
+            | ParamKind::RoughnessLevel
+            | ParamKind::RoughnessShortWave { .. } => self.opts.q_roughness_db2,
+            ParamKind::SoilLossFactor => self.opts.q_soil,
+            ParamKind::FstSpringDamping | ParamKind::FastenerDamping => self.opts.q_damping,
+        }
+    }
+
+    /// One passage. Errors only on malformed input or a numerically singular S.
+    pub fn update(
+        &mut self,
+        model: &ForwardModel,
+        p: &PassageObs,
+        noise: &NoiseModel,
+    ) -> Result<UpdateOutcome, CalibError> {
+        self.update_gated(model, p, noise, 0)
+    }
+
+    fn update_gated(
+        &mut self,
+        model: &ForwardModel,
+        p: &PassageObs,
+        noise: &NoiseModel,
+        depth: u32,
+    ) -> Result<UpdateOutcome, CalibError> {
+        let n = model.n_params();
+        let m = p.obs.len();
+        if m == 0 {
+            return Ok(UpdateOutcome::Rejected {
+                d2: 0.0,
+                limit: 0.0,
+                offset_db: 0.0,
+                reason: "no usable band levels".into(),
+            });
+        }
+        let mut pp = self.p.clone();
+        for (k, par) in model.params.params.iter().enumerate() {
+            pp[k * n + k] += self.q(&par.kind);
+        }
+        let mut h = Vec::new();
+        let pred = model.predict(&self.u, p, Some(&mut h))?;
+        let nu: Vec<f64> = p.obs.iter().zip(&pred).map(|(o, y)| o.level_db - y).collect();
+        let r = passage_covariance(p, noise);
+        // S = H P Hᵀ + R
+        let hp = super::linalg::matmul(&h, &pp, m, n, n);
+        let mut s = r.clone();
+        for i in 0..m {
+            for j in 0..m {
+                s[i * m + j] += (0..n).map(|k| hp[i * n + k] * h[j * n + k]).sum::<f64>();
+            }
+        }
+        // [S⁻¹ν | S⁻¹H]
+        let mut rhs = vec![0.0; m * (n + 1)];
+        for i in 0..m {
+            rhs[i * (n + 1)] = nu[i];
+            rhs[i * (n + 1) + 1..(i + 1) * (n + 1)].copy_from_slice(&h[i * n..(i + 1) * n]);
+        }
+        let sol = chol_solve_multi(&s, m, &rhs, n + 1).ok_or_else(|| {
+            CalibError::Numerical("innovation covariance S is not positive definite".into())
+        })?;
+        let d2: f64 = (0..m).map(|i| nu[i] * sol[i * (n + 1)]).sum();
+        let limit = chi2_quantile(m, self.opts.gate_probability);
+        let mut nrm = Normal::new(n);
+        let fit = nrm.add(model, &self.u, p, noise, false)?;
+        let offset_limit = self.opts.max_offset_sigma * noise.sigma_offset_db;
+        let reason = if d2 > limit {
+            let mut z: Vec<(f64, usize)> =
+                (0..m).map(|i| (nu[i] / s[i * m + i].sqrt(), i)).collect();
+            z.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+            let worst: Vec<String> = z
+                .iter()
+                .take(3)
+                .map(|(zi, i)| {
+                    let o = p.obs[*i];
+                    format!(
+                        "{} {} Hz {:+.1} dB ({zi:+.1}σ)",
+                        model
+                            .tables
+                            .receiver_ids
+                            .get(o.receiver)
+                            .map(String::as_str)
+                            .unwrap_or("?"),
+                        model.tables.bands[o.band].nominal_hz,
+                        nu[*i]
+                    )
+                })
+                .collect();
+            Some(format!(
+                "innovation Mahalanobis d² = {d2:.1} > {limit:.1} (χ²_{m} at {}); largest: {}",
+                self.opts.gate_probability,
+                worst.join(", ")
+            ))
+        } else if fit.offset_db.abs() > offset_limit {
+            Some(format!(
+                "passage level offset {:+.1} dB beyond {:.1} dB ({}σ_o): a different train or load",
+                fit.offset_db, offset_limit, self.opts.max_offset_sigma
+            ))
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            if depth > 0 {
+                return Ok(UpdateOutcome::Rejected { d2, limit, offset_db: fit.offset_db, reason });
+            }
+            self.consecutive_rejections += 1;
+            if self.consecutive_rejections < self.opts.change_after.max(1) {
+                self.rejected += 1;
+                return Ok(UpdateOutcome::Rejected { d2, limit, offset_db: fit.offset_db, reason });
+            }
+            // A persistent change? Raise the irregularity variances to their priors and gate
+            // again: a roughness step then passes, a sensor fault or another train does not.
+            for (k, par) in model.params.params.iter().enumerate() {
+                if matches!(
+                    par.kind,
+                    ParamKind::RoughnessNode { .. }
+                        | ParamKind::RoughnessLevel
+                        | ParamKind::RoughnessShortWave { .. }
+                ) {
+                    let v = par.prior_std * par.prior_std;
+                    self.p[k * n + k] = self.p[k * n + k].max(v);
+                }
+            }
+            self.consecutive_rejections = 0;
+            return match self.update_gated(model, p, noise, 1)? {
+                UpdateOutcome::Accepted { d2, limit, misfit_db, offset_db, .. } => {
+                    Ok(UpdateOutcome::Accepted {
+                        d2,
+                        limit,
+                        misfit_db,
+                        offset_db,
+                        change_assumed: true,
+                    })
+                }
+                UpdateOutcome::Rejected { d2, limit, offset_db, reason: r2 } => {
+                    self.rejected += 1;
+                    Ok(UpdateOutcome::Rejected { d2, limit, offset_db, reason: format!("{reason}; still rejected with the irregularity covariance raised (no track change): {r2}") })
+                }
+            };
+        }
+        self.consecutive_rejections = 0;
+        // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ  (P symmetric)
+        let mut sinv_h = vec![0.0; m * n];
+        for i in 0..m {
+            sinv_h[i * n..(i + 1) * n].copy_from_slice(&sol[i * (n + 1) + 1..(i + 1) * (n + 1)]);
+        }
+        let k_t = super::linalg::matmul(&sinv_h, &pp, m, n, n); // m×n = (K)ᵀ
+        for a in 0..n {
+            let du: f64 = (0..m).map(|i| k_t[i * n + a] * nu[i]).sum();
+            self.u[a] = model.params.params[a].clamp_internal(self.u[a] + du);
+        }
+        // Joseph form
+        let mut ikh = vec![0.0; n * n];
+        for a in 0..n {
+            for b in 0..n {
+                let kh: f64 = (0..m).map(|i| k_t[i * n + a] * h[i * n + b]).sum();
+                ikh[a * n + b] = if a == b { 1.0 } else { 0.0 } - kh;
+            }
+        }
+        let t1 = super::linalg::matmul(&ikh, &pp, n, n, n);
+        let mut newp = vec![0.0; n * n];
+        for a in 0..n {
+            for b in 0..n {
+                newp[a * n + b] = (0..n).map(|c| t1[a * n + c] * ikh[b * n + c]).sum();
+            }
+        }
+        let rk = super::linalg::matmul(&r, &k_t, m, m, n); // m×n = R Kᵀ
+        for a in 0..n {
+            for b in 0..n {
+                newp[a * n + b] += (0..m).map(|i| k_t[i * n + a] * rk[i * n + b]).sum::<f64>();
+            }
+        }
+        for a in 0..n {
+            for b in 0..a {
+                let avg = 0.5 * (newp[a * n + b] + newp[b * n + a]);
+                newp[a * n + b] = avg;
+                newp[b * n + a] = avg;
+            }
+        }
+        self.p = newp;
+        self.accepted += 1;
+        Ok(UpdateOutcome::Accepted {
+            d2,
+            limit,
+            misfit_db: fit.rms_db,
+            offset_db: fit.offset_db,
+            change_assumed: false,
+        })
+    }
+
+    /// Posterior std per parameter, internal coordinates.
+    pub fn std_internal(&self) -> Vec<f64> {
+        let n = self.u.len();
+        (0..n).map(|k| self.p[k * n + k].max(0.0).sqrt()).collect()
+    }
+}

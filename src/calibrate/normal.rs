@@ -1,0 +1,139 @@
+//! The measurement noise model and the Gauss–Newton normal equations over passages, with the
+//! per-passage nuisance offset o_p integrated out.
+//!
+//! Model of a passage's observations: y = h(θ) + o_p·1 + e, e ~ N(0, D), D = diag(σ_b²),
+//! o_p ~ N(0, σ_o²). Integrating o_p out gives the covariance R = D + σ_o²·11ᵀ, whose inverse
+//! (Sherman–Morrison) is W = D⁻¹ − D⁻¹11ᵀD⁻¹ / (σ_o⁻² + 1ᵀD⁻¹1). This is exact for a linear
+//! nuisance, costs O(m) per passage instead of one parameter per passage, and the posterior
+//! offset is recovered as ô_p = 1ᵀD⁻¹(y − h) / (σ_o⁻² + 1ᵀD⁻¹1). The misfit reported is the RMS
+//! of y − h − ô_p over all observations, dB.
+
+use super::forward::{ForwardModel, PassageObs};
+use super::{invalid, CalibError};
+use serde::{Deserialize, Serialize};
+
+/// Standard deviations of the measurement model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NoiseModel {
+    /// Pass-by scatter per band, dB (ground-and-piles §5.4: typically 2–4 dB).
+    pub sigma_db: Vec<f64>,
+    /// Per-passage offset o_p, dB (axle load, speed effects).
+    pub sigma_offset_db: f64,
+}
+
+impl NoiseModel {
+    pub fn uniform(n_bands: usize, sigma_db: f64, sigma_offset_db: f64) -> NoiseModel {
+        NoiseModel { sigma_db: vec![sigma_db; n_bands], sigma_offset_db }
+    }
+}
+
+/// Residual summary of one passage at the linearisation point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassageFit {
+    /// Posterior offset ô_p, dB.
+    pub offset_db: f64,
+    /// RMS of y − h − ô_p, dB.
+    pub rms_db: f64,
+    /// Marginalised χ² = (y − h)ᵀ W (y − h).
+    pub chi2: f64,
+}
+
+/// Accumulated data part of the normal equations: H = Σ JᵀWJ, g = Σ JᵀW(h − y), χ².
+#[derive(Debug, Clone, PartialEq)]
+pub struct Normal {
+    pub n: usize,
+    pub h: Vec<f64>,
+    pub g: Vec<f64>,
+    pub chi2: f64,
+    pub n_obs: usize,
+    /// Σ (y − h − ô)², dB².
+    pub sum_sq: f64,
+}
+
+impl Normal {
+    pub fn new(n: usize) -> Normal {
+        Normal { n, h: vec![0.0; n * n], g: vec![0.0; n], chi2: 0.0, n_obs: 0, sum_sq: 0.0 }
+    }
+
+    pub fn rms_db(&self) -> f64 {
+        if self.n_obs == 0 {
+            0.0
+        } else {
+            (self.sum_sq / self.n_obs as f64).sqrt()
+        }
+    }
+
+    /// Adds one passage linearised at `u`; `with_jacobian = false` only evaluates the cost.
+    pub fn add(
+        &mut self,
+        model: &ForwardModel,
+        u: &[f64],
+        p: &PassageObs,
+        noise: &NoiseModel,
+        with_jacobian: bool,
+    ) -> Result<PassageFit, CalibError> {
+        let n = self.n;
+        let mut jac = Vec::new();
+        let pred = model.predict(u, p, with_jacobian.then_some(&mut jac))?;
+        let mut d = Vec::with_capacity(p.obs.len());
+        for o in &p.obs {
+            let s = *noise
+                .sigma_db
+                .get(o.band)
+                .ok_or_else(|| invalid("noise.sigma_db", format!("no σ for band {}", o.band)))?;
+            d.push(1.0 / (s * s));
+        }
+        let res: Vec<f64> = p.obs.iter().zip(&pred).map(|(o, h)| o.level_db - h).collect();
+        let sd: f64 = d.iter().sum();
+        let denom = 1.0 / (noise.sigma_offset_db * noise.sigma_offset_db).max(1e-300) + sd;
+        let sdr: f64 = d.iter().zip(&res).map(|(a, r)| a * r).sum();
+        let offset = sdr / denom;
+        let chi2 = d.iter().zip(&res).map(|(a, r)| a * r * r).sum::<f64>() - sdr * sdr / denom;
+        let ss: f64 = res.iter().map(|r| (r - offset) * (r - offset)).sum();
+        self.chi2 += chi2;
+        self.sum_sq += ss;
+        self.n_obs += res.len();
+        if with_jacobian {
+            // e = h − y = −res
+            let mut jd = vec![0.0; n];
+            for (i, &di) in d.iter().enumerate() {
+                let row = &jac[i * n..(i + 1) * n];
+                for k in 0..n {
+                    jd[k] += row[k] * di;
+                    self.g[k] += row[k] * di * (-res[i]);
+                }
+                for (a, &ja) in row.iter().enumerate() {
+                    let ra = ja * di;
+                    if ra != 0.0 {
+                        for (hb, &jb) in self.h[a * n..(a + 1) * n].iter_mut().zip(row) {
+                            *hb += ra * jb;
+                        }
+                    }
+                }
+            }
+            for k in 0..n {
+                self.g[k] -= jd[k] * (-sdr) / denom;
+                for b in 0..n {
+                    self.h[k * n + b] -= jd[k] * jd[b] / denom;
+                }
+            }
+        }
+        Ok(PassageFit {
+            offset_db: offset,
+            rms_db: if res.is_empty() { 0.0 } else { (ss / res.len() as f64).sqrt() },
+            chi2,
+        })
+    }
+}
+
+/// The full-rank covariance R = D + σ_o²·11ᵀ of one passage's observations (row-major m×m).
+pub fn passage_covariance(p: &PassageObs, noise: &NoiseModel) -> Vec<f64> {
+    let m = p.obs.len();
+    let so2 = noise.sigma_offset_db * noise.sigma_offset_db;
+    let mut r = vec![so2; m * m];
+    for (i, o) in p.obs.iter().enumerate() {
+        let s = noise.sigma_db.get(o.band).copied().unwrap_or(3.0);
+        r[i * m + i] += s * s;
+    }
+    r
+}
