@@ -369,8 +369,9 @@ fn drift_detector_raises_on_a_rising_band_and_a_growing_misfit() {
         }
         assert_eq!(st[2].active, i >= 32, "misfit at {i}: {:?}", st[2]);
     }
-    assert_eq!(first_active, Some(16)); // 0.2 dB per passage: > 3 dB after 16 passages
-                                        // outside the window the reference moves on: a slow rise does not alarm
+    // warm-up: the first 5 passages are not used; 0.2 dB per passage: > 3 dB above passage 5 at 21
+    assert_eq!(first_active, Some(21));
+    // outside the window the reference moves on: a slow rise does not alarm
     let mut slow =
         DriftDetector::new(DriftOptions { window_s: 600.0, ..DriftOptions::default() }, vec![8.0]);
     for i in 0..100 {

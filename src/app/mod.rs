@@ -4,6 +4,7 @@
 
 pub mod analyze;
 pub mod bandgap;
+pub mod calibrate;
 pub mod combine;
 pub mod convert;
 pub mod design;

@@ -4,7 +4,9 @@
 //! (the model no longer represents the site).
 //!
 //! * Irregularity rise per band = current recovered level − the minimum recovered level of the
-//!   same band over the observations within the last `window_s` of data time.
+//!   same band over the observations within the last `window_s` of data time. The first
+//!   `baseline_passages` observations are the filter's warm-up (its state converging from the
+//!   prior) and are not used for the irregularity rise.
 //! * Misfit rise = mean misfit of the last `recent_passages` accepted passages − the mean of
 //!   the first `baseline_passages` (after start or after a snapshot was loaded).
 //!
@@ -64,6 +66,7 @@ pub struct DriftDetector {
     pub opts: DriftOptions,
     pub bands_hz: Vec<f64>,
     history: VecDeque<(i64, Vec<f64>)>,
+    seen: usize,
     baseline: Vec<f64>,
     recent: VecDeque<f64>,
 }
@@ -74,15 +77,19 @@ impl DriftDetector {
             opts,
             bands_hz,
             history: VecDeque::new(),
+            seen: 0,
             baseline: Vec::new(),
             recent: VecDeque::new(),
         }
     }
 
-    /// One accepted passage: recovered irregularity per band (dB) and the misfit (dB).
+    /// One passage: recovered irregularity per band (dB) and the misfit (dB).
     pub fn observe(&mut self, at_ns: i64, roughness_db: &[f64], misfit_db: f64) -> Vec<DriftAlert> {
         let window_ns = (self.opts.window_s * 1e9) as i64;
-        self.history.push_back((at_ns, roughness_db.to_vec()));
+        self.seen += 1;
+        if self.seen > self.opts.baseline_passages {
+            self.history.push_back((at_ns, roughness_db.to_vec()));
+        }
         while self.history.front().is_some_and(|(t, _)| *t < at_ns - window_ns) {
             self.history.pop_front();
         }

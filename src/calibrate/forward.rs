@@ -95,10 +95,13 @@ pub struct ForwardModel {
 }
 
 /// The precomputed parts of the forward model.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Tables {
     pub bands: Vec<BandInfo>,
     pub receiver_ids: Vec<String>,
+    /// Lateral receiver positions from the line centreline, m (sensors are matched by their
+    /// distance from the centreline).
+    pub receivers_x_m: Vec<f64>,
     /// Distance tube axis → receiver, m, [tube][receiver].
     pub distance_m: Vec<Vec<f64>>,
     /// Shear-wave speed of the attenuation term, m/s.

@@ -70,6 +70,8 @@ pub enum UpdateOutcome {
         d2: f64,
         limit: f64,
         offset_db: f64,
+        /// As for `Accepted` (drift detection watches rejected passages too).
+        misfit_db: f64,
         reason: String,
     },
 }
@@ -192,6 +194,7 @@ impl Kalman {
                 d2: 0.0,
                 limit: 0.0,
                 offset_db: 0.0,
+                misfit_db: 0.0,
                 reason: "no usable band levels".into(),
             });
         }
@@ -262,12 +265,24 @@ impl Kalman {
         };
         if let Some(reason) = reason {
             if depth > 0 {
-                return Ok(UpdateOutcome::Rejected { d2, limit, offset_db: fit.offset_db, reason });
+                return Ok(UpdateOutcome::Rejected {
+                    d2,
+                    limit,
+                    offset_db: fit.offset_db,
+                    misfit_db: fit.rms_db,
+                    reason,
+                });
             }
             self.consecutive_rejections += 1;
             if self.consecutive_rejections < self.opts.change_after.max(1) {
                 self.rejected += 1;
-                return Ok(UpdateOutcome::Rejected { d2, limit, offset_db: fit.offset_db, reason });
+                return Ok(UpdateOutcome::Rejected {
+                    d2,
+                    limit,
+                    offset_db: fit.offset_db,
+                    misfit_db: fit.rms_db,
+                    reason,
+                });
             }
             // A persistent change? Raise the irregularity variances to their priors and gate
             // again: a roughness step then passes, a sensor fault or another train does not.
@@ -293,9 +308,9 @@ impl Kalman {
                         change_assumed: true,
                     })
                 }
-                UpdateOutcome::Rejected { d2, limit, offset_db, reason: r2 } => {
+                UpdateOutcome::Rejected { d2, limit, offset_db, misfit_db, reason: r2 } => {
                     self.rejected += 1;
-                    Ok(UpdateOutcome::Rejected { d2, limit, offset_db, reason: format!("{reason}; still rejected with the irregularity covariance raised (no track change): {r2}") })
+                    Ok(UpdateOutcome::Rejected { d2, limit, offset_db, misfit_db, reason: format!("{reason}; still rejected with the irregularity covariance raised (no track change): {r2}") })
                 }
             };
         }

@@ -36,6 +36,7 @@ pub mod csv_time;
 pub mod error;
 pub mod imu;
 pub mod live;
+pub mod mcap_json;
 pub mod mcap_raw;
 pub mod mcap_read;
 pub mod mcap_write;

@@ -103,6 +103,7 @@ pub fn model(xs: &[f64], params: impl FnOnce(&[BandInfo]) -> ParamSet) -> Forwar
     ForwardModel::new(
         Tables {
             receiver_ids: (0..xs.len()).map(|j| format!("s{j}")).collect(),
+            receivers_x_m: xs.to_vec(),
             bands,
             distance_m,
             c_m_s: C_M_S,

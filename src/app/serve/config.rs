@@ -40,6 +40,8 @@ pub struct ServeConfig {
     pub retention: RetentionConfig,
     pub events: EventsConfig,
     pub sinks: SinksConfig,
+    /// `[calibration]`: continuous calibration (issue 6; `app::serve::calibration`).
+    pub calibration: super::calibration::CalibrationConfig,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -281,6 +283,7 @@ impl Default for ServeConfig {
             retention: RetentionConfig::default(),
             events: EventsConfig::default(),
             sinks: SinksConfig::default(),
+            calibration: Default::default(),
         }
     }
 }
@@ -433,6 +436,7 @@ impl ServeConfig {
 
     fn check(&self, ck: &mut Checker) {
         ck.positive("interval_s", self.interval_s);
+        self.calibration.check(ck);
         ck.positive("grace_s", self.grace_s);
         if self.http.listen.parse::<SocketAddr>().is_err() {
             ck.err(

@@ -31,6 +31,7 @@
 //! close the zenoh session (after the zenoh alert sink has been flushed), stop HTTP, exit 0.
 
 pub mod analysis;
+pub mod calibration;
 pub mod config;
 pub mod health;
 pub mod http;

@@ -112,6 +112,9 @@ pub struct Pipeline {
     dropped_since_check: u64,
     max_lag_since_check: f64,
     checks: u64,
+    /// Continuous calibration (`[calibration]`), if enabled and its tables exist.
+    calibration: Option<super::calibration::Calibrator>,
+    calibration_warning_db: f64,
 }
 
 impl Pipeline {
@@ -125,6 +128,7 @@ impl Pipeline {
         writer: mpsc::Sender<WriterCmd>,
     ) -> Pipeline {
         let engine = AlertEngine::new(engine_state, cfg.level_rules(), cfg.health_rules());
+        let site_ref = site.clone();
         {
             let mut st = shared.lock();
             st.active_alerts = engine.active().into_iter().cloned().collect();
@@ -146,6 +150,8 @@ impl Pipeline {
             dropped_since_check: 0,
             max_lag_since_check: 0.0,
             checks: 0,
+            calibration: super::calibration::start_for(&site_ref, &cfg.calibration),
+            calibration_warning_db: cfg.calibration.warning_margin_db,
         }
     }
 
@@ -456,6 +462,32 @@ impl Pipeline {
             self.interval(iv);
         }
         self.push_notifications(notes);
+        self.calibration_drift(Vec::new());
+    }
+
+    /// Drift statuses of the calibration worker (and `extra`) into the alert engine.
+    fn calibration_drift(&mut self, extra: Vec<crate::calibrate::DriftAlert>) {
+        let Some(c) = &self.calibration else { return };
+        let mut d = c.drain();
+        d.extend(extra);
+        if d.is_empty() {
+            return;
+        }
+        let site = self.site_id();
+        let ns = super::calibration::observe_drift(
+            &mut self.engine,
+            &site,
+            &d,
+            self.calibration_warning_db,
+        );
+        self.push_notifications(ns);
+    }
+
+    /// The calibration worker's status (metrics, tests).
+    pub fn calibration_status(&self) -> Option<super::calibration::CalibrationStatus> {
+        self.calibration
+            .as_ref()
+            .map(|c| c.status.lock().unwrap_or_else(|e| e.into_inner()).clone())
     }
 
     fn interval(&mut self, iv: IntervalValue) {
@@ -512,6 +544,9 @@ impl Pipeline {
     }
 
     fn event(&mut self, ev: EventValue, alerts: &[Notification]) {
+        if let (Some(c), Some(sp)) = (&self.calibration, &ev.spectrum) {
+            c.offer(super::calibration::event_msg(&ev.sensor, ev.start, ev.end, sp));
+        }
         let worst = ev
             .doc
             .assessments
@@ -584,6 +619,7 @@ impl Pipeline {
 
     /// The periodic checks: offline sensors, disk space, lag, malformed and dropped input.
     pub async fn check(&mut self) {
+        self.calibration_drift(Vec::new());
         let now = Instant::now();
         self.checks += 1;
         let site = self.site_id();
@@ -711,6 +747,13 @@ impl Pipeline {
             let sensor = an.sensor.clone();
             let out = an.finish();
             self.absorb(&sensor, out);
+        }
+        if let Some(c) = self.calibration.as_mut() {
+            // The worker completes its last passage and writes its snapshot; waiting for it
+            // blocks this task for that long (milliseconds: one update and one file), once,
+            // on the shutdown path.
+            let rest = c.shutdown();
+            self.calibration_drift(rest);
         }
         self.commit().await;
     }

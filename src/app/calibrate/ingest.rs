@@ -1,0 +1,222 @@
+//! From recordings to measured passages: each sensor's events are detected and analysed as in
+//! `replay` (one Hann window over the event window, hybrid with the filter bank), events of
+//! different sensors that overlap in time form one passage, and each passage takes its speed
+//! and tube from the operator's trains log when the recording carries one (else the site's
+//! speed and tube 0, stated as `speed_source = site`).
+//!
+//! Band selection: a band is used when the method resolves it at the event window and its
+//! level exceeds the sensor's background in that band by `margin_db`; the background is the
+//! band spectrum of the equally long clean stretch just before the event (if there is none,
+//! the band is used on resolution alone and the passage says so).
+
+use super::super::convert;
+use super::super::segments::axis_segments;
+use crate::calibrate::{BandInfo, Obs, PassageObs, SpeedSource};
+use crate::config::Site;
+use crate::detect::Detector;
+use crate::dsp;
+use crate::sample::Axis;
+use crate::source::mcap_read::Recording;
+
+/// One train log entry (the recording's trains topic).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrainLog {
+    pub time_ns: i64,
+    pub tube: usize,
+    pub speed_m_s: f64,
+}
+
+/// One analysed event of one sensor.
+#[derive(Debug, Clone)]
+struct SensorEvent {
+    receiver: usize,
+    start_ns: i64,
+    end_ns: i64,
+    duration_s: f64,
+    /// (nominal Hz, level dB re 1 µm/s², usable)
+    bands: Vec<(f64, f64, bool)>,
+}
+
+/// What was read from one recording.
+#[derive(Debug, Default)]
+pub struct Ingested {
+    pub passages: Vec<PassageObs>,
+    pub notes: Vec<String>,
+}
+
+/// Settings of the ingest.
+#[derive(Debug, Clone)]
+pub struct IngestOptions {
+    /// A band counts when it is this far above the background, dB.
+    pub margin_db: f64,
+    /// Record length of the model tables, s (C_T = 10·lg(T_record/T_event)).
+    pub record_s: f64,
+    /// A log entry matches a passage within this time of its event window, s.
+    pub match_s: f64,
+    pub site_speed_m_s: f64,
+}
+
+/// Analyses one recording into passages. `receiver_of_sensor(id)` maps a sensor to the
+/// model's receiver index (None: not modelled, skipped with a note).
+pub fn passages_of(
+    site: &Site,
+    rec: &Recording,
+    bands: &[BandInfo],
+    receiver_of_sensor: &dyn Fn(&str) -> Option<usize>,
+    trains: &[TrainLog],
+    o: &IngestOptions,
+) -> Ingested {
+    let mut out = Ingested::default();
+    let acfg = convert::analysis_config(&site.analysis, None);
+    let dcfg = convert::detector_config(&site.detection);
+    let mut events: Vec<SensorEvent> = Vec::new();
+    for series in &rec.sensors {
+        let m = site.sensor_for_topic(&series.channel);
+        let id = m.sensor.map(|s| s.id.clone()).unwrap_or_else(|| series.sensor_id.clone());
+        let Some(receiver) = receiver_of_sensor(&id) else {
+            out.notes.push(format!(
+                "sensor {id}: no receiver of the transfer cache at its distance; not used"
+            ));
+            continue;
+        };
+        for seg in axis_segments(series, Axis::Z, m.profile.scale_to_si) {
+            let mut det = Detector::new(dcfg.clone(), seg.fs);
+            let mut found = det.push(&seg.x);
+            found.extend(det.finish());
+            for d in found {
+                let (ws, we) = (d.window_start as usize, d.window_end as usize);
+                let w = &seg.x[ws..we];
+                let cfg = dsp::AnalysisConfig { window_s: w.len() as f64 / seg.fs, ..acfg };
+                let Ok(a) = dsp::analyze_axis(w, seg.fs, &cfg) else {
+                    out.notes.push(format!("sensor {id}: event at sample {ws} not analysed"));
+                    continue;
+                };
+                let bg = (ws >= w.len())
+                    .then(|| dsp::analyze_axis(&seg.x[ws - w.len()..ws], seg.fs, &cfg).ok())
+                    .flatten();
+                let lv = a.spectrum.accel_levels();
+                let bg_lv = bg.as_ref().map(|b| b.spectrum.accel_levels());
+                let bands_out = a
+                    .spectrum
+                    .bands
+                    .iter()
+                    .enumerate()
+                    .map(|(i, b)| {
+                        let above = bg_lv
+                            .as_ref()
+                            .map(|g| lv[i].value > g[i].value + o.margin_db)
+                            .unwrap_or(true);
+                        (
+                            b.nominal_hz,
+                            lv[i].value,
+                            a.spectrum.resolved[i] && above && lv[i].value.is_finite(),
+                        )
+                    })
+                    .collect();
+                let start = seg.t0.add_seconds(ws as f64 / seg.fs);
+                let end = seg.t0.add_seconds(we as f64 / seg.fs);
+                events.push(SensorEvent {
+                    receiver,
+                    start_ns: start.0,
+                    end_ns: end.0,
+                    duration_s: w.len() as f64 / seg.fs,
+                    bands: bands_out,
+                });
+            }
+        }
+    }
+    events.sort_by_key(|e| e.start_ns);
+    // cluster overlapping events into passages
+    let mut clusters: Vec<Vec<SensorEvent>> = Vec::new();
+    for e in events {
+        match clusters.last_mut() {
+            Some(c) if c.iter().map(|x| x.end_ns).max().unwrap_or(i64::MIN) >= e.start_ns => {
+                c.push(e)
+            }
+            _ => clusters.push(vec![e]),
+        }
+    }
+    for (k, c) in clusters.into_iter().enumerate() {
+        let start = c.iter().map(|e| e.start_ns).min().unwrap_or(0);
+        let end = c.iter().map(|e| e.end_ns).max().unwrap_or(0);
+        let pad = (o.match_s * 1e9) as i64;
+        let log = trains
+            .iter()
+            .filter(|t| t.time_ns >= start - pad && t.time_ns <= end + pad)
+            .min_by_key(|t| (t.time_ns - (start + end) / 2).abs());
+        let (speed, tube, source) = match log {
+            Some(t) => (t.speed_m_s, t.tube, SpeedSource::TrainsTopic),
+            None => (o.site_speed_m_s, 0, SpeedSource::Site),
+        };
+        // One event per receiver (the first). C_T is the passage's (from the mean event
+        // duration); each receiver's own window differs, so its levels carry the difference
+        // C_T,j − C_T (the measured energy over the record is what the model predicts).
+        let mut used: Vec<(usize, f64)> = Vec::new();
+        for e in &c {
+            if !used.iter().any(|(r, _)| *r == e.receiver) {
+                used.push((e.receiver, e.duration_s));
+            }
+        }
+        let t_event = used.iter().map(|(_, d)| d).sum::<f64>() / used.len().max(1) as f64;
+        let ct = |d: f64| 10.0 * (o.record_s / d.max(1e-3)).log10();
+        let mut obs = Vec::new();
+        for (r, d) in &used {
+            let Some(e) = c.iter().find(|e| e.receiver == *r) else { continue };
+            let adjust = ct(*d) - ct(t_event);
+            for (nominal, level, ok) in &e.bands {
+                if !ok {
+                    continue;
+                }
+                if let Some(b) = bands
+                    .iter()
+                    .position(|b| (b.nominal_hz - nominal).abs() < 1e-6 * nominal.max(1.0))
+                {
+                    obs.push(Obs { receiver: *r, band: b, level_db: level - adjust });
+                }
+            }
+        }
+        out.passages.push(PassageObs {
+            id: format!("{}#{}", rec.file, k + 1),
+            time_ns: start,
+            speed_m_s: speed,
+            speed_source: source,
+            tube,
+            event_correction_db: ct(t_event),
+            obs,
+        });
+    }
+    if out.passages.iter().any(|p| p.speed_source == SpeedSource::Site) {
+        out.notes.push(format!(
+            "{}: passages without a trains-log entry use the site speed {:.2} m/s and tube 0",
+            rec.file, o.site_speed_m_s
+        ));
+    }
+    out
+}
+
+/// One message of the trains topic (`metrovib.train_passage`).
+#[derive(Debug, serde::Deserialize)]
+struct TrainMsg {
+    time_ns: i64,
+    tube: usize,
+    speed_m_s: f64,
+}
+
+/// The train log of a recording: the messages of every topic ending in `/trains`;
+/// unparsable ones are noted and skipped.
+pub fn read_trains(path: &std::path::Path, notes: &mut Vec<String>) -> Vec<TrainLog> {
+    let (msgs, err) = crate::source::mcap_json::read_topics(path, &|t| t.ends_with("/trains"));
+    if let Some(e) = err {
+        notes.push(format!("{}: trains topic: {e}", path.display()));
+    }
+    let mut out = Vec::new();
+    for (_, _, data) in msgs {
+        match serde_json::from_slice::<TrainMsg>(&data) {
+            Ok(m) => {
+                out.push(TrainLog { time_ns: m.time_ns, tube: m.tube, speed_m_s: m.speed_m_s })
+            }
+            Err(e) => notes.push(format!("{}: trains message not understood: {e}", path.display())),
+        }
+    }
+    out
+}

@@ -1,0 +1,200 @@
+//! Builds the calibration forward model's tables from the site: the source term T_b
+//! (`model::source_term_fast`) on a speed × ln(damping) grid, the site irregularity's band
+//! levels on a fine ln(speed) grid, the receiver transfer per tube on a speed grid (supplied by
+//! the caller: `model::chain::band_transfer_db` from the transfer cache), the distances r_j and
+//! the attenuation constants c and η0. The tables are cached as JSON keyed by the hash of all
+//! their inputs.
+//!
+//! Choices (README "Calibration"): T_b with one excitation line per band (the term is a ratio
+//! of force to irregularity level; the README's validation of the fast term used the same
+//! lines); damping nodes at c0/2, c0, 2c0 (piecewise linear in ln c; the interpolation error at
+//! c0·√2 against a direct evaluation is measured by `tests/calibrate_site.rs`); speed nodes at
+//! the data's range ±3 % (three nodes, linear in v); the irregularity on 41 nodes in ln v;
+//! c = the thickness-weighted harmonic mean Vs and η0 = the thickness-weighted mean 2ζ of the
+//! layers from the surface to the tube axis (the straight path a surface receiver sees).
+
+use crate::calibrate::{BandInfo, GridTable, Tables};
+use crate::config::{ModelSite, Site};
+use crate::dsp::octave::{band_range, bands};
+use crate::model::passage::{PassageOptions, TrackVariant};
+use crate::model::source_term::irregularity_levels;
+use crate::model::source_term_fast::{source_term_fast, FastOptions};
+use anyhow::{anyhow, Context, Result};
+
+/// What the tables are built for.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TableRequest {
+    pub variant: String,
+    pub band_lo_hz: f64,
+    pub band_hi_hz: f64,
+    pub speed_min_m_s: f64,
+    pub speed_max_m_s: f64,
+    pub free_fst: bool,
+    pub free_fastener: bool,
+    pub receivers_x_m: Vec<f64>,
+    pub tube_x_m: Vec<f64>,
+}
+
+/// Variant by name (`ordinary`, or an FST id of the site).
+pub fn variant_of(site: &ModelSite, name: &str) -> Result<TrackVariant> {
+    if name == "ordinary" {
+        return Ok(TrackVariant::Ordinary);
+    }
+    let v = site.fst.iter().find(|v| v.id == name).ok_or_else(|| {
+        anyhow!(
+            "track variant {name:?}: the site has ordinary and {:?}",
+            site.fst.iter().map(|v| &v.id).collect::<Vec<_>>()
+        )
+    })?;
+    // TrackVariant::Fst needs a 'static id: the site's ids are few and long-lived
+    Ok(TrackVariant::Fst(Box::leak(v.id.clone().into_boxed_str())))
+}
+
+/// c (m/s) and η0 over the layers from the surface to `depth_m`.
+pub fn path_constants(site: &ModelSite, depth_m: f64) -> (f64, f64) {
+    let (mut z, mut slow, mut eta, mut tot) = (0.0, 0.0, 0.0, 0.0);
+    for l in &site.soil.layers {
+        let h = (depth_m - z).min(l.thickness_m).max(0.0);
+        if h > 0.0 {
+            slow += h / l.material().vs_m_s();
+            eta += h * 2.0 * l.damping_ratio;
+            tot += h;
+        }
+        z += l.thickness_m;
+    }
+    if tot <= 0.0 {
+        let l = &site.soil.layers[0];
+        return (l.material().vs_m_s(), 2.0 * l.damping_ratio);
+    }
+    (tot / slow, eta / tot)
+}
+
+fn node_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect()
+}
+
+/// The speed nodes of the tables.
+pub fn speed_nodes(req: &TableRequest) -> Vec<f64> {
+    node_grid(req.speed_min_m_s * 0.97, req.speed_max_m_s * 1.03, 3)
+}
+
+/// Tr [receiver][band] of a passage in a tube.
+pub type TransferFn<'a> = dyn FnMut(usize, &PassageOptions) -> Result<Vec<Vec<f64>>> + 'a;
+
+/// Builds the tables; `transfer(tube, opts)` returns Tr [receiver][band] for a passage.
+pub fn build(
+    site: &Site,
+    req: &TableRequest,
+    transfer: &mut TransferFn<'_>,
+    progress: bool,
+) -> Result<Tables> {
+    let ms = &site.model;
+    let variant = variant_of(ms, &req.variant)?;
+    let (lo, hi) = band_range(req.band_lo_hz, req.band_hi_hz)
+        .ok_or_else(|| anyhow!("bands {}–{} Hz are not nominal", req.band_lo_hz, req.band_hi_hz))?;
+    let bl: Vec<BandInfo> = bands(lo, hi)
+        .iter()
+        .map(|b| BandInfo { nominal_hz: b.nominal_hz, center_hz: b.center_hz })
+        .collect();
+    let nb = bl.len();
+    let opts = |v: f64| PassageOptions {
+        speed_m_s: Some(v),
+        band_lo_hz: req.band_lo_hz,
+        band_hi_hz: req.band_hi_hz,
+        lines_per_band: 1,
+        include_static_loads: false,
+        ..PassageOptions::default()
+    };
+    let fst0 = match variant {
+        TrackVariant::Fst(id) => {
+            ms.fst_variant(id).map(|v| v.isolator_damping_n_s_m).unwrap_or(0.0)
+        }
+        TrackVariant::Ordinary => ms.fst.first().map(|v| v.isolator_damping_n_s_m).unwrap_or(0.0),
+    };
+    let cr0 = ms.track.fastener_damping_n_s_m;
+    let axis = |free: bool, c0: f64| {
+        if free && c0 > 0.0 {
+            vec![(c0 / 2.0).ln(), c0.ln(), (2.0 * c0).ln()]
+        } else {
+            vec![c0.max(1e-9).ln()]
+        }
+    };
+    let lf = axis(req.free_fst && matches!(variant, TrackVariant::Fst(_)), fst0);
+    let lr = axis(req.free_fastener, cr0);
+    let speeds = speed_nodes(req);
+    let mut src = Vec::with_capacity(speeds.len() * lf.len() * lr.len() * nb);
+    let total = speeds.len() * lf.len() * lr.len();
+    let mut done = 0;
+    for &v in &speeds {
+        for &a in &lf {
+            for &b in &lr {
+                let mut s = ms.clone();
+                if let TrackVariant::Fst(id) = variant {
+                    if let Some(f) = s.fst.iter_mut().find(|f| f.id == id) {
+                        f.isolator_damping_n_s_m = a.exp();
+                    }
+                }
+                s.track.fastener_damping_n_s_m = b.exp();
+                let t = source_term_fast(&s, variant, &opts(v), &FastOptions::default())
+                    .with_context(|| format!("source term at {v:.2} m/s"))?;
+                if t.transfer_db.len() != nb {
+                    return Err(anyhow!("source term: {} bands for {nb}", t.transfer_db.len()));
+                }
+                src.extend_from_slice(&t.transfer_db);
+                done += 1;
+                if progress {
+                    eprintln!("calibrate: source term {done}/{total} ({v:.2} m/s)");
+                }
+            }
+        }
+    }
+    let source = GridTable::new(vec![speeds.clone(), lf, lr], nb, src)?;
+    let lv = node_grid(speeds[0].ln(), speeds[speeds.len() - 1].ln(), 41);
+    let mut base = Vec::with_capacity(lv.len() * nb);
+    for &l in &lv {
+        let irr =
+            irregularity_levels(ms, &opts(l.exp())).context("site irregularity band levels")?;
+        base.extend(irr.iter().map(|(_, x)| *x));
+    }
+    let base_roughness = GridTable::new(vec![lv], nb, base)?;
+    let tv = vec![speeds[0], speeds[speeds.len() - 1]];
+    let mut tables = Vec::new();
+    for tube in 0..req.tube_x_m.len() {
+        let mut vals = Vec::new();
+        for &v in &tv {
+            if progress {
+                eprintln!("calibrate: transfer tube {tube} at {v:.2} m/s");
+            }
+            let t = transfer(tube, &PassageOptions { include_static_loads: true, ..opts(v) })?;
+            if t.len() != req.receivers_x_m.len() || t.iter().any(|r| r.len() != nb) {
+                return Err(anyhow!(
+                    "transfer for tube {tube}: shape does not match {} receivers × {nb} bands",
+                    req.receivers_x_m.len()
+                ));
+            }
+            vals.extend(t.into_iter().flatten());
+        }
+        tables.push(GridTable::new(vec![tv.clone()], req.receivers_x_m.len() * nb, vals)?);
+    }
+    let depth = ms.tunnel.axis_depth_m();
+    let (c, eta0) = path_constants(ms, depth);
+    Ok(Tables {
+        receiver_ids: req.receivers_x_m.iter().map(|x| format!("x={x}m")).collect(),
+        receivers_x_m: req.receivers_x_m.clone(),
+        distance_m: req
+            .tube_x_m
+            .iter()
+            .map(|t| {
+                req.receivers_x_m.iter().map(|x| ((x - t).powi(2) + depth * depth).sqrt()).collect()
+            })
+            .collect(),
+        bands: bl,
+        c_m_s: c,
+        eta0,
+        source,
+        fst_damping0: fst0,
+        fastener_damping0: cr0,
+        base_roughness,
+        transfer: tables,
+    })
+}

@@ -1,0 +1,626 @@
+//! Continuous calibration in the daemon (issue 6 item 5): every detected pass-by feeds the
+//! recursive estimator, which runs on a dedicated thread off the async runtime.
+//!
+//! * **Channel policy.** The pipeline hands each analysed event to the worker with `try_send`
+//!   on a bounded `std::sync::mpsc::sync_channel` of `queue` entries; when it is full the event
+//!   is dropped and counted (`metrovib_calibration_dropped_total`): the analysis and alerting
+//!   never wait for calibration. Drift results come back on a second bounded channel that
+//!   the pipeline drains (non-blocking) after each analysis round and at every periodic check;
+//!   if that one is full the worker drops the oldest drift status (the next one supersedes
+//!   it).
+//! * **Passages.** Events of different sensors whose windows overlap form one passage; a
+//!   passage is complete when an event starts after its last end (or at flush/shutdown). Speed
+//!   and tube: the site's (the daemon has no trains log; stated as `speed_source = site`).
+//! * **Time limit.** Each update is timed; one that takes longer than `time_limit_ms` is
+//!   discarded (the state before it is kept) and counted as an overrun, so a pathological
+//!   passage cannot make the state depend on machine speed.
+//! * **Snapshots.** The latest snapshot of the site is loaded at start; a snapshot is written
+//!   every `snapshot_every` accepted passages and at shutdown.
+//! * **Drift.** After every passage (accepted or rejected) the recovered irregularity per band (at the site
+//!   speed) and the misfit go through [`DriftDetector`]; the pipeline turns each status into an
+//!   alert observation, criterion `calibration_drift` (per band) or `calibration_misfit`, so
+//!   they reach every sink through the outbox like any other alert.
+
+use crate::calibrate::{
+    BandInfo, DataWindow, DriftAlert, DriftDetector, DriftKind, DriftOptions, ForwardModel, Kalman,
+    KalmanOptions, NoiseModel, Obs, PassageObs, Snapshot, SpeedSource, UpdateOutcome,
+};
+use crate::units::TimestampNs;
+use std::path::PathBuf;
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// One analysed event, as the worker needs it.
+#[derive(Debug, Clone)]
+pub struct EventMsg {
+    pub sensor: String,
+    pub start_ns: i64,
+    pub end_ns: i64,
+    /// (nominal Hz, level dB re 1 µm/s², usable) per band of the event spectrum.
+    pub bands: Vec<(f64, f64, bool)>,
+}
+
+/// Worker settings (from `[calibration]`).
+#[derive(Debug, Clone)]
+pub struct WorkerSettings {
+    pub site_id: String,
+    /// Where snapshots go (the site directory).
+    pub site_dir: PathBuf,
+    pub inputs_hash: String,
+    pub receiver_of: Vec<(String, usize)>,
+    pub site_speed_m_s: f64,
+    pub record_s: f64,
+    pub noise: NoiseModel,
+    pub kalman: KalmanOptions,
+    pub drift: DriftOptions,
+    pub time_limit: Duration,
+    pub snapshot_every: u64,
+    pub queue: usize,
+}
+
+/// What the metrics and the status page show.
+#[derive(Debug, Clone, Default)]
+pub struct CalibrationStatus {
+    /// (name, value, std, unit)
+    pub parameters: Vec<(String, f64, f64, String)>,
+    pub misfit_db: f64,
+    pub accepted: u64,
+    pub rejected: u64,
+    pub dropped: u64,
+    pub overruns: u64,
+    pub snapshots: u64,
+    pub snapshot_errors: u64,
+    pub last_update_ms: f64,
+    pub last_rejection: Option<String>,
+    pub snapshot_loaded: Option<String>,
+}
+
+/// The estimator state the worker thread owns.
+pub struct Worker {
+    pub model: ForwardModel,
+    pub kf: Kalman,
+    pub drift: DriftDetector,
+    pub s: WorkerSettings,
+    pending: Vec<EventMsg>,
+    first_ns: Option<i64>,
+    last_ns: i64,
+    since_snapshot: u64,
+    status: Arc<Mutex<CalibrationStatus>>,
+}
+
+impl Worker {
+    pub fn new(
+        model: ForwardModel,
+        snapshot: Option<(String, Snapshot)>,
+        s: WorkerSettings,
+        status: Arc<Mutex<CalibrationStatus>>,
+    ) -> Worker {
+        let state = snapshot.as_ref().and_then(|(_, sn)| sn.state_for(&model).ok());
+        let kf = Kalman::new(&model, state, s.kalman.clone());
+        let bands_hz = model.tables.bands.iter().map(|b| b.nominal_hz).collect();
+        if let Some((p, _)) = &snapshot {
+            lock(&status).snapshot_loaded = Some(p.clone());
+        }
+        let w = Worker {
+            drift: DriftDetector::new(s.drift.clone(), bands_hz),
+            model,
+            kf,
+            s,
+            pending: Vec::new(),
+            first_ns: None,
+            last_ns: 0,
+            since_snapshot: 0,
+            status,
+        };
+        w.publish(None);
+        w
+    }
+
+    fn publish(&self, misfit: Option<f64>) {
+        let mut st = lock(&self.status);
+        let sd = self.kf.std_internal();
+        st.parameters = self
+            .model
+            .params
+            .params
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                (
+                    p.name.clone(),
+                    p.to_physical(self.kf.u[k]),
+                    p.physical_std(self.kf.u[k], sd[k]),
+                    p.unit.clone(),
+                )
+            })
+            .collect();
+        if let Some(m) = misfit {
+            st.misfit_db = m;
+        }
+        st.accepted = self.kf.accepted;
+    }
+
+    /// One event; returns the drift statuses of the passage it completed, if any.
+    pub fn on_event(&mut self, ev: EventMsg) -> Vec<DriftAlert> {
+        let end = self.pending.iter().map(|e| e.end_ns).max();
+        let mut out = Vec::new();
+        if let Some(end) = end {
+            if ev.start_ns > end {
+                out = self.flush();
+            }
+        }
+        self.pending.push(ev);
+        out
+    }
+
+    fn passage(&self) -> Option<PassageObs> {
+        let bands: &[BandInfo] = &self.model.tables.bands;
+        let start = self.pending.iter().map(|e| e.start_ns).min()?;
+        let mut obs = Vec::new();
+        let mut used: Vec<(usize, f64)> = Vec::new();
+        for e in &self.pending {
+            let Some(&(_, r)) = self.s.receiver_of.iter().find(|(s, _)| *s == e.sensor) else {
+                continue;
+            };
+            if used.iter().any(|(u, _)| *u == r) {
+                continue;
+            }
+            used.push((r, (e.end_ns - e.start_ns) as f64 / 1e9));
+        }
+        let t_event = used.iter().map(|(_, d)| d).sum::<f64>() / used.len().max(1) as f64;
+        let ct = |d: f64| 10.0 * (self.s.record_s / d.max(1e-3)).log10();
+        for (r, d) in &used {
+            let Some(e) = self
+                .pending
+                .iter()
+                .find(|e| self.s.receiver_of.iter().any(|(s, x)| *s == e.sensor && x == r))
+            else {
+                continue;
+            };
+            for (nominal, level, ok) in &e.bands {
+                if let (true, Some(b)) = (
+                    *ok && level.is_finite(),
+                    bands
+                        .iter()
+                        .position(|b| (b.nominal_hz - nominal).abs() < 1e-6 * nominal.max(1.0)),
+                ) {
+                    obs.push(Obs {
+                        receiver: *r,
+                        band: b,
+                        level_db: level - (ct(*d) - ct(t_event)),
+                    });
+                }
+            }
+        }
+        Some(PassageObs {
+            id: TimestampNs(start).to_utc_string(),
+            time_ns: start,
+            speed_m_s: self.s.site_speed_m_s,
+            speed_source: SpeedSource::Site,
+            tube: 0,
+            event_correction_db: ct(t_event),
+            obs,
+        })
+    }
+
+    /// Completes the pending passage: update, drift, periodic snapshot.
+    pub fn flush(&mut self) -> Vec<DriftAlert> {
+        let p = self.passage();
+        self.pending.clear();
+        let Some(p) = p else { return Vec::new() };
+        if p.obs.is_empty() {
+            return Vec::new();
+        }
+        let before = self.kf.clone();
+        let t0 = Instant::now();
+        let outcome = self.kf.update(&self.model, &p, &self.s.noise);
+        let took = t0.elapsed();
+        lock(&self.status).last_update_ms = took.as_secs_f64() * 1e3;
+        let outcome = match outcome {
+            Ok(o) if took <= self.s.time_limit => o,
+            Ok(_) => {
+                self.kf = before;
+                let mut st = lock(&self.status);
+                st.overruns += 1;
+                st.last_rejection = Some(format!(
+                    "update took {:.0} ms > limit {:.0} ms; discarded",
+                    took.as_secs_f64() * 1e3,
+                    self.s.time_limit.as_secs_f64() * 1e3
+                ));
+                tracing::warn!(passage = %p.id, ms = took.as_secs_f64() * 1e3, "calibration update over its time limit; discarded");
+                return Vec::new();
+            }
+            Err(e) => {
+                tracing::warn!(passage = %p.id, error = %e, "calibration update failed");
+                return Vec::new();
+            }
+        };
+        self.first_ns.get_or_insert(p.time_ns);
+        self.last_ns = p.time_ns;
+        match outcome {
+            UpdateOutcome::Rejected { reason, misfit_db, .. } => {
+                tracing::info!(passage = %p.id, %reason, "calibration: passage rejected");
+                {
+                    let mut st = lock(&self.status);
+                    st.rejected += 1;
+                    st.last_rejection = Some(reason);
+                }
+                // the misfit of rejected passages counts too: a model that no longer fits gets
+                // its passages rejected
+                let rough = self.model.recovered_roughness_db(&self.kf.u, self.s.site_speed_m_s);
+                self.drift.observe(p.time_ns, &rough, misfit_db)
+            }
+            UpdateOutcome::Accepted { misfit_db, change_assumed, .. } => {
+                if change_assumed {
+                    tracing::info!(passage = %p.id, "calibration: track change assumed (irregularity covariance raised)");
+                }
+                self.publish(Some(misfit_db));
+                let rough = self.model.recovered_roughness_db(&self.kf.u, self.s.site_speed_m_s);
+                let st = self.drift.observe(p.time_ns, &rough, misfit_db);
+                self.since_snapshot += 1;
+                if self.s.snapshot_every > 0 && self.since_snapshot >= self.s.snapshot_every {
+                    self.snapshot(misfit_db);
+                }
+                st
+            }
+        }
+    }
+
+    /// Writes a snapshot of the current state.
+    pub fn snapshot(&mut self, misfit_db: f64) {
+        self.since_snapshot = 0;
+        let now = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos() as i64)
+            .unwrap_or(0);
+        let snap = Snapshot::of(
+            &self.model,
+            &self.kf.u,
+            &self.kf.p,
+            &self.s.site_id,
+            "recursive",
+            &self.s.inputs_hash,
+            &TimestampNs(now).to_utc_string(),
+            misfit_db,
+            0.0,
+            DataWindow {
+                first_utc: TimestampNs(self.first_ns.unwrap_or(0)).to_utc_string(),
+                last_utc: TimestampNs(self.last_ns).to_utc_string(),
+                passages: self.kf.accepted,
+                rejected: self.kf.rejected,
+            },
+        );
+        match crate::app::calibrate::snapshots::write(&self.s.site_dir, &snap) {
+            Ok(p) => {
+                lock(&self.status).snapshots += 1;
+                tracing::info!(file = %p.display(), "calibration snapshot written");
+            }
+            Err(e) => {
+                lock(&self.status).snapshot_errors += 1;
+                tracing::error!(error = %format!("{e:#}"), "calibration snapshot failed");
+            }
+        }
+    }
+}
+
+fn lock(m: &Mutex<CalibrationStatus>) -> std::sync::MutexGuard<'_, CalibrationStatus> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+enum ToWorker {
+    Event(EventMsg),
+    Flush,
+}
+
+/// The pipeline's handle on the worker thread.
+pub struct Calibrator {
+    tx: Option<SyncSender<ToWorker>>,
+    drift: Receiver<Vec<DriftAlert>>,
+    pub status: Arc<Mutex<CalibrationStatus>>,
+    join: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Calibrator {
+    /// Starts the worker thread.
+    pub fn start(worker: Worker) -> std::io::Result<Calibrator> {
+        let (tx, rx) = sync_channel::<ToWorker>(worker.s.queue.max(1));
+        let (dtx, drx) = sync_channel::<Vec<DriftAlert>>(64);
+        let status = worker.status.clone();
+        let join = std::thread::Builder::new().name("calibration".into()).spawn(move || {
+            let mut w = worker;
+            let send = |d: Vec<DriftAlert>| {
+                if !d.is_empty() {
+                    // full: the pipeline is behind; this status supersedes older ones anyway
+                    let _ = dtx.try_send(d);
+                }
+            };
+            while let Ok(msg) = rx.recv() {
+                match msg {
+                    ToWorker::Event(e) => send(w.on_event(e)),
+                    ToWorker::Flush => send(w.flush()),
+                }
+            }
+            send(w.flush());
+            let misfit = lock(&w.status).misfit_db;
+            w.snapshot(misfit);
+        })?;
+        Ok(Calibrator { tx: Some(tx), drift: drx, status, join: Some(join) })
+    }
+
+    /// Offers an event; drops it (counted) when the queue is full.
+    pub fn offer(&self, ev: EventMsg) {
+        if let Some(tx) = &self.tx {
+            if let Err(TrySendError::Full(_)) = tx.try_send(ToWorker::Event(ev)) {
+                lock(&self.status).dropped += 1;
+            }
+        }
+    }
+
+    /// Completes the pending passage (end of a replay).
+    pub fn flush(&self) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.try_send(ToWorker::Flush);
+        }
+    }
+
+    /// Drift statuses produced since the last call.
+    pub fn drain(&self) -> Vec<DriftAlert> {
+        let mut out = Vec::new();
+        while let Ok(d) = self.drift.try_recv() {
+            out.extend(d);
+        }
+        out
+    }
+
+    /// Closes the queue, waits for the worker (final passage and snapshot), returns the drift
+    /// statuses still pending.
+    pub fn shutdown(&mut self) -> Vec<DriftAlert> {
+        self.tx.take();
+        if let Some(j) = self.join.take() {
+            let _ = j.join();
+        }
+        self.drain()
+    }
+}
+
+/// The alert criterion and band of a drift status.
+pub fn drift_key(d: &DriftAlert) -> (&'static str, Option<String>) {
+    match d.kind {
+        DriftKind::Roughness { band_hz } => ("calibration_drift", Some(format!("{band_hz}"))),
+        DriftKind::Misfit => ("calibration_misfit", None),
+    }
+}
+
+/// `[calibration]` of the serve configuration: continuous calibration (issue 6). Off unless
+/// `enabled`; needs the forward tables a `metrovib calibrate` run cached under the site
+/// directory (`calibration-cache/`), else the daemon logs why and runs without it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CalibrationConfig {
+    pub enabled: bool,
+    /// Track variant the site runs on (`ordinary`, `cfst`, `sfst`).
+    pub variant: String,
+    /// Pending events the worker may hold before new ones are dropped.
+    pub queue: usize,
+    /// An update taking longer is discarded, ms.
+    pub time_limit_ms: f64,
+    /// A snapshot every this many accepted passages (0: only at shutdown).
+    pub snapshot_every: u64,
+    /// Per-band pass-by scatter σ_b, dB, and per-passage offset σ_o, dB.
+    pub sigma_db: f64,
+    pub sigma_offset_db: f64,
+    /// Random-walk variance per passage: irregularity (dB²), soil ln η, damping ln c.
+    pub q_roughness_db2: f64,
+    pub q_soil: f64,
+    pub q_damping: f64,
+    /// χ² gate probability.
+    pub gate_probability: f64,
+    /// Drift: window, s; irregularity rise, dB; misfit rise, dB; passages for the misfit
+    /// baseline and the recent mean.
+    pub drift_window_s: f64,
+    pub drift_rise_db: f64,
+    pub misfit_rise_db: f64,
+    pub baseline_passages: usize,
+    pub recent_passages: usize,
+    /// Warning when a drift comes within this many dB of its threshold (alarm beyond it).
+    pub warning_margin_db: f64,
+}
+
+impl Default for CalibrationConfig {
+    fn default() -> Self {
+        let k = KalmanOptions::default();
+        let d = DriftOptions::default();
+        CalibrationConfig {
+            enabled: false,
+            variant: "cfst".into(),
+            queue: 256,
+            time_limit_ms: 200.0,
+            snapshot_every: 20,
+            sigma_db: 3.0,
+            sigma_offset_db: 1.5,
+            q_roughness_db2: k.q_roughness_db2,
+            q_soil: k.q_soil,
+            q_damping: k.q_damping,
+            gate_probability: k.gate_probability,
+            drift_window_s: d.window_s,
+            drift_rise_db: d.rise_db,
+            misfit_rise_db: d.misfit_rise_db,
+            baseline_passages: d.baseline_passages,
+            recent_passages: d.recent_passages,
+            warning_margin_db: 1.0,
+        }
+    }
+}
+
+impl CalibrationConfig {
+    pub(crate) fn check(&self, ck: &mut crate::config::problem::Checker) {
+        ck.positive("calibration.time_limit_ms", self.time_limit_ms);
+        ck.positive("calibration.sigma_db", self.sigma_db);
+        ck.positive("calibration.sigma_offset_db", self.sigma_offset_db);
+        ck.positive("calibration.drift_window_s", self.drift_window_s);
+        ck.positive("calibration.drift_rise_db", self.drift_rise_db);
+        ck.positive("calibration.misfit_rise_db", self.misfit_rise_db);
+        if self.queue == 0 {
+            ck.err("calibration.queue", "must be ≥ 1");
+        }
+        if !(self.gate_probability > 0.5 && self.gate_probability < 1.0) {
+            ck.err(
+                "calibration.gate_probability",
+                format!("{} is not in (0.5, 1)", self.gate_probability),
+            );
+        }
+        for (k, v) in [
+            ("q_roughness_db2", self.q_roughness_db2),
+            ("q_soil", self.q_soil),
+            ("q_damping", self.q_damping),
+            ("warning_margin_db", self.warning_margin_db),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                ck.err(&format!("calibration.{k}"), format!("{v} must be ≥ 0"));
+            }
+        }
+    }
+
+    pub fn kalman(&self) -> KalmanOptions {
+        KalmanOptions {
+            q_roughness_db2: self.q_roughness_db2,
+            q_soil: self.q_soil,
+            q_damping: self.q_damping,
+            gate_probability: self.gate_probability,
+            ..KalmanOptions::default()
+        }
+    }
+
+    pub fn drift(&self) -> DriftOptions {
+        DriftOptions {
+            window_s: self.drift_window_s,
+            rise_db: self.drift_rise_db,
+            misfit_rise_db: self.misfit_rise_db,
+            baseline_passages: self.baseline_passages,
+            recent_passages: self.recent_passages,
+        }
+    }
+}
+
+/// Starts continuous calibration for the site, or says why not (logged; the daemon runs on).
+pub fn start_for(site: &crate::config::Site, cfg: &CalibrationConfig) -> Option<Calibrator> {
+    if !cfg.enabled {
+        return None;
+    }
+    match build_worker(site, cfg) {
+        Ok(w) => match Calibrator::start(w) {
+            Ok(c) => Some(c),
+            Err(e) => {
+                tracing::error!(error = %e, "calibration thread not started");
+                None
+            }
+        },
+        Err(e) => {
+            tracing::warn!(error = %format!("{e:#}"), "continuous calibration disabled");
+            None
+        }
+    }
+}
+
+fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::Result<Worker> {
+    use anyhow::Context;
+    let (path, cached) = crate::app::calibrate::latest_forward_cache(&site.dir, &cfg.variant)?
+        .ok_or_else(|| anyhow::anyhow!("no forward tables for variant {:?} under {}/calibration-cache (run `metrovib calibrate` once)", cfg.variant, site.dir.display()))?;
+    let t = cached.tables;
+    let nominal = crate::calibrate::Nominal {
+        eta0: t.eta0,
+        fst_damping_n_s_m: t.fst_damping0,
+        fastener_damping_n_s_m: t.fastener_damping0,
+    };
+    let (v0, v1) = t.source.range(0);
+    let params = crate::app::calibrate::params_with(
+        &t.bands,
+        &nominal,
+        (v0 / 0.97, v1 / 1.03),
+        crate::app::calibrate::RoughnessChoice::Bands,
+        cached.free_eta,
+        cached.free_fst,
+        cached.free_fastener,
+    )?;
+    let receiver_of = site
+        .sensors
+        .iter()
+        .filter_map(|s| {
+            t.receivers_x_m
+                .iter()
+                .position(|x| (x - s.distance_from_centreline_m).abs() <= 0.5)
+                .map(|r| (s.id.clone(), r))
+        })
+        .collect();
+    let nb = t.bands.len();
+    let model = ForwardModel::new(t, params)
+        .with_context(|| format!("forward tables {}", path.display()))?;
+    let snapshot = crate::app::calibrate::snapshots::latest(&site.dir)?
+        .map(|(p, s)| (p.display().to_string(), s));
+    let s = WorkerSettings {
+        site_id: site.id.clone(),
+        site_dir: site.dir.clone(),
+        inputs_hash: cached.key,
+        receiver_of,
+        site_speed_m_s: site.model.train.speed_m_s(),
+        record_s: 32.0,
+        noise: NoiseModel::uniform(nb, cfg.sigma_db, cfg.sigma_offset_db),
+        kalman: cfg.kalman(),
+        drift: cfg.drift(),
+        time_limit: Duration::from_secs_f64(cfg.time_limit_ms / 1e3),
+        snapshot_every: cfg.snapshot_every,
+        queue: cfg.queue,
+    };
+    tracing::info!(tables = %path.display(), snapshot = ?snapshot.as_ref().map(|s| &s.0), "continuous calibration on");
+    Ok(Worker::new(model, snapshot, s, Arc::new(Mutex::new(CalibrationStatus::default()))))
+}
+
+/// The event as the worker needs it (bands the event analysis resolves).
+pub fn event_msg(
+    sensor: &str,
+    start: TimestampNs,
+    end: TimestampNs,
+    spectrum: &crate::dsp::BandSpectrum,
+) -> EventMsg {
+    let lv = spectrum.accel_levels();
+    EventMsg {
+        sensor: sensor.to_string(),
+        start_ns: start.0,
+        end_ns: end.0,
+        bands: spectrum
+            .bands
+            .iter()
+            .enumerate()
+            .map(|(i, b)| (b.nominal_hz, lv[i].value, spectrum.resolved[i]))
+            .collect(),
+    }
+}
+
+/// Drift statuses into the alert engine: criterion `calibration_drift` (band) or
+/// `calibration_misfit`, sensor `calibration`, margin = threshold − rise.
+pub fn observe_drift(
+    engine: &mut crate::alert::AlertEngine,
+    site: &str,
+    drift: &[DriftAlert],
+    warning_margin_db: f64,
+) -> Vec<crate::sink::Notification> {
+    let mut out = Vec::new();
+    for d in drift {
+        let (criterion, band) = drift_key(d);
+        out.extend(engine.observe_level(&crate::alert::LevelObservation {
+            site,
+            sensor: "calibration",
+            criterion,
+            band: band.as_deref(),
+            basis: crate::alert::Basis::Event,
+            margin_db: d.limit_db - d.rise_db,
+            warning_margin_db,
+            value: d.rise_db,
+            limit: d.limit_db,
+            unit: "dB",
+            at: TimestampNs(d.at_ns),
+        }));
+    }
+    out
+}
