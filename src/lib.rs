@@ -66,6 +66,14 @@
 //!   histories) over a window centred on the receiver, on the grid ω_k = 2πkΔf; the compact
 //!   per-(ω, β) cell-0 solve (`TrackModel::cell_response`, any cell n by e^{−iβnL_s}, Eq. 16)
 //!   is exposed for consumers that integrate over β themselves.
+//! - `calibrate` (pure; issue 6): the calibration parameters θ (priors, bounds, log transforms),
+//!   the band-wise forward model in dB built from precomputed tables (source term over speed and
+//!   damping, site irregularity, transfer per tube, analytic soil attenuation) with analytic
+//!   Jacobians, the batch MAP Levenberg–Marquardt fit with identifiability diagnostics, the
+//!   recursive EKF with innovation gating, drift detection and the TOML snapshot documents. The
+//!   app side (`app::calibrate`: tables from the site and the transfer cache, recordings →
+//!   passages, CLI, report, snapshot files; `app::serve::calibration`: the daemon's worker
+//!   thread) does the IO.
 //! - `alert` (pure): the alert rule engine: per sensor × criterion (× band) warning/alarm
 //!   levels with hysteresis and hold time, system-health rules, one `Notification` per state
 //!   change with a persisted `seq`; its state is serde-serialisable.

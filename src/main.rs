@@ -96,6 +96,14 @@ enum Command {
     /// Predict with the physics model of the reference paper.
     #[command(subcommand)]
     Predict(PredictCommand),
+    /// Calibrate the site model on recorded passages (batch MAP fit; issue 6), or show the
+    /// snapshot history.
+    #[command(
+        args_conflicts_with_subcommands = true,
+        after_help = "Examples:\n  metrovib calibrate --site calibration/tianjin-line3 recordings/sim.mcap --json out/cal.json --report out/cal.html\n  \
+                      metrovib calibrate history --site calibration/tianjin-line3 --svg out/history.svg"
+    )]
+    Calibrate(CalibrateArgs),
     /// Design search (row piles).
     #[command(subcommand)]
     Design(DesignCommand),
@@ -318,6 +326,63 @@ enum DesignCommand {
         fe_candidates: usize,
         #[arg(long)]
         json: Option<PathBuf>,
+    },
+}
+
+#[derive(clap::Args)]
+struct CalibrateArgs {
+    #[command(subcommand)]
+    history: Option<CalibrateSub>,
+    #[arg(long, default_value = DEFAULT_SITE)]
+    site: PathBuf,
+    /// MCAP recordings with pass-bys (and, optionally, a `/vib/<site>/trains` log).
+    recordings: Vec<PathBuf>,
+    /// Track variant the site runs on: ordinary, cfst, sfst.
+    #[arg(long, default_value = "cfst")]
+    variant: String,
+    /// Irregularity correction: per wavelength band, or level + short-wave slope.
+    #[arg(long, value_parser = ["bands", "parametric"], default_value = "bands")]
+    roughness: String,
+    /// Keep the soil loss factor at its nominal value.
+    #[arg(long)]
+    fixed_soil: bool,
+    /// Keep the FST spring damping at its nominal value.
+    #[arg(long)]
+    fixed_fst: bool,
+    /// Also estimate the fastener damping.
+    #[arg(long)]
+    free_fastener: bool,
+    /// Initial per-band scatter, dB (re-estimated from the residuals).
+    #[arg(long, default_value_t = 3.0)]
+    sigma: f64,
+    /// Per-passage offset prior σ, dB.
+    #[arg(long, default_value_t = 1.5)]
+    sigma_offset: f64,
+    /// A band is used when this far above the background, dB.
+    #[arg(long, default_value_t = 6.0)]
+    margin: f64,
+    #[arg(long)]
+    band_lo: Option<f64>,
+    #[arg(long)]
+    band_hi: Option<f64>,
+    /// Do not write a snapshot.
+    #[arg(long)]
+    no_snapshot: bool,
+    #[arg(long)]
+    json: Option<PathBuf>,
+    #[arg(long)]
+    report: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum CalibrateSub {
+    /// Print the parameter history of the site's snapshots; optionally plot it.
+    History {
+        #[arg(long, default_value = DEFAULT_SITE)]
+        site: PathBuf,
+        /// Write the SVG plot here.
+        #[arg(long)]
+        svg: Option<PathBuf>,
     },
 }
 
@@ -580,6 +645,57 @@ fn run(cli: Cli) -> Result<()> {
             };
             serve::run(serve::ServeOptions { config, pacing, exit_at_end })?;
         }
+        Command::Calibrate(a) => match a.history {
+            Some(CalibrateSub::History { site, svg }) => {
+                let site = metrovib::config::Site::load(&site)?;
+                let (table, plot) = metrovib::app::calibrate::snapshots::history(&site.dir)?;
+                stdout_write(&table)?;
+                if let Some(p) = svg {
+                    write_file(&p, &plot)?;
+                    eprintln!("wrote {}", p.display());
+                }
+            }
+            None => {
+                use metrovib::app::calibrate::{self as cal, CalibrateOptions, RoughnessChoice};
+                if a.recordings.is_empty() {
+                    anyhow::bail!(
+                        "calibrate: give one or more recordings (or `calibrate history`)"
+                    );
+                }
+                let site = metrovib::config::Site::load(&a.site)?;
+                let transfer = cal::load_transfer(&site)?;
+                let o = CalibrateOptions {
+                    site: a.site,
+                    recordings: a.recordings,
+                    variant: a.variant,
+                    roughness: if a.roughness == "parametric" {
+                        RoughnessChoice::Parametric
+                    } else {
+                        RoughnessChoice::Bands
+                    },
+                    free_eta: !a.fixed_soil,
+                    free_fst: !a.fixed_fst,
+                    free_fastener: a.free_fastener,
+                    sigma_db: a.sigma,
+                    sigma_offset_db: a.sigma_offset,
+                    margin_db: a.margin,
+                    band_lo_hz: a.band_lo,
+                    band_hi_hz: a.band_hi,
+                    write_snapshot: !a.no_snapshot,
+                    progress: true,
+                };
+                let out = cal::run(&o, site, transfer)?;
+                stdout_write(&cal::summary(&out.doc))?;
+                if let Some(p) = a.json {
+                    write_file(&p, &serde_json::to_string_pretty(&out.doc)?)?;
+                    eprintln!("wrote {}", p.display());
+                }
+                if let Some(p) = a.report {
+                    write_file(&p, &cal::render_report(&out)?)?;
+                    eprintln!("wrote {}", p.display());
+                }
+            }
+        },
         Command::CheckConfig { file } => {
             let effective = serve::check_config(&file)?;
             stdout_write(&format!(

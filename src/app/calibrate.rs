@@ -560,3 +560,35 @@ fn document(
 pub fn render_report(out: &CalibrateOutcome) -> Result<String> {
     report::render(out)
 }
+
+/// The terminal summary of a batch run.
+pub fn summary(d: &CalibrateDoc) -> String {
+    let mut s = format!(
+        "calibrate {} ({}): {} passages, misfit {:.2} → {:.2} dB, cond(JᵀWJ) {:.3e}, {}\n",
+        d.site_id,
+        d.variant,
+        d.passages.len(),
+        d.misfit_db_before,
+        d.misfit_db_after,
+        d.condition_number,
+        if d.identifiable { "identifiable" } else { "NOT IDENTIFIABLE" }
+    );
+    for p in &d.parameters {
+        s.push_str(&format!("  {:<24} {:>12.5} ± {:<10.5} {}\n", p.name, p.value, p.std, p.unit));
+    }
+    for w in &d.warnings {
+        s.push_str(&format!("warning: {w}\n"));
+    }
+    if let Some(p) = &d.snapshot {
+        s.push_str(&format!("snapshot: {p}\n"));
+    }
+    s
+}
+
+/// The site's transfer source: the committed transfer cache of the full chain (issue 5).
+pub fn load_transfer(site: &Site) -> Result<Box<dyn TransferSource>> {
+    Err(anyhow!(
+        "site {}: the transfer cache of the full chain (issue 5, branch chain) is not part of this build yet; `calibrate` needs it for Tr(b, j)",
+        site.id
+    ))
+}

@@ -79,6 +79,7 @@ impl Registry {
 /// Renders every metric.
 pub fn render(shared: &Shared) -> String {
     let mut r = Registry::default();
+    calibration(&mut r, shared);
     let sinks = shared.sink_stats();
     {
         let st = shared.lock();
@@ -362,4 +363,62 @@ pub fn render(shared: &Shared) -> String {
         );
     }
     r.render()
+}
+
+/// The continuous-calibration families (present only while calibration runs).
+fn calibration(r: &mut Registry, shared: &Shared) {
+    let Some(st) = shared.calibration.lock().ok().and_then(|c| c.clone()) else { return };
+    let st = st.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    for (name, value, std, unit) in &st.parameters {
+        let l = [("parameter", name.as_str()), ("unit", unit.as_str())];
+        r.gauge(
+            "metrovib_calibration_parameter",
+            "Current estimate of a calibration parameter.",
+            &l,
+            *value,
+        );
+        r.gauge(
+            "metrovib_calibration_parameter_std",
+            "Posterior standard deviation of a calibration parameter.",
+            &l,
+            *std,
+        );
+    }
+    r.gauge(
+        "metrovib_calibration_misfit_db",
+        "Model misfit (RMS innovation after the passage offset) of the last accepted passage, dB.",
+        &[],
+        st.misfit_db,
+    );
+    r.gauge(
+        "metrovib_calibration_update_ms",
+        "Duration of the last recursive update, ms.",
+        &[],
+        st.last_update_ms,
+    );
+    r.counter(
+        "metrovib_calibration_accepted_total",
+        "Passages accepted by the recursive estimator.",
+        st.accepted,
+    );
+    r.counter(
+        "metrovib_calibration_rejected_total",
+        "Passages rejected by the innovation gates.",
+        st.rejected,
+    );
+    r.counter(
+        "metrovib_calibration_dropped_total",
+        "Events dropped because the calibration queue was full.",
+        st.dropped,
+    );
+    r.counter(
+        "metrovib_calibration_overruns_total",
+        "Updates discarded for exceeding the time limit.",
+        st.overruns,
+    );
+    r.counter(
+        "metrovib_calibration_snapshots_total",
+        "Calibration snapshots written.",
+        st.snapshots,
+    );
 }

@@ -129,6 +129,10 @@ impl Pipeline {
     ) -> Pipeline {
         let engine = AlertEngine::new(engine_state, cfg.level_rules(), cfg.health_rules());
         let site_ref = site.clone();
+        let calibration = super::calibration::start_for(&site_ref, &cfg.calibration);
+        if let (Some(c), Ok(mut slot)) = (&calibration, shared.calibration.lock()) {
+            *slot = Some(c.status.clone());
+        }
         {
             let mut st = shared.lock();
             st.active_alerts = engine.active().into_iter().cloned().collect();
@@ -150,7 +154,7 @@ impl Pipeline {
             dropped_since_check: 0,
             max_lag_since_check: 0.0,
             checks: 0,
-            calibration: super::calibration::start_for(&site_ref, &cfg.calibration),
+            calibration,
             calibration_warning_db: cfg.calibration.warning_margin_db,
         }
     }

@@ -104,6 +104,8 @@ pub struct Shared {
     pub started: Instant,
     /// Counters of the live zenoh source (refreshed by its forwarder), if one runs.
     pub live: Mutex<Option<crate::source::zenoh::LiveStats>>,
+    /// The continuous-calibration worker's status, if calibration runs.
+    pub calibration: Mutex<Option<Arc<Mutex<super::calibration::CalibrationStatus>>>>,
 }
 
 impl Shared {
@@ -116,6 +118,7 @@ impl Shared {
             site_id,
             started: Instant::now(),
             live: Mutex::new(None),
+            calibration: Mutex::new(None),
         }
     }
 
