@@ -5,6 +5,7 @@
 //! scatter estimated from the first pass's residuals), and writes the JSON document
 //! (`metrovib.calibrate/1`), the HTML report (`report`) and a snapshot (`snapshots`).
 
+pub mod chain_glue;
 pub mod ingest;
 mod report;
 pub mod snapshots;
@@ -585,10 +586,9 @@ pub fn summary(d: &CalibrateDoc) -> String {
     s
 }
 
-/// The site's transfer source: the committed transfer cache of the full chain (issue 5).
+/// The site's transfer source: the committed transfer cache of the full chain (issue 5),
+/// default band range 1–50 Hz.
 pub fn load_transfer(site: &Site) -> Result<Box<dyn TransferSource>> {
-    Err(anyhow!(
-        "site {}: the transfer cache of the full chain (issue 5, branch chain) is not part of this build yet; `calibrate` needs it for Tr(b, j)",
-        site.id
-    ))
+    let (lo, hi) = chain_glue::DEFAULT_BAND_RANGE_HZ;
+    Ok(Box::new(chain_glue::ChainTransfer::load(site, lo, hi)?))
 }
