@@ -171,3 +171,26 @@ fn misfit_drift_raises_when_the_site_stops_matching_the_model() {
     }
     assert!(raised, "no misfit alert");
 }
+
+#[test]
+fn calibration_section_of_the_serve_config_parses_and_names_bad_keys() {
+    use metrovib::app::serve::config::ServeConfig;
+    let p = std::path::Path::new("serve.toml");
+    let c = ServeConfig::parse(
+        "[calibration]\nenabled = true\nvariant = \"sfst\"\ndrift_rise_db = 4.0\n",
+        p,
+    )
+    .expect("valid");
+    assert!(c.calibration.enabled);
+    assert_eq!(c.calibration.variant, "sfst");
+    assert_eq!(c.calibration.drift_rise_db, 4.0);
+    assert!(!ServeConfig::parse("", p).expect("empty").calibration.enabled, "off by default");
+    let e =
+        ServeConfig::parse("[calibration]\nqueue = 0\ngate_probability = 1.5\nsigma_db = -1\n", p)
+            .expect_err("invalid");
+    let msg = e.to_string();
+    for key in ["calibration.queue", "calibration.gate_probability", "calibration.sigma_db"] {
+        assert!(msg.contains(key), "{key} missing in: {msg}");
+    }
+    assert!(ServeConfig::parse("[calibration]\nunknown_key = 1\n", p).is_err());
+}
