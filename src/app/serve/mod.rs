@@ -32,6 +32,7 @@
 
 pub mod analysis;
 pub mod calibration;
+pub mod calibration_config;
 pub mod config;
 pub mod health;
 pub mod http;
