@@ -31,6 +31,8 @@
 //! close the zenoh session (after the zenoh alert sink has been flushed), stop HTTP, exit 0.
 
 pub mod analysis;
+pub mod calibration;
+pub mod calibration_config;
 pub mod config;
 pub mod health;
 pub mod http;
