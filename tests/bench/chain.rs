@@ -1,8 +1,9 @@
 //! Benchmark of the full-chain prediction from the committed transfer cache (issue 5 item 5):
-//! per passage = the train–track passage (`model::passage::simulate`, the dominant part) +
+//! per passage = the train–track passage (`model::passage::simulate`, the dominant part, timed
+//! once and printed) +
 //! the coupling to one receiver (`predict_with_passage`: k_y → Δy synthesis for every support
-//! at every solve frequency, the coherent sum per bin, inverse FFTs, band levels). The coupling
-//! alone is measured separately, and the cache load time is printed.
+//! at every solve frequency, the coherent sum per bin, inverse FFTs, band levels), measured by
+//! criterion. The cache load time is printed.
 //! Run: `cargo bench --bench chain`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -34,15 +35,21 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("chain");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     for v in [TrackVariant::Ordinary, TrackVariant::Fst("cfst")] {
+        // The passage is timed once (tens of seconds: too long for criterion's repetitions).
+        let t0 = Instant::now();
         let p = simulate(&site.model, v, &opts).expect("passage");
+        let ts = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        predict_with_passage(&table, &p, 0, &[ri]).expect("coupling");
+        println!(
+            "{}: passage (simulate) {ts:.2} s, coupling {:.3} s, {} supports, {} bins",
+            v.name(),
+            t1.elapsed().as_secs_f64(),
+            p.support.points.len(),
+            p.support.omega.len()
+        );
         g.bench_function(format!("coupling_only_{}", v.name()), |b| {
             b.iter(|| predict_with_passage(&table, &p, 0, &[ri]).expect("coupling"))
-        });
-        g.bench_function(format!("passage_plus_coupling_{}", v.name()), |b| {
-            b.iter(|| {
-                let p = simulate(&site.model, v, &opts).expect("passage");
-                predict_with_passage(&table, &p, 0, &[ri]).expect("coupling")
-            })
         });
     }
     g.finish();
