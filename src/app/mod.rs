@@ -1,5 +1,5 @@
 //! Application wiring for the CLI subcommands: `replay`, `analyze`, `import csv` and
-//! `check-site`. This is the only library code that may use `anyhow` (it is the app layer) and
+//! `check-site`, `simulate`. This is the only library code that may use `anyhow` (it is the app layer) and
 //! that composes `source`, `dsp`, `detect`, `criteria`, `config` and `report`.
 
 pub mod analyze;
@@ -13,3 +13,4 @@ pub mod read;
 pub mod replay;
 pub mod segments;
 pub mod serve;
+pub mod simulate;

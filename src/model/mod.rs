@@ -15,12 +15,14 @@
 //!   moving receptances, wheel–rail coupling (Eq. 14) and support forces (Eqs. 15–17).
 //! * `passage`, `source_term`, `source_term_fast`: one train passage composed of the three, and
 //!   the band-wise source term (reference and fast).
+//! * `sim`: the site simulator's pure generators (timetable, ambient noise, resampling).
 //! * `bandgap`: band structure of the periodic row-pile lattice (§4.2–4.3).
 
 pub mod bandgap;
 pub mod ground;
 pub mod irregularity;
 pub mod passage;
+pub mod sim;
 pub mod source_term;
 pub mod source_term_fast;
 pub mod track;

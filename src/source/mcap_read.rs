@@ -18,6 +18,9 @@
 //! metadata `sensor_id`, else the topic). Any other schema is skipped and listed, once and sorted,
 //! in a single [`SourceError::UnsupportedSchemas`] at the end of the stream. A message that fails
 //! to decode is reported (topic, sequence, field, byte offset) and skipped.
+//!
+//! MCAP Metadata records (name + string map) are read by [`read_metadata_records`]: through the
+//! summary's metadata index, or by a linear scan when the file has no summary.
 
 use super::accel_block::{AccelBlock, ACCEL_BLOCK_SCHEMA_NAME};
 use super::assembler::{AssemblerConfig, BlockAssembler, TimingStats};
@@ -394,4 +397,58 @@ pub fn collect_with_progress<B: AsRef<[u8]>>(
         sensors,
     };
     (rec, errors)
+}
+
+/// One MCAP Metadata record: its name and string map.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MetadataRecord {
+    pub name: String,
+    pub metadata: BTreeMap<String, String>,
+}
+
+/// Every Metadata record of a file in memory, in file order: from the summary's metadata index
+/// when present, else by a linear scan of the records (a file without a summary, e.g. one cut
+/// short). `name` is used in errors.
+pub fn read_metadata_records(bytes: &[u8], name: &str) -> Result<Vec<MetadataRecord>, SourceError> {
+    let err = |what: &str| {
+        let what = what.to_string();
+        let file = name.to_string();
+        move |e: mcap::McapError| SourceError::InvalidField {
+            context: file,
+            field: "metadata",
+            reason: format!("{what}: {e}"),
+        }
+    };
+    let summary = mcap::read::Summary::read(bytes).ok().flatten();
+    if let Some(s) = summary.filter(|s| !s.metadata_indexes.is_empty()) {
+        let mut idx = s.metadata_indexes.clone();
+        idx.sort_by_key(|i| i.offset);
+        return idx
+            .iter()
+            .map(|i| {
+                mcap::read::metadata(bytes, i)
+                    .map(|m| MetadataRecord { name: m.name, metadata: m.metadata })
+                    .map_err(err("reading an indexed metadata record"))
+            })
+            .collect();
+    }
+    let mut out = Vec::new();
+    let reader = mcap::read::LinearReader::new(bytes).map_err(err("opening the file"))?;
+    for rec in reader {
+        match rec {
+            Ok(mcap::records::Record::Metadata(m)) => {
+                out.push(MetadataRecord { name: m.name, metadata: m.metadata })
+            }
+            Ok(_) => {}
+            // A damaged tail ends the scan; what was read is returned.
+            Err(_) => break,
+        }
+    }
+    Ok(out)
+}
+
+/// [`read_metadata_records`] of a file.
+pub fn read_metadata_file(path: &Path) -> Result<Vec<MetadataRecord>, SourceError> {
+    let map = map_file(path)?;
+    read_metadata_records(&map, &path.display().to_string())
 }

@@ -11,7 +11,9 @@
 //!   indexed time windows and replay follow the DAQ clock;
 //! * `compression_threads(0)` (no zstd worker threads), compression zstd (default), lz4 or none,
 //!   chunk size configurable (default 1 MiB); [`RecordingWriter::finish`] must be called and its
-//!   error handled (dropping the writer without it loses the summary).
+//!   error handled (dropping the writer without it loses the summary);
+//! * MCAP Metadata records ([`RecordingWriter::write_metadata`]), e.g. the simulator's
+//!   `metrovib.truth`.
 
 use super::accel_block::{AccelBlock, ACCEL_BLOCK_MSGDEF, ACCEL_BLOCK_SCHEMA_NAME};
 use super::error::SourceError;
@@ -266,6 +268,17 @@ impl<W: Write + Seek> RecordingWriter<W> {
         schema_name: &str,
         json_schema: &str,
     ) -> Result<u16, SourceError> {
+        self.add_json_channel_with_metadata(topic, schema_name, json_schema, &BTreeMap::new())
+    }
+
+    /// [`RecordingWriter::add_json_channel`] with channel metadata (e.g. `synthetic=true`).
+    pub fn add_json_channel_with_metadata(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        json_schema: &str,
+        metadata: &BTreeMap<String, String>,
+    ) -> Result<u16, SourceError> {
         let werr = |what: String| {
             let path = self.name.clone();
             move |source| SourceError::Write { path, what, source }
@@ -275,7 +288,7 @@ impl<W: Write + Seek> RecordingWriter<W> {
             .add_schema(schema_name, "jsonschema", json_schema.as_bytes())
             .map_err(werr(format!("adding schema {schema_name}")))?;
         self.w
-            .add_channel(sid, topic, "json", &BTreeMap::new())
+            .add_channel(sid, topic, "json", metadata)
             .map_err(werr(format!("adding channel {topic}")))
     }
 
@@ -299,6 +312,21 @@ impl<W: Write + Seek> RecordingWriter<W> {
         })?;
         self.messages += 1;
         Ok(())
+    }
+
+    /// Writes an MCAP Metadata record (name + string map; indexed in the summary, read back by
+    /// [`super::mcap_read::read_metadata_records`]). Closes the current chunk first.
+    pub fn write_metadata(
+        &mut self,
+        name: &str,
+        metadata: &BTreeMap<String, String>,
+    ) -> Result<(), SourceError> {
+        let record = mcap::records::Metadata { name: name.to_string(), metadata: metadata.clone() };
+        self.w.write_metadata(&record).map_err(|source| SourceError::Write {
+            path: self.name.clone(),
+            what: format!("writing metadata record {name:?}"),
+            source,
+        })
     }
 
     /// Closes the current chunk so that what was written so far survives a crash.
