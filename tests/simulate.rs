@@ -138,8 +138,8 @@ fn recording_reads_back_with_truth_and_trains() {
     o.trend_from_passage = 2;
     let (bytes, out) = run(&o);
     let (rec, errors) = read_recording_bytes(&bytes, "t.mcap");
-    // The trains channel is JSON: the AccelBlock reader skips it (and says so).
-    assert!(errors.iter().all(|e| e.to_string().contains("unsupported schemas")), "{errors:?}");
+    // The trains channel is JSON side data: the sample reader skips it without an error.
+    assert!(errors.is_empty(), "{errors:?}");
     assert_eq!(rec.sensors.len(), 2);
     let dur = out.stats.samples_per_receiver[0] as f64 / 1024.0;
     for s in &rec.sensors {

@@ -16,7 +16,8 @@
 //! `metrovib_msgs/msg/AccelBlock` (one block per message) and `sensor_msgs/msg/Imu` (one sample
 //! per message, assembled into 1 s blocks by [`BlockAssembler`]; the sensor id is the channel
 //! metadata `sensor_id`, else the topic). Any other schema is skipped and listed, once and sorted,
-//! in a single [`SourceError::UnsupportedSchemas`] at the end of the stream. A message that fails
+//! in a single [`SourceError::UnsupportedSchemas`] at the end of the stream, except channels with
+//! message encoding `json` (side data: derived topics, train logs), skipped silently. A message that fails
 //! to decode is reported (topic, sequence, field, byte offset) and skipped.
 //!
 //! MCAP Metadata records (name + string map) are read by [`read_metadata_records`]: through the
@@ -231,6 +232,10 @@ impl<B: AsRef<[u8]>> BlockStream<B> {
                 let sid = ch.metadata.get("sensor_id").cloned().unwrap_or(ch.topic.clone());
                 self.imu_sensor.insert(channel_id, sid.clone());
                 ChanState::Imu(Box::new(BlockAssembler::new(&sid, &ch.topic, self.cfg.clone())))
+            } else if ch.message_encoding == "json" {
+                // JSON channels are side data, not samples (derived topics of event
+                // recordings, the simulator's train log): skipped without a report.
+                ChanState::Unsupported
             } else {
                 let label = if name.is_empty() {
                     format!("(no schema; topic {}, encoding {:?})", ch.topic, ch.message_encoding)

@@ -7,6 +7,7 @@
 //! file labelled synthetic everywhere: channel metadata `synthetic=true`, the
 //! `metrovib.truth` Metadata record, the `/vib/<site>/trains` channel (also `synthetic`).
 
+pub mod cli;
 pub mod engine;
 pub mod truth;
 
