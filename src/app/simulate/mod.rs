@@ -7,9 +7,13 @@
 //! file labelled synthetic everywhere: channel metadata `synthetic=true`, the
 //! `metrovib.truth` Metadata record, the `/vib/<site>/trains` channel (also `synthetic`).
 
+pub mod chain_model;
 pub mod cli;
 pub mod engine;
+mod run;
 pub mod truth;
+
+pub use run::{parse_variant, run, SimulateRun};
 
 use crate::config::Site;
 use crate::model::sim::ambient::AmbientSpec;
