@@ -46,7 +46,8 @@ impl<'a> ChainModel<'a> {
         };
         let train = TrainModel::from_config(&site.train, &site.track).context("train")?;
         let ys: Vec<f64> = train.wheels().iter().map(|w| w.y_m).collect();
-        let (lo, hi) = ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| (a.min(y), b.max(y)));
+        let (lo, hi) =
+            ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| (a.min(y), b.max(y)));
         if !lo.is_finite() {
             return Err(anyhow!("the train has no wheels"));
         }

@@ -52,7 +52,8 @@ pub fn run(o: &SimulateOptions, cache_band: Option<(f64, f64)>) -> Result<Simula
             o.out.display()
         ));
     }
-    let site = Site::load(&o.site).with_context(|| format!("--site: loading {}", o.site.display()))?;
+    let site =
+        Site::load(&o.site).with_context(|| format!("--site: loading {}", o.site.display()))?;
     let dir = transfer_cache::site_dir(&o.site);
     let candidates = match cache_band {
         Some(b) => vec![b],
@@ -96,10 +97,12 @@ pub fn run(o: &SimulateOptions, cache_band: Option<(f64, f64)>) -> Result<Simula
         std::fs::create_dir_all(d).with_context(|| format!("--out: creating {}", d.display()))?;
     }
     let tmp = o.out.with_extension("mcap.tmp");
-    let f = std::fs::File::create(&tmp).with_context(|| format!("--out: creating {}", tmp.display()))?;
+    let f = std::fs::File::create(&tmp)
+        .with_context(|| format!("--out: creating {}", tmp.display()))?;
     let clock = std::time::Instant::now();
     let (w, outcome) = simulate_with_model(o, &site, &model, &ctx, std::io::BufWriter::new(f))?;
-    let f = w.into_inner().map_err(|e| anyhow!("--out: flushing {}: {}", tmp.display(), e.error()))?;
+    let f =
+        w.into_inner().map_err(|e| anyhow!("--out: flushing {}: {}", tmp.display(), e.error()))?;
     f.sync_all().with_context(|| format!("--out: syncing {}", tmp.display()))?;
     std::fs::rename(&tmp, &o.out)
         .with_context(|| format!("--out: renaming {} to {}", tmp.display(), o.out.display()))?;
@@ -108,7 +111,12 @@ pub fn run(o: &SimulateOptions, cache_band: Option<(f64, f64)>) -> Result<Simula
     Ok(SimulateRun { outcome, cache, summary })
 }
 
-fn summary_text(o: &SimulateOptions, out: &SimulateOutcome, cache: &std::path::Path, secs: f64) -> String {
+fn summary_text(
+    o: &SimulateOptions,
+    out: &SimulateOutcome,
+    cache: &std::path::Path,
+    secs: f64,
+) -> String {
     use std::fmt::Write as _;
     let t = &out.truth;
     let mut s = String::new();
@@ -136,7 +144,11 @@ fn summary_text(o: &SimulateOptions, out: &SimulateOutcome, cache: &std::path::P
         cache.display(),
         t.model.transfer_cache_input_hash
     );
-    let _ = writeln!(s, "  {:>3}  {:<24} {:>8} {:>4} {:>5} {:>8} {:>9}", "#", "pass time (UTC)", "t, s", "tube", "dir", "v, m/s", "rough dB");
+    let _ = writeln!(
+        s,
+        "  {:>3}  {:<24} {:>8} {:>4} {:>5} {:>8} {:>9}",
+        "#", "pass time (UTC)", "t, s", "tube", "dir", "v, m/s", "rough dB"
+    );
     for p in &t.passages {
         let _ = writeln!(
             s,

@@ -80,7 +80,8 @@ pub enum Schedule {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RoughnessTrend {
     pub db_per_passage: f64,
-    /// 1-based: passages up to and including this one are at 0 dB.
+    /// 1-based: passages up to and including this one are at 0 dB (0: passage 1 is already
+    /// raised by one step).
     pub from_passage: usize,
 }
 
@@ -153,9 +154,6 @@ pub fn plan(spec: &TimetableSpec) -> Result<Vec<PlannedPassage>, SimError> {
     }
     if !spec.trend.db_per_passage.is_finite() {
         return Err(invalid("--roughness-trend-db-per-passage", "must be finite"));
-    }
-    if spec.trend.from_passage == 0 {
-        return Err(invalid("--roughness-trend-from", "is 1-based: at least 1"));
     }
     if !(spec.lead_in_s.is_finite() && spec.lead_in_s >= 0.0) {
         return Err(invalid("--lead-in", format!("{} must be ≥ 0", spec.lead_in_s)));
