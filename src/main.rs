@@ -113,6 +113,10 @@ enum Command {
     /// List the criteria catalogue (ids usable in site.toml).
     #[command(after_help = "Example:\n  metrovib criteria")]
     Criteria,
+    /// Simulate a SYNTHETIC site recording with the full-chain model: train passages (fresh
+    /// irregularity each, speed scatter, both tubes, timetable, optional roughness trend) at the
+    /// site's sensors plus ambient background; the true parameters go into the file.
+    Simulate(metrovib::app::simulate::cli::SimulateArgs),
     /// Run the monitoring daemon: replay (or live) sources, interval values, pass-by events,
     /// alerts, SQLite history, HTTP (/healthz, /metrics, /api/*, status page), systemd notify.
     #[command(
@@ -1017,6 +1021,11 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(p) = json {
                 write_file(&p, &serde_json::to_string_pretty(&out.json)?)?;
             }
+        }
+        Command::Simulate(args) => {
+            let (o, cache_band) = args.to_options()?;
+            let out = metrovib::app::simulate::run(&o, cache_band)?;
+            stdout_write(&out.summary)?;
         }
         Command::Criteria => {
             let mut txt = String::new();
