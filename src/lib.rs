@@ -61,7 +61,13 @@
 //!   consistency warnings, the N-row barrier transmission supercell, the pile design search;
 //!   issue 7), `ground` (the 2.5D FE tunnel–soil cross-section: body-fitted Q8 mesh from the
 //!   site, K0 + i·k_y·K1 + k_y²·K2 − ω²M, PML or Liu boundary, symbolic-once sparse solves per
-//!   (ω, k_y), reciprocity; issue 5).
+//!   (ω, k_y), reciprocity; issue 5), `chain` (the full chain, issue 5: the transfer table of
+//!   vertical unit loads at the support positions to surface receivers over an adaptive
+//!   (ω, k_y ≥ 0) grid, its k_y → Δy synthesis, and the coupling of a passage's stationary
+//!   support forces to receiver spectra, time histories, band levels and insertion losses;
+//!   `app::transfer_cache` keeps the table on disk under `calibration/<site>/transfer/`),
+//!   `sim` (the simulator's pure generators: timetable, speed scatter, roughness trend, ambient
+//!   noise, spectral resampling; `app::simulate` writes the synthetic recordings).
 //!   Support-force representation for the ground model: per-support spectra (and time
 //!   histories) over a window centred on the receiver, on the grid ω_k = 2πkΔf; the compact
 //!   per-(ω, β) cell-0 solve (`TrackModel::cell_response`, any cell n by e^{−iβnL_s}, Eq. 16)
@@ -80,7 +86,8 @@
 //! - `sink`: the alert contract (`Notification`, `AlertSink`), the dispatcher (thread per sink,
 //!   durable SQLite outbox, retry with backoff), the structured-log sink, the SQLite history
 //!   (`sink::sqlite`: WAL, single writer, retention, queries) and the MCAP event recordings.
-//! - `app` (binary-side wiring, `anyhow` allowed): `replay`, `analyze`, `import`, and `serve`
+//! - `app` (binary-side wiring, `anyhow` allowed): `replay`, `analyze`, `import`, `predict`
+//!   (`predict track`, `predict ground`), `transfer_cache`, `simulate`, `calibrate`, and `serve`
 //!   (the daemon: config, replay source and pacing, pipeline, HTTP, metrics, status page,
 //!   sd-notify/watchdog, SIGHUP reload, shutdown).
 //!
