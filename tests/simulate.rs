@@ -440,11 +440,13 @@ fn chain_roughness_trend_and_seeds() {
     assert_eq!(tt.passages.iter().map(|p| p.roughness_offset_db).collect::<Vec<_>>(), vec![3.0]);
     for i in 0..1 {
         let (bf, bt) = (band_db(&wf[i]), band_db(&wt[i]));
-        // Bands the passage excites (1–20 Hz).
+        // Bands 8–20 Hz: below ~7 Hz the response at 36 m is dominated by the static axle loads
+        // (the quasi-static moving load), which do not scale with the irregularity (measured:
+        // 1–6.3 Hz rise by −0.2…+1.8 dB for a 3 dB trend step, 8–20 Hz by 3.00 dB each).
         let d: Vec<f64> = bf
             .iter()
             .zip(&bt)
-            .filter(|(f, _)| f.0 >= 1.0 && f.0 <= 20.0)
+            .filter(|(f, _)| f.0 >= 7.9 && f.0 <= 20.0)
             .map(|(f, t)| t.1 - f.1)
             .collect();
         let mean = d.iter().sum::<f64>() / d.len() as f64;
