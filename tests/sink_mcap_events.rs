@@ -59,11 +59,9 @@ fn event_recording_round_trip() {
             .map(|b| SampleBlock { sensor_id: "s/acc1".into(), ..b.clone() })
             .collect::<Vec<_>>()
     );
-    assert_eq!(
-        errs.len(),
-        1,
-        "the JSON topics are listed as unsupported by the block reader: {errs:?}"
-    );
+    // The derived JSON topics are side data: the block reader skips them without an error
+    // (source::mcap_read), and they are read back below.
+    assert!(errs.is_empty(), "JSON side topics must not be reported as errors: {errs:?}");
     let bytes = std::fs::read(&path).unwrap();
     let mut json = Vec::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
