@@ -233,16 +233,7 @@ fn recursive_filter_tracks_a_roughness_step_within_25_passages() {
     let m = c::model(&[5.0, 25.0, 45.0], c::band_params(&speeds, true, false, false));
     let before = c::truth(&m, 0.06, c::C_FST0, c::C_R0);
     let mut after = before.clone();
-    let short: Vec<usize> = m
-        .params
-        .params
-        .iter()
-        .enumerate()
-        .filter_map(|(k, p)| match p.kind {
-            ParamKind::RoughnessNode { wavelength_m } if wavelength_m < 0.5 => Some(k),
-            _ => None,
-        })
-        .collect();
+    let short = c::short_wave_nodes(&m);
     for &k in &short {
         after[k] += 5.0;
     }

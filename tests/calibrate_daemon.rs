@@ -73,16 +73,7 @@ fn worker_tracks_passages_raises_drift_through_the_engine_and_writes_snapshots()
     let mut engine =
         AlertEngine::new(EngineState::default(), LevelRules::default(), HealthRules::default());
     let truth = c::truth(&m, c::ETA0, c::C_FST0, c::C_R0);
-    let short: Vec<usize> = m
-        .params
-        .params
-        .iter()
-        .enumerate()
-        .filter_map(|(k, p)| match p.kind {
-            ParamKind::RoughnessNode { wavelength_m } if wavelength_m < 0.5 => Some(k),
-            _ => None,
-        })
-        .collect();
+    let short = c::short_wave_nodes(&m);
     let mut raised_at = None;
     // 80 passages, one every 5 min; from passage 40 the short-wave irregularity grows 0.25 dB
     // per passage (a corrugation trend)

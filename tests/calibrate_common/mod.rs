@@ -206,3 +206,21 @@ pub fn truth(m: &ForwardModel, eta: f64, c_fst: f64, c_r: f64) -> Vec<f64> {
         })
         .collect()
 }
+
+/// Indices of the roughness nodes at wavelengths below 0.5 m (the short-wave bands a step or
+/// trend is applied to in the tracking tests).
+pub fn short_wave_nodes(m: &ForwardModel) -> Vec<usize> {
+    m.params
+        .params
+        .iter()
+        .enumerate()
+        .filter_map(|(k, p)| match p.kind {
+            metrovib::calibrate::ParamKind::RoughnessNode { wavelength_m }
+                if wavelength_m < 0.5 =>
+            {
+                Some(k)
+            }
+            _ => None,
+        })
+        .collect()
+}
