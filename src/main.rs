@@ -466,14 +466,16 @@ enum PredictCommand {
     /// <site>/transfer/) → surface receiver: 1/3-octave levels, VC class, insertion loss.
     #[command(
         after_help = "Examples:\n  metrovib predict ground --site calibration/tianjin-line3 --scenarios ordinary,cfst,sfst --report out/ground.html\n  \
+                            metrovib predict ground --band-hi 50 --scenarios ordinary,sfst,sfst+piles,sfst+hollow-piles --report out/piles.html\n  \
                             metrovib predict ground --scenarios cfst --receiver 20 --json out/ground.json"
     )]
     Ground {
         #[arg(long, default_value = DEFAULT_SITE)]
         site: PathBuf,
-        /// Comma-separated: ordinary, cfst, sfst.
-        #[arg(long, value_enum, value_delimiter = ',', default_value = "ordinary,cfst,sfst")]
-        scenarios: Vec<TrackArg>,
+        /// Comma-separated: ordinary, cfst, sfst, each optionally with +piles (local-resonance
+        /// row piles of the site's [model.piles]) or +hollow-piles (hollow pipe piles).
+        #[arg(long, value_delimiter = ',', default_value = "ordinary,cfst,sfst", value_parser = parse_scenario)]
+        scenarios: Vec<metrovib::app::predict_ground::barrier::Scenario>,
         /// Receiver lateral distance from the line centreline, m (a table receiver).
         #[arg(long, default_value_t = 36.0)]
         receiver: f64,
@@ -503,11 +505,38 @@ enum PredictCommand {
         /// Build the transfer table if it is missing or stale (otherwise refuse).
         #[arg(long)]
         build: bool,
+        /// Pile scenarios: frequencies per solve-frequency sub-band of the barrier's |T|² mean.
+        #[arg(long, default_value_t = 6)]
+        barrier_sub_frequencies: usize,
+        /// Pile scenarios: what waves beyond the tabulated angles (sin θ > 0.95) get.
+        #[arg(long, value_enum, default_value = "clamp")]
+        barrier_beyond_cone: BeyondArg,
+        /// Pile scenarios: hysteretic loss factor of the 2D barrier model (default: 2ζ of the
+        /// lattice's matrix soil layer).
+        #[arg(long)]
+        barrier_loss_factor: Option<f64>,
+        /// Pile scenarios: let the Rayleigh-wave energy below the pile tips pass unattenuated
+        /// (otherwise it is only reported).
+        #[arg(long)]
+        barrier_depth_leak: bool,
+        /// Pile scenarios: skip the band diagrams of the report.
+        #[arg(long)]
+        no_band_diagram: bool,
         #[arg(long)]
         json: Option<PathBuf>,
         #[arg(long)]
         report: Option<PathBuf>,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BeyondArg {
+    Clamp,
+    Transparent,
+}
+
+fn parse_scenario(s: &str) -> Result<metrovib::app::predict_ground::barrier::Scenario, String> {
+    metrovib::app::predict_ground::barrier::Scenario::parse(s).map_err(|e| e.to_string())
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -704,6 +733,11 @@ fn run(cli: Cli) -> Result<()> {
             mesh_factor,
             table_band_hi,
             build,
+            barrier_sub_frequencies,
+            barrier_beyond_cone,
+            barrier_loss_factor,
+            barrier_depth_leak,
+            no_band_diagram,
             json,
             report,
         }) => {
@@ -714,14 +748,7 @@ fn run(cli: Cli) -> Result<()> {
             spec.mesh_factor = mesh_factor;
             let opts = predict_ground::GroundPredictOptions {
                 site,
-                scenarios: scenarios
-                    .iter()
-                    .map(|t| match t {
-                        TrackArg::Ordinary => TrackVariant::Ordinary,
-                        TrackArg::Cfst => TrackVariant::Fst("cfst"),
-                        TrackArg::Sfst => TrackVariant::Fst("sfst"),
-                    })
-                    .collect(),
+                scenarios,
                 receiver_x_m: receiver,
                 tube,
                 passage: PassageOptions {
@@ -733,6 +760,18 @@ fn run(cli: Cli) -> Result<()> {
                 },
                 spec,
                 build,
+                barrier: predict_ground::barrier::BarrierSettings {
+                    sub_frequencies: barrier_sub_frequencies,
+                    beyond_cone: match barrier_beyond_cone {
+                        BeyondArg::Clamp => metrovib::model::chain::barrier::BeyondCone::Clamp,
+                        BeyondArg::Transparent => {
+                            metrovib::model::chain::barrier::BeyondCone::Transparent
+                        }
+                    },
+                    loss_factor: barrier_loss_factor,
+                    depth_leak: barrier_depth_leak,
+                    band_diagram: !no_band_diagram,
+                },
             };
             let (doc, html) = predict_ground::run(&opts)?;
             stdout_write(&predict_ground::summary(&doc))?;

@@ -145,3 +145,33 @@ fn cross_checks_nyquist_and_enums() {
     let err = load_str(&dup).unwrap_err().to_string();
     assert!(err.contains("assigned twice"), "{err}");
 }
+
+/// Materials given as (Vs, Vp, ρ) alone, in the site file: the rubber sleeve under its
+/// printed speeds and a soil layer; (E, ν) follow from the speeds. Giving neither pair is one
+/// problem naming both.
+#[test]
+fn site_materials_may_be_given_as_velocities_only() {
+    let good = std::fs::read_to_string(root().join("calibration/tianjin-line3/site.toml")).unwrap();
+    let sleeve = good.replacen("youngs_modulus_pa = 0.3e6\npoisson_ratio = 0.463\n", "", 1);
+    assert_ne!(sleeve, good, "the sleeve's (E, ν) lines moved");
+    let clay = sleeve.replacen(
+        "youngs_modulus_pa = 458.0e6\npoisson_ratio = 0.45\nshear_wave_velocity_m_s = 290.0\n",
+        "shear_wave_velocity_m_s = 290.0\np_wave_velocity_m_s = 956.0\n",
+        1,
+    );
+    assert_ne!(clay, sleeve, "the silty clay's lines moved");
+    let site = load_str(&clay).unwrap_or_else(|e| panic!("{e}"));
+    let s = &site.model.piles.local_resonance.sleeve;
+    assert!((s.vs_m_s() - 39.0).abs() < 1e-9 && (s.vp_m_s() - 969.0).abs() < 1e-9);
+    assert!((s.poisson_ratio - 0.4992).abs() < 1e-4, "{}", s.poisson_ratio);
+    let l = &site.model.soil.layers[1];
+    assert!((l.material().vs_m_s() - 290.0).abs() < 1e-9, "{:?}", l);
+    assert!((l.poisson_ratio - 0.4503).abs() < 1e-3, "{}", l.poisson_ratio);
+    // Neither pair: the problem names both.
+    let neither = clay.replacen("p_wave_velocity_m_s = 956.0\n", "", 1);
+    let err = load_str(&neither).unwrap_err().to_string();
+    assert!(
+        err.contains("model.soil.layers[1]: give youngs_modulus_pa and poisson_ratio, or shear_wave_velocity_m_s and p_wave_velocity_m_s"),
+        "{err}"
+    );
+}

@@ -432,3 +432,122 @@ const GOLDEN_CFST_36M: [f64; 18] = [
     6.1, 6.47, 11.36, 5.74, 15.92, 14.2, 10.16, 22.07, 28.08, 32.14, 33.24, 27.78, 21.59, 25.77,
     19.25, 16.06, 25.02, 24.2,
 ];
+
+// ---- The row-pile barrier in the chain (issue 7 item 5, `model::chain::barrier`) ----
+
+use metrovib::model::bandgap::{Elastic, UnitCell};
+use metrovib::model::chain::barrier::{
+    barrier_factors, rayleigh_energy_below, rayleigh_speed, BarrierSpec, BeyondCone, DepthLeak,
+};
+use metrovib::model::chain::receiver_spectra_through;
+
+fn no_leak() -> DepthLeak {
+    DepthLeak { pile_length_m: 24.0, vs_m_s: 200.0, vp_m_s: 374.2, apply: false }
+}
+
+/// Rows of a homogeneous "pile" (the matrix itself) change nothing; factors set by hand scale
+/// exactly the crossing waves (receiver 36 m behind a strip at 26–30.5 m) and leave the
+/// receiver in front (20 m) bit-identical; the angle table interpolates and clamps as
+/// documented; a receiver inside the strip and factors of another table are refused.
+#[test]
+fn barrier_scales_exactly_the_waves_that_cross_it() {
+    let t = toy_table();
+    let m = medium();
+    let soil = Elastic::from_e_nu(m.youngs_modulus_pa, m.poisson_ratio, m.density_kg_m3);
+    let mut spec = BarrierSpec::behind_first_row(26.75, 1.5, 3, 2.0 * m.damping_ratio, no_leak());
+    spec.sub_frequencies = 2;
+    assert_eq!((spec.x_front_m, spec.x_back_m), (26.0, 30.5));
+    let homogeneous = barrier_factors(&t, &UnitCell::homogeneous(1.5, soil), &spec).unwrap();
+    let f = &homogeneous.bands[0][0];
+    for v in f.vertical.iter().chain([&f.lateral]) {
+        assert!((v - 1.0).abs() < 0.01, "homogeneous rows transmit {v}");
+    }
+    let s = one_support(1.0, 2.0, C64::new(1.0, 0.0));
+    let plain = receiver_spectra(&t, &s, 0, &[0, 1]).unwrap();
+    let through = receiver_spectra_through(&t, &s, 0, &[0, 1], Some(&homogeneous)).unwrap();
+    assert_eq!(plain[0], through[0], "the receiver in front is untouched");
+    let k = 10 * 32;
+    let db = 20.0 * (through[1].up[k].norm() / plain[1].up[k].norm()).log10();
+    assert!(db.abs() < 0.05, "homogeneous barrier changes the 36 m level by {db} dB");
+
+    let mut half = homogeneous.clone();
+    half.bands[0][0].vertical = vec![0.5; spec.sin_theta.len()];
+    half.bands[0][0].lateral = 0.25;
+    let h = receiver_spectra_through(&t, &s, 0, &[0, 1], Some(&half)).unwrap();
+    assert_eq!(plain[0], h[0]);
+    for k in 0..s.omega.len() {
+        assert!((h[1].up[k] - plain[1].up[k] * 0.5).norm() <= 1e-12 * plain[1].up[k].norm());
+        assert!((h[1].x[k] - plain[1].x[k] * 0.25).norm() <= 1e-12 * plain[1].x[k].norm());
+    }
+
+    // Angle table: sin θ = k_y/k_s; linear between nodes; clamp or transparent beyond 0.95.
+    let mut ang = homogeneous.clone();
+    ang.bands[0][0].vertical = vec![1.0, 1.0, 1.0, 1.0, 1.0, 0.0];
+    let ks = ang.bands[0][0].k_s;
+    assert_eq!(ang.vertical(0, 0, 0.0), 1.0);
+    assert!((ang.vertical(0, 0, 0.875 * ks) - 0.5).abs() < 1e-12);
+    assert_eq!(ang.vertical(0, 0, 1.2 * ks), 0.0);
+    ang.spec.beyond_cone = BeyondCone::Transparent;
+    assert_eq!(ang.vertical(0, 0, 1.2 * ks), 1.0);
+
+    let mut inside = spec.clone();
+    (inside.x_front_m, inside.x_back_m) = (18.0, 22.0);
+    let bad = barrier_factors(&t, &UnitCell::homogeneous(1.5, soil), &inside).unwrap();
+    match receiver_spectra_through(&t, &s, 0, &[0], Some(&bad)) {
+        Err(ChainError::BadSpec { expected, .. }) => {
+            assert!(expected.contains("receiver at x = 20 m"), "{expected}")
+        }
+        other => panic!("expected BadSpec, got {other:?}"),
+    }
+    let mut other_table = homogeneous.clone();
+    other_table.bands.push(Vec::new());
+    assert!(matches!(
+        receiver_spectra_through(&t, &s, 0, &[1], Some(&other_table)),
+        Err(ChainError::BadSpec { field: "barrier factors", .. })
+    ));
+}
+
+/// The Rayleigh speed against the closed form for ν = 1/4 (ξ² = 2 − 2/√3), and the energy
+/// below depth against a quadrature of displacements built independently from the
+/// potentials φ = e^{−qz}, ψ = B·e^{−sz} with B from the traction-free surface.
+#[test]
+fn rayleigh_energy_below_the_tips_matches_quadrature() {
+    let vs = 200.0;
+    let vp = vs * 3f64.sqrt();
+    let c = rayleigh_speed(vs, vp);
+    let exact = (2.0 - 2.0 / 3f64.sqrt()).sqrt() * vs;
+    assert!((c - exact).abs() < 1e-8, "{c} vs {exact}");
+    let f = 8.0;
+    let k = 2.0 * PI * f / c;
+    let q = k * (1.0 - (c / vp).powi(2)).sqrt();
+    let s = k * (1.0 - (c / vs).powi(2)).sqrt();
+    // u = ∇φ + ∇×(ψŷ), e^{ikx}: u_x = ikφ − ψ', u_z = φ' + ikψ; σ_xz = 0 at z = 0 gives
+    // −2ikq − (k² + s²)·B = 0.
+    let b = C64::new(0.0, -2.0 * k * q / (k * k + s * s));
+    let energy = |z: f64| {
+        let ux = C64::new(0.0, k) * (-q * z).exp() - b * (-s) * (-s * z).exp();
+        let uz = -q * (-q * z).exp() + C64::new(0.0, k) * b * (-s * z).exp();
+        ux.norm_sqr() + uz.norm_sqr()
+    };
+    let quad = |from: f64| {
+        let (to, n) = (from + 40.0 * c / f, 200_000);
+        let h = (to - from) / n as f64;
+        (0..=n)
+            .map(|i| {
+                let w = if i == 0 || i == n { 0.5 } else { 1.0 };
+                w * energy(from + i as f64 * h)
+            })
+            .sum::<f64>()
+            * h
+    };
+    let total = quad(0.0);
+    let mut last = 1.0;
+    for depth in [0.0, 5.0, 12.0, 24.0, 40.0] {
+        let want = quad(depth) / total;
+        let got = rayleigh_energy_below(vs, vp, f, depth);
+        eprintln!("{depth} m: {got:.6} (quadrature {want:.6})");
+        assert!((got - want).abs() < 1e-4 * want.max(1e-3), "{depth} m: {got} vs {want}");
+        assert!(got <= last);
+        last = got;
+    }
+}

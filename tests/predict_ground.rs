@@ -28,6 +28,9 @@ const BASE: [&str; 8] = [
     "1",
 ];
 
+/// The four curves of the paper's Figs. 16–17 (ordinary, SFST, SFST + local-resonance row
+/// piles, SFST + hollow pipe piles) at 36 m: the JSON document, the barrier sections and the
+/// report with the band diagrams beside the VC plot.
 #[test]
 fn predict_ground_writes_json_and_report() {
     let dir = tempfile::tempdir().unwrap();
@@ -35,21 +38,25 @@ fn predict_ground_writes_json_and_report() {
     let html = dir.path().join("g.html");
     let mut args = BASE.to_vec();
     let (j, h) = (json.to_str().unwrap(), html.to_str().unwrap());
-    args.extend(["--scenarios", "ordinary,cfst", "--json", j, "--report", h]);
+    let scenarios = "ordinary,sfst,sfst+piles,sfst+hollow-piles";
+    args.extend(["--scenarios", scenarios, "--json", j, "--report", h]);
     let out = run(&args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("receiver 36 m"), "{stdout}");
+    eprintln!("{stdout}");
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(doc["schema"], "metrovib.predict-ground/1");
     let sc = doc["scenarios"].as_array().unwrap();
-    assert_eq!(sc.len(), 2);
-    assert_eq!(sc[0]["name"], "ordinary");
+    let names: Vec<&str> = sc.iter().map(|s| s["name"].as_str().unwrap()).collect();
+    assert_eq!(names.join(","), scenarios);
     assert!(sc[0]["natural_frequency_hz"].is_null());
     let f0 = sc[1]["natural_frequency_hz"].as_f64().unwrap();
-    assert!((f0 - 9.85).abs() < 0.3, "{f0}");
+    assert!((f0 - 7.57).abs() < 0.3, "{f0}");
+    assert_eq!(sc[2]["piles"], "local-resonance");
+    assert_eq!(sc[3]["piles"], "hollow-pipe");
     for s in sc {
         let bands = s["bands"].as_array().unwrap();
         assert_eq!(bands.len(), 18);
@@ -61,10 +68,76 @@ fn predict_ground_writes_json_and_report() {
         let (rms, peak) = (s["rms_accel"].as_f64().unwrap(), s["peak_accel"].as_f64().unwrap());
         assert!(rms > 0.0 && peak > rms, "rms {rms} peak {peak}");
     }
+    // The same passage: the pile scenarios keep the source (total support force) of SFST.
+    let forces = |i: usize| -> Vec<f64> {
+        sc[i]["bands"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b["total_force_db"].as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(forces(1), forces(2));
+    assert_eq!(forces(1), forces(3));
     let il = doc["insertion_loss"].as_array().unwrap();
-    assert_eq!(il[0]["scenario"], "cfst");
+    let find = |s: &str, r: &str| {
+        il.iter()
+            .find(|d| d["scenario"] == s && d["reference"] == r)
+            .unwrap_or_else(|| panic!("no IL {s} vs {r}"))["bands"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| (b["nominal_hz"].as_f64().unwrap(), b["receiver_db"].as_f64().unwrap()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(il[0]["scenario"], "sfst");
+    assert_eq!(il[0]["reference"], "ordinary");
+    // The local-resonance rows: their out-of-plane gap covers the SFST resonance, and the
+    // receiver level in the 8 Hz band falls by several dB (the paper: 3–5 dB at 6–12 Hz);
+    // waves far below the gap (1–4 Hz, ≥ 70 m long) pass.
+    let lr = find("sfst+piles", "sfst");
+    let at = |v: &[(f64, f64)], f: f64| v.iter().find(|b| b.0 == f).unwrap().1;
+    let il8 = at(&lr, 8.0);
+    eprintln!(
+        "sfst+piles vs sfst: 6.3 Hz {:.1} dB, 8 Hz {il8:.1} dB, 10 Hz {:.1} dB",
+        at(&lr, 6.3),
+        at(&lr, 10.0)
+    );
+    assert!(il8 > 3.0 && il8 < 20.0, "8 Hz band IL {il8} dB");
+    for (f, v) in lr.iter().filter(|b| b.0 <= 4.0) {
+        assert!(v.abs() < 0.5, "{f} Hz: IL {v} dB below the gap");
+    }
+    let rms = |i: usize| sc[i]["rms_accel"].as_f64().unwrap();
+    assert!(rms(2) < rms(1), "piles should lower the RMS: {} vs {}", rms(2), rms(1));
+    // Hollow pipe piles: in the 2D model they have no out-of-plane gap and pass vertical motion
+    // within 1 dB (documented against the paper's 3D result in the README).
+    let hp = find("sfst+hollow-piles", "sfst");
+    for (f, v) in &hp {
+        assert!(v.abs() < 1.0, "{f} Hz: hollow-pile IL {v} dB");
+    }
+    let barriers = doc["barriers"].as_array().unwrap();
+    assert_eq!(barriers.len(), 2);
+    let lr_gaps = barriers[0]["gaps"].as_array().unwrap();
+    assert!(
+        lr_gaps.iter().any(|g| g["polarisation"] == "out-of-plane"
+            && g["lower_hz"].as_f64().unwrap() < 8.0
+            && g["upper_hz"].as_f64().unwrap() > 8.5),
+        "{lr_gaps:?}"
+    );
+    for b in barriers {
+        assert_eq!(b["rows"], 3);
+        assert_eq!(b["bands"].as_array().unwrap().len(), 18);
+    }
     let page = std::fs::read_to_string(&html).unwrap();
-    for needle in ["<svg", "VC-", "Insertion loss", "Vertical acceleration"] {
+    for needle in [
+        "<svg",
+        "VC-",
+        "Insertion loss",
+        "Vertical acceleration",
+        "Band diagram: local-resonance",
+        "Band diagram: hollow-pipe",
+        "approximation of a 3D pile–soil interaction",
+    ] {
         assert!(page.contains(needle), "report lacks {needle}");
     }
 }

@@ -17,9 +17,10 @@ pub struct Soil {
     pub layers: Vec<SoilLayer>,
 }
 
-/// One horizontal soil layer. (E, ν, ρ) are primary; Vs and G are "as given" and checked.
+/// One horizontal soil layer. (E, ν, ρ) are primary; Vs and G are "as given" and checked. A
+/// layer given by (Vs, Vp, ρ) alone gets (E, ν) from them when it is read.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "RawSoilLayer")]
 pub struct SoilLayer {
     /// Soil type, e.g. "silty clay".
     pub name: String,
@@ -42,6 +43,47 @@ pub struct SoilLayer {
     pub shear_modulus_pa: Option<f64>,
     /// Material damping ratio ζ (hysteretic loss factor η = 2ζ), in [0, 1).
     pub damping_ratio: f64,
+}
+
+/// A soil layer as written: either pair of elastic constants may be missing.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSoilLayer {
+    name: String,
+    thickness_m: f64,
+    density_kg_m3: f64,
+    youngs_modulus_pa: Option<f64>,
+    poisson_ratio: Option<f64>,
+    #[serde(default)]
+    shear_wave_velocity_m_s: Option<f64>,
+    #[serde(default)]
+    p_wave_velocity_m_s: Option<f64>,
+    #[serde(default)]
+    shear_modulus_pa: Option<f64>,
+    damping_ratio: f64,
+}
+
+impl From<RawSoilLayer> for SoilLayer {
+    fn from(r: RawSoilLayer) -> SoilLayer {
+        let (e, nu) = super::material::primaries(
+            r.youngs_modulus_pa,
+            r.poisson_ratio,
+            r.density_kg_m3,
+            r.shear_wave_velocity_m_s,
+            r.p_wave_velocity_m_s,
+        );
+        SoilLayer {
+            name: r.name,
+            thickness_m: r.thickness_m,
+            density_kg_m3: r.density_kg_m3,
+            youngs_modulus_pa: e,
+            poisson_ratio: nu,
+            shear_wave_velocity_m_s: r.shear_wave_velocity_m_s,
+            p_wave_velocity_m_s: r.p_wave_velocity_m_s,
+            shear_modulus_pa: r.shear_modulus_pa,
+            damping_ratio: r.damping_ratio,
+        }
+    }
 }
 
 impl SoilLayer {

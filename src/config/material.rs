@@ -3,6 +3,9 @@
 //!
 //! (E, ν, ρ) are primary; wave speeds or a shear modulus given "as printed" are only checked
 //! against them, with a 2 % tolerance, and reported as warnings (ground-and-piles §2.2, §4.2).
+//! A material may instead be given as (Vs, Vp, ρ) alone: (E, ν) then follow from the speeds
+//! when it is read ([`e_nu_from_velocities`]), so every consumer sees (E, ν, ρ); giving
+//! neither pair completely is a validation problem naming both.
 
 use super::problem::Checker;
 use serde::{Deserialize, Serialize};
@@ -10,9 +13,10 @@ use serde::{Deserialize, Serialize};
 /// Relative tolerance for given-vs-implied wave speeds and moduli (ground-and-piles §2.2).
 pub const CONSISTENCY_TOLERANCE: f64 = 0.02;
 
-/// A linear-elastic isotropic material.
+/// A linear-elastic isotropic material. Read from (E, ν, ρ), or from (Vs, Vp, ρ) when E and ν
+/// are both absent (a missing primary is NaN until validation reports it).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "RawMaterial")]
 pub struct Material {
     /// Young's modulus E, Pa.
     pub youngs_modulus_pa: f64,
@@ -26,6 +30,61 @@ pub struct Material {
     /// P-wave speed as printed in the source, m/s (checked only).
     #[serde(default)]
     pub p_wave_velocity_m_s: Option<f64>,
+}
+
+/// A material as written: either pair of constants may be missing.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMaterial {
+    youngs_modulus_pa: Option<f64>,
+    poisson_ratio: Option<f64>,
+    density_kg_m3: f64,
+    #[serde(default)]
+    shear_wave_velocity_m_s: Option<f64>,
+    #[serde(default)]
+    p_wave_velocity_m_s: Option<f64>,
+}
+
+impl From<RawMaterial> for Material {
+    fn from(r: RawMaterial) -> Material {
+        let (e, nu) = primaries(
+            r.youngs_modulus_pa,
+            r.poisson_ratio,
+            r.density_kg_m3,
+            r.shear_wave_velocity_m_s,
+            r.p_wave_velocity_m_s,
+        );
+        Material {
+            youngs_modulus_pa: e,
+            poisson_ratio: nu,
+            density_kg_m3: r.density_kg_m3,
+            shear_wave_velocity_m_s: r.shear_wave_velocity_m_s,
+            p_wave_velocity_m_s: r.p_wave_velocity_m_s,
+        }
+    }
+}
+
+/// (E, ν) as given, or from (Vs, Vp, ρ) when neither E nor ν is given; a missing one is NaN
+/// (reported by [`check_elastic`]).
+pub(crate) fn primaries(
+    e: Option<f64>,
+    nu: Option<f64>,
+    rho: f64,
+    vs: Option<f64>,
+    vp: Option<f64>,
+) -> (f64, f64) {
+    match (e, nu, vs, vp) {
+        (None, None, Some(vs), Some(vp)) => e_nu_from_velocities(vs, vp, rho),
+        _ => (e.unwrap_or(f64::NAN), nu.unwrap_or(f64::NAN)),
+    }
+}
+
+/// (E, ν) from (Vs, Vp, ρ): G = ρ·Vs², ν = (Vp² − 2Vs²)/(2(Vp² − Vs²)), E = 2G(1 + ν).
+/// Non-physical speeds (Vp ≤ √2·Vs gives ν ≤ 0) come out as such and fail validation.
+pub fn e_nu_from_velocities(vs: f64, vp: f64, rho: f64) -> (f64, f64) {
+    let (s2, p2) = (vs * vs, vp * vp);
+    let nu = (p2 - 2.0 * s2) / (2.0 * (p2 - s2));
+    (2.0 * rho * s2 * (1.0 + nu), nu)
 }
 
 impl Material {
@@ -86,6 +145,14 @@ pub(crate) struct ElasticInput {
 
 pub(crate) fn check_elastic(path: &str, m: ElasticInput, ck: &mut Checker) {
     let n0 = ck.problems.len();
+    if m.e.is_nan() || m.nu.is_nan() {
+        ck.err(
+            path,
+            "give youngs_modulus_pa and poisson_ratio, or shear_wave_velocity_m_s and \
+             p_wave_velocity_m_s (with density_kg_m3)",
+        );
+        return;
+    }
     ck.positive(&format!("{path}.youngs_modulus_pa"), m.e);
     ck.open_range(&format!("{path}.poisson_ratio"), m.nu, 0.0, 0.5);
     ck.positive(&format!("{path}.density_kg_m3"), m.rho);
@@ -146,6 +213,18 @@ mod tests {
             p_wave_velocity_m_s: None,
         };
         assert!((r.vs_m_s() - 8.88).abs() < 0.01 && (r.vp_m_s() - 33.83).abs() < 0.01);
+        // (Vs, Vp, ρ) alone: the paper's rubber under its printed speeds, ν = 0.4992.
+        let v: Material = toml::from_str(
+            "density_kg_m3 = 1300.0\nshear_wave_velocity_m_s = 39.0\np_wave_velocity_m_s = 969.0",
+        )
+        .unwrap();
+        assert!((v.poisson_ratio - 0.49919).abs() < 1e-5, "{}", v.poisson_ratio);
+        assert!((v.vs_m_s() - 39.0).abs() < 1e-9 && (v.vp_m_s() - 969.0).abs() < 1e-9);
+        assert!(v.validate("v").0.is_empty() && v.validate("v").1.is_empty());
+        let half: Material = toml::from_str("density_kg_m3 = 1300.0\npoisson_ratio = 0.3").unwrap();
+        let (problems, _) = half.validate("h");
+        assert_eq!(problems.len(), 1);
+        assert!(problems[0].to_string().contains("or shear_wave_velocity_m_s"), "{}", problems[0]);
         let bad = Material { poisson_ratio: 0.5, ..r };
         let mut ck = Checker::default();
         bad.check("y", &mut ck);

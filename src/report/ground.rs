@@ -1,7 +1,8 @@
 //! The HTML report of `metrovib predict ground`: time histories at the receiver, the
 //! scenarios' 1/3-octave acceleration levels on one plot, the insertion loss at the receiver
 //! and at the source, and the velocity band levels against the VC curves (as the paper's §4.1
-//! figures show them), plus the tables.
+//! figures show them) with the pile lattice's band diagrams beside them (Figs. 12, 16, 17),
+//! the barrier's own insertion loss and the statement of its approximation, plus the tables.
 
 use super::plot::{line_chart_svg, PlotError, Scale, Series};
 use crate::app::predict_ground::PredictGroundDoc;
@@ -9,12 +10,13 @@ use crate::criteria::vc::{vc_limit_m_per_s, VC_LETTERS};
 use std::fmt::Write as _;
 
 /// Renders the document.
-pub fn render(doc: &PredictGroundDoc) -> Result<String, PlotError> {
+/// `diagrams`: band-diagram SVGs of the barriers, drawn beside the VC plot.
+pub fn render(doc: &PredictGroundDoc, diagrams: &[&str]) -> Result<String, PlotError> {
     let mut h = String::new();
     let _ = write!(
         h,
         "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>metrovib ground \
-         prediction</title><style>body{{font-family:sans-serif;margin:2em;max-width:1000px}}\
+         prediction</title><style>body{{font-family:sans-serif;margin:2em;max-width:1450px}}\
          table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:.2em .5em;\
          text-align:right}}</style></head><body><h1>Full-chain prediction at {} m, site {}</h1>\
          <p>Train in tube {} (0 = near side); {} excitation line(s) per band; support window \
@@ -40,7 +42,7 @@ pub fn render(doc: &PredictGroundDoc) -> Result<String, PlotError> {
         .scenarios
         .iter()
         .map(|s| Series {
-            label: s.name.to_string(),
+            label: s.name.clone(),
             points: s
                 .accel_history
                 .iter()
@@ -61,7 +63,7 @@ pub fn render(doc: &PredictGroundDoc) -> Result<String, PlotError> {
         .scenarios
         .iter()
         .map(|s| Series {
-            label: s.name.to_string(),
+            label: s.name.clone(),
             points: s.bands.iter().map(|b| (b.nominal_hz, b.accel_db)).collect(),
         })
         .collect();
@@ -77,16 +79,23 @@ pub fn render(doc: &PredictGroundDoc) -> Result<String, PlotError> {
         let mut il = Vec::new();
         for d in &doc.insertion_loss {
             il.push(Series {
-                label: format!("{} at receiver", d.scenario),
+                label: format!("{} vs {} at receiver", d.scenario, d.reference),
                 points: d.bands.iter().map(|b| (b.nominal_hz, b.receiver_db)).collect(),
             });
-            il.push(Series {
-                label: format!("{} source (total support force)", d.scenario),
-                points: d.bands.iter().map(|b| (b.nominal_hz, b.source_db)).collect(),
-            });
+            // A pile scenario against its own track has no source IL (the barrier is on the
+            // path): leave that line out.
+            if d.bands.iter().any(|b| b.source_db != 0.0) {
+                il.push(Series {
+                    label: format!(
+                        "{} vs {} source (total support force)",
+                        d.scenario, d.reference
+                    ),
+                    points: d.bands.iter().map(|b| (b.nominal_hz, b.source_db)).collect(),
+                });
+            }
         }
         h += &line_chart_svg(
-            "Insertion loss against ordinary track (positive = quieter)",
+            "Insertion loss (positive = quieter)",
             "band (Hz)",
             "insertion loss (dB)",
             &il,
@@ -98,7 +107,7 @@ pub fn render(doc: &PredictGroundDoc) -> Result<String, PlotError> {
         .scenarios
         .iter()
         .map(|s| Series {
-            label: s.name.to_string(),
+            label: s.name.clone(),
             points: s
                 .bands
                 .iter()
@@ -114,6 +123,7 @@ pub fn render(doc: &PredictGroundDoc) -> Result<String, PlotError> {
             points: vec![(1.0, v), (80.0, v)],
         });
     }
+    h += "<div style=\"display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start\"><div>";
     h += &line_chart_svg(
         "Vertical velocity per 1/3-octave band against the VC curves",
         "band (Hz)",
@@ -122,6 +132,14 @@ pub fn render(doc: &PredictGroundDoc) -> Result<String, PlotError> {
         Scale::Log,
         Scale::Log,
     )?;
+    h += "</div>";
+    for d in diagrams {
+        let _ = write!(h, "<div>{d}</div>");
+    }
+    h += "</div>";
+    if !doc.barriers.is_empty() {
+        h += &barrier_section(doc);
+    }
     h += "<h2>Scenarios</h2><table><tr><th>scenario</th><th>f0 (Hz)</th><th>RMS accel (m/s²)</th>\
           <th>peak (m/s²)</th><th>RMS lateral (m/s²)</th><th>VC class</th></tr>";
     for s in &doc.scenarios {
@@ -143,7 +161,7 @@ pub fn render(doc: &PredictGroundDoc) -> Result<String, PlotError> {
         let _ = write!(h, "<th>{}</th>", s.name);
     }
     for d in &doc.insertion_loss {
-        let _ = write!(h, "<th>IL {}</th>", d.scenario);
+        let _ = write!(h, "<th>IL {} vs {}</th>", d.scenario, d.reference);
     }
     h += "</tr>";
     let nb = doc.scenarios.first().map_or(0, |s| s.bands.len());
@@ -158,6 +176,71 @@ pub fn render(doc: &PredictGroundDoc) -> Result<String, PlotError> {
         }
         h += "</tr>";
     }
-    h += "</table></body></html>";
+    h += "</table>";
+    if !doc.notes.is_empty() {
+        h += "<h2>Notes</h2><ul>";
+        for n in &doc.notes {
+            let _ = write!(h, "<li>{}</li>", super::html::esc(n));
+        }
+        h += "</ul>";
+    }
+    h += "</body></html>";
     Ok(h)
+}
+
+/// The barriers: their geometry, gaps, 2D insertion loss with and without the energy passing
+/// under the tips, and the plain statement of the approximation.
+fn barrier_section(doc: &PredictGroundDoc) -> String {
+    let mut h = String::from(
+        "<h2>Row-pile barriers</h2><p><b>This is an approximation of a 3D pile–soil \
+         interaction.</b> Each wavenumber component (along the rows) of the ground transfer from \
+         the tunnel to a receiver behind the rows is scaled by the transmission of a 2D model: \
+         infinitely long piles in one soil layer, a plane wave crossing N rows (finite-element \
+         supercell with absorbing ends). Vertical motion takes the out-of-plane family at the \
+         wave's angle of incidence, lateral motion in-plane P at normal incidence; the \
+         transmission is energy-averaged over each solve frequency's part of the band and its \
+         phase dropped. Neglected: waves passing under the finite piles (estimated below from \
+         the Rayleigh wave of a half-space of the matrix soil: the fraction of its energy below the tips, and the \
+         insertion loss if that fraction passes unattenuated), the layering at the rows, \
+         reflection back towards the tunnel and in-plane mode conversion.</p>",
+    );
+    for b in &doc.barriers {
+        let gaps: Vec<String> = b
+            .gaps
+            .iter()
+            .map(|g| format!("{} {:.2}–{:.2} Hz", g.polarisation, g.lower_hz, g.upper_hz))
+            .collect();
+        let _ = write!(
+            h,
+            "<h3>{}</h3><p>{} rows, a = {} m, first row {} m from the centreline (strip \
+             {:.2}–{:.2} m), piles {} m long; matrix soil layer {} (Vs {:.0} m/s), loss factor \
+             {:.3}; angles sin θ = {:?} ({} beyond); {} sub-frequencies; under-the-tips leak {}. \
+             Band gaps: {}.</p><table><tr><th>band (Hz)</th><th>IL 2D, normal incidence \
+             (dB)</th><th>energy below tips</th><th>IL with the leak (dB)</th></tr>",
+            super::html::esc(b.pile),
+            b.rows,
+            b.lattice_constant_m,
+            b.first_row_x_m,
+            b.strip_m[0],
+            b.strip_m[1],
+            b.pile_length_m,
+            b.matrix_layer,
+            b.matrix_vs_m_s,
+            b.loss_factor,
+            b.sin_theta,
+            b.beyond_cone,
+            b.sub_frequencies,
+            if b.depth_leak_applied { "applied" } else { "reported only" },
+            if gaps.is_empty() { "none computed".to_string() } else { gaps.join(", ") }
+        );
+        for r in &b.bands {
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td>{:.1}</td><td>{:.3}</td><td>{:.1}</td></tr>",
+                r.nominal_hz, r.il_2d_db, r.fraction_below_tips, r.il_with_leak_db
+            );
+        }
+        h += "</table>";
+    }
+    h
 }

@@ -258,14 +258,27 @@ pub fn line_chart_svg(
                     .y_label_formatter(&|v| sig(*v))
                     .draw()
                     .map_err(perr(title))?;
-                for (i, (s, p)) in series.iter().zip(&pts).enumerate() {
-                    let colour = palette[i % palette.len()];
+                let mut data_i = 0;
+                for (s, p) in series.iter().zip(&pts) {
+                    // Criterion curves ("VC-…") are thin grey references, darker for the
+                    // stricter classes, so they never share a colour with a prediction.
+                    let (colour, width) =
+                        match s.label.strip_prefix("VC-").and_then(|c| c.bytes().next()) {
+                            Some(c) => {
+                                let g = 180 - 20 * c.saturating_sub(b'A').min(6);
+                                (RGBColor(g, g, g), 1)
+                            }
+                            None => {
+                                data_i += 1;
+                                (palette[(data_i - 1) % palette.len()], 2)
+                            }
+                        };
                     chart
-                        .draw_series(LineSeries::new(p.iter().copied(), colour.stroke_width(2)))
+                        .draw_series(LineSeries::new(p.iter().copied(), colour.stroke_width(width)))
                         .map_err(perr(title))?
                         .label(s.label.clone())
                         .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                            PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(width))
                         });
                 }
                 chart

@@ -125,7 +125,28 @@ fn gaps_out(b: &Bands) -> Vec<GapOut> {
         .collect()
 }
 
-fn diagram(name: &str, bs: &BandStructure, f_max: f64) -> Result<String> {
+/// The band diagram's upper frequency: three times the first gap's upper edge (the design
+/// range), else the top of the fourth band of the first computed polarisation.
+pub(crate) fn diagram_f_max(bs: &BandStructure) -> f64 {
+    let all = [&bs.out_of_plane, &bs.in_plane];
+    let f_first = all
+        .iter()
+        .filter_map(|b| b.as_ref())
+        .flat_map(|b| &b.gaps)
+        .map(|g| g.upper_hz)
+        .fold(f64::INFINITY, f64::min);
+    let f_low = all.iter().find_map(|b| b.as_ref()).map_or(1.0, |b| {
+        b.frequencies_hz.iter().filter_map(|f| f.get(3).copied()).fold(0.0, f64::max)
+    });
+    if f_first.is_finite() {
+        3.0 * f_first
+    } else {
+        f_low.max(1.0)
+    }
+}
+
+/// The band-diagram SVG of `bs` up to `f_max` Hz.
+pub(crate) fn diagram(name: &str, bs: &BandStructure, f_max: f64) -> Result<String> {
     let mut families = Vec::new();
     let mut ticks = Vec::new();
     for b in [&bs.out_of_plane, &bs.in_plane].into_iter().flatten() {
@@ -278,13 +299,7 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
                 g.lower_hz, g.upper_hz
             ));
         }
-        // Up to three times the first gap's upper edge (the design range), else the lowest bands.
-        let f_first = gaps.iter().map(|g| g.upper_hz).fold(f64::INFINITY, f64::min);
-        let f_low = first.map_or(1.0, |b| {
-            b.frequencies_hz.iter().filter_map(|f| f.get(3).copied()).fold(0.0, f64::max)
-        });
-        let f_max = if f_first.is_finite() { 3.0 * f_first } else { f_low.max(1.0) };
-        svgs.push((name.clone(), diagram(name, &bs, f_max)?));
+        svgs.push((name.clone(), diagram(name, &bs, diagram_f_max(&bs))?));
         let insertion_loss = match &r.barrier {
             Some(b) => {
                 let gap_list: Vec<(f64, f64)> = bs

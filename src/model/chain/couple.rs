@@ -18,6 +18,7 @@
 //! 2·Σ_{k∈band}|Δf·X_k|² (as the support-force levels of `model::passage`), accel in dB re
 //! 1e-6 m/s².
 
+use super::barrier::BarrierFactors;
 use super::build::load_index;
 use super::synth::{taper_knee, taper_start, weights};
 use super::table::TransferTable;
@@ -162,6 +163,7 @@ fn transfer_at_supports(
     support: &SupportForces,
     tube: usize,
     receivers: &[usize],
+    barrier: Option<&BarrierFactors>,
 ) -> Result<HTable, ChainError> {
     let sec = table.tube_x_m.len() - 1 - tube;
     let nl = table.loads.len();
@@ -185,16 +187,48 @@ fn transfer_at_supports(
             })
         })
         .collect::<Result<_, _>>()?;
+    // crossing[l][r]: whether the wave from load l to table receiver r crosses the barrier.
+    let crossing: Vec<Vec<bool>> = match barrier {
+        None => vec![vec![false; nr]; nl],
+        Some(bf) => {
+            if bf.bands.len() != table.bands.len()
+                || bf.bands.iter().zip(&table.bands).any(|(a, b)| a.len() != b.freqs.len())
+            {
+                return Err(ChainError::BadSpec {
+                    field: "barrier factors",
+                    value: format!("{} bands", bf.bands.len()),
+                    expected: "computed on this transfer table".into(),
+                });
+            }
+            let mut c = vec![vec![false; nr]; nl];
+            for &l in &load_of {
+                for &r in receivers {
+                    c[l][r] = bf.crosses(table.loads[l].x_m, table.receivers_x_m()[r])?;
+                }
+            }
+            c
+        }
+    };
     let taper = table.spec.rules.taper_fraction;
     use rayon::prelude::*;
     Ok(table
         .bands
         .par_iter()
-        .map(|b| {
+        .enumerate()
+        .map(|(bi, b)| {
             b.freqs
                 .iter()
-                .map(|f| {
+                .enumerate()
+                .map(|(fi, f)| {
                     let k0 = taper_start(f.k_max, taper, taper_knee(&f.k_y, &f.g, nl * nr));
+                    // The barrier's factors on this frequency's k_y samples (1 without one).
+                    let (fac_z, fac_x): (Vec<f64>, f64) = match barrier {
+                        None => (vec![1.0; f.k_y.len()], 1.0),
+                        Some(bf) => (
+                            f.k_y.iter().map(|&k| bf.vertical(bi, fi, k)).collect(),
+                            bf.bands[bi][fi].lateral,
+                        ),
+                    };
                     support
                         .points
                         .iter()
@@ -207,11 +241,16 @@ fn transfer_at_supports(
                                 .iter()
                                 .map(|&r| {
                                     let mut h = [C64::new(0.0, 0.0); 3];
+                                    let cross = crossing[l][r];
                                     for (j, (ce, co)) in we.iter().zip(&wo).enumerate() {
                                         let g = f.g[(j * nl + l) * nr + r];
-                                        h[0] += ce * g[0];
+                                        // Only the pairs crossing the barrier are scaled
+                                        // (G_y, along the rows, is left unscaled: unused).
+                                        let (fx, fz) =
+                                            if cross { (fac_x, fac_z[j]) } else { (1.0, 1.0) };
+                                        h[0] += ce * g[0] * fx;
                                         h[1] += co * g[1];
-                                        h[2] += ce * g[2];
+                                        h[2] += ce * g[2] * fz;
                                     }
                                     h
                                 })
@@ -242,8 +281,20 @@ pub fn receiver_spectra(
     tube: usize,
     receivers: &[usize],
 ) -> Result<Vec<ReceiverSpectra>, ChainError> {
+    receiver_spectra_through(table, support, tube, receivers, None)
+}
+
+/// As [`receiver_spectra`], with a pile barrier between the tunnel and (some of) the
+/// receivers ([`super::barrier`]).
+pub fn receiver_spectra_through(
+    table: &TransferTable,
+    support: &SupportForces,
+    tube: usize,
+    receivers: &[usize],
+    barrier: Option<&BarrierFactors>,
+) -> Result<Vec<ReceiverSpectra>, ChainError> {
     check_indices(table, tube, receivers)?;
-    let h = transfer_at_supports(table, support, tube, receivers)?;
+    let h = transfer_at_supports(table, support, tube, receivers, barrier)?;
     let omega = &support.omega;
     let nk = omega.len();
     // Which (band, solve frequency) each bin uses.
@@ -293,7 +344,18 @@ pub fn predict_with_passage(
     tube: usize,
     receivers: &[usize],
 ) -> Result<ScenarioPrediction, ChainError> {
-    let spectra = receiver_spectra(table, &p.support, tube, receivers)?;
+    predict_through(table, p, tube, receivers, None)
+}
+
+/// As [`predict_with_passage`], through a pile barrier ([`super::barrier`]).
+pub fn predict_through(
+    table: &TransferTable,
+    p: &Passage,
+    tube: usize,
+    receivers: &[usize],
+    barrier: Option<&BarrierFactors>,
+) -> Result<ScenarioPrediction, ChainError> {
+    let spectra = receiver_spectra_through(table, &p.support, tube, receivers, barrier)?;
     let omega = &p.support.omega;
     let nk = omega.len();
     let df = if nk > 1 { omega[1] / (2.0 * PI) } else { 1.0 };

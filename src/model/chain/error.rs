@@ -1,5 +1,6 @@
 //! Errors of the full chain: each names the field or object and the value.
 
+use crate::model::bandgap::BandgapError;
 use crate::model::ground::GroundError;
 use crate::model::passage::PassageError;
 use thiserror::Error;
@@ -28,6 +29,9 @@ pub enum ChainError {
     /// The passage's band range is not covered by the table.
     #[error("passage bands {lo}–{hi} Hz are outside the table's {table_lo}–{table_hi} Hz")]
     BandsNotCovered { lo: f64, hi: f64, table_lo: f64, table_hi: f64 },
+    /// The 2D pile-barrier model failed (mesh, solve).
+    #[error("pile barrier: {0}")]
+    Barrier(#[from] BandgapError),
     /// An inconsistent table (from a corrupt cache or a bug).
     #[error("transfer table: {0}")]
     BadTable(String),

@@ -9,12 +9,15 @@
 //!   model, progress callback).
 //! * `synth`: k_y → Δy synthesis H(x_r, Δy; x_p, ω) (exact integral of the piecewise-linear
 //!   k_y interpolant, cosine taper at k_max, even/odd symmetry).
+//! * `barrier`: a row-pile barrier's transmission applied to the waves crossing it
+//!   ([`barrier::BarrierFactors`], a documented 2D approximation).
 //! * `couple`: [`predict_passage`], [`band_transfer_db`]: U_r(ω) = Σ_p H_p(ω)·F_p(ω).
 //!
 //! Conventions: the ground model's (x lateral from the line centreline, z depth down,
 //! û(k_y) = ∫u e^{+ik_y y}dy); support forces push down on the invert (+z); outputs are
 //! vertical **up** positive and lateral towards the receivers (+x) positive.
 
+pub mod barrier;
 pub mod build;
 pub mod couple;
 pub mod error;
@@ -24,8 +27,8 @@ pub mod table;
 
 pub use build::{build_table, BuildProgress};
 pub use couple::{
-    band_transfer_db, predict_passage, predict_with_passage, receiver_spectra, BandLevel,
-    ReceiverPrediction, ReceiverSpectra, ScenarioPrediction,
+    band_transfer_db, predict_passage, predict_through, predict_with_passage, receiver_spectra,
+    receiver_spectra_through, BandLevel, ReceiverPrediction, ReceiverSpectra, ScenarioPrediction,
 };
 pub use error::ChainError;
 pub use grid::{GridRules, KyGrid};

@@ -1,16 +1,21 @@
 //! `metrovib predict ground`: the full chain on a site — the train–track passage of each
-//! scenario (ordinary, CFST, SFST), its support forces carried through the cached 2.5D ground
-//! transfer table to a surface receiver — as a `metrovib.predict-ground/1` document (band
-//! levels, RMS/peak acceleration, VC class, insertion loss at the receiver against ordinary
-//! track and at the source) and an HTML report (`report::ground`).
+//! scenario's track (ordinary, CFST, SFST), its support forces carried through the cached 2.5D
+//! ground transfer table to a surface receiver, optionally through a row-pile barrier
+//! (`sfst+piles`, `sfst+hollow-piles`: [`barrier`]) — as a `metrovib.predict-ground/1`
+//! document (band levels, RMS/peak acceleration, VC class, insertion loss at the receiver
+//! against ordinary track and at the source, the barrier's own insertion loss) and an HTML
+//! report (`report::ground`).
+
+pub mod barrier;
 
 use super::transfer_cache;
 use crate::config::Site;
 use crate::criteria::assess::vc_class_coverage;
 use crate::dsp::{BandMethod, BandSpectrum};
-use crate::model::chain::{predict_with_passage, ScenarioPrediction, TableSpec};
-use crate::model::passage::{simulate, track_model, PassageOptions, TrackVariant};
+use crate::model::chain::{predict_through, ScenarioPrediction, TableSpec};
+use crate::model::passage::{simulate, track_model, Passage, PassageOptions, TrackVariant};
 use anyhow::{bail, Context, Result};
+use barrier::{site_barrier, BarrierDoc, BarrierSettings, Scenario, SiteBarrier};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -20,7 +25,7 @@ pub const PREDICT_GROUND_SCHEMA: &str = "metrovib.predict-ground/1";
 #[derive(Debug, Clone)]
 pub struct GroundPredictOptions {
     pub site: PathBuf,
-    pub scenarios: Vec<TrackVariant>,
+    pub scenarios: Vec<Scenario>,
     /// Receiver lateral position, m (must be a table receiver).
     pub receiver_x_m: f64,
     /// Tube the train runs in (0 = near side).
@@ -29,6 +34,8 @@ pub struct GroundPredictOptions {
     pub spec: TableSpec,
     /// Build a missing or stale cache (otherwise refuse it).
     pub build: bool,
+    /// The barrier model of the pile scenarios.
+    pub barrier: BarrierSettings,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -44,7 +51,10 @@ pub struct GroundBand {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct GroundScenario {
-    pub name: &'static str,
+    pub name: String,
+    /// The track, and the barrier (`local-resonance`, `hollow-pipe`) if any.
+    pub track: &'static str,
+    pub piles: Option<&'static str>,
     pub natural_frequency_hz: Option<f64>,
     pub speed_m_s: f64,
     pub receiver_x_m: f64,
@@ -73,7 +83,10 @@ pub struct IlBand {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct InsertionLossDoc {
-    pub scenario: &'static str,
+    pub scenario: String,
+    /// What it is measured against: `ordinary`, or for a pile scenario its track alone (then
+    /// `source_db` is 0: the barrier is on the path).
+    pub reference: String,
     pub bands: Vec<IlBand>,
 }
 
@@ -101,8 +114,13 @@ pub struct PredictGroundDoc {
     pub record_s: f64,
     pub table: TableInfo,
     pub scenarios: Vec<GroundScenario>,
-    /// Against ordinary track (when it is one of the scenarios).
+    /// Against ordinary track (when it is one of the scenarios), then each pile scenario
+    /// against its track without piles (when that is one of the scenarios).
     pub insertion_loss: Vec<InsertionLossDoc>,
+    /// The barriers of the pile scenarios (one per pile kind).
+    pub barriers: Vec<BarrierDoc>,
+    /// What the reader must know (e.g. a receiver in front of the barrier).
+    pub notes: Vec<String>,
 }
 
 /// The strictest VC class of velocity band levels.
@@ -120,13 +138,15 @@ pub fn vc_class(bands: &[crate::model::chain::BandLevel]) -> Option<String> {
     vc_class_coverage(&spectrum).map(|(c, _)| c)
 }
 
-fn scenario_doc(s: &ScenarioPrediction) -> Result<GroundScenario> {
+fn scenario_doc(sc: &Scenario, s: &ScenarioPrediction) -> Result<GroundScenario> {
     let r = s.receivers.first().context("no receiver in the prediction")?;
     let rms_x = (r.accel_x_m_s2.iter().map(|a| a * a).sum::<f64>()
         / r.accel_x_m_s2.len().max(1) as f64)
         .sqrt();
     Ok(GroundScenario {
-        name: s.variant.name(),
+        name: sc.name(),
+        track: sc.track.name(),
+        piles: sc.piles.map(|k| k.name()),
         natural_frequency_hz: s.natural_frequency_hz,
         speed_m_s: s.speed_m_s,
         receiver_x_m: r.receiver_x_m,
@@ -151,13 +171,30 @@ fn scenario_doc(s: &ScenarioPrediction) -> Result<GroundScenario> {
     })
 }
 
+fn il_doc(reference: &GroundScenario, s: &GroundScenario) -> InsertionLossDoc {
+    InsertionLossDoc {
+        scenario: s.name.clone(),
+        reference: reference.name.clone(),
+        bands: reference
+            .bands
+            .iter()
+            .zip(&s.bands)
+            .map(|(a, b)| IlBand {
+                nominal_hz: a.nominal_hz,
+                receiver_db: a.accel_db - b.accel_db,
+                source_db: a.total_force_db - b.total_force_db,
+            })
+            .collect(),
+    }
+}
+
 /// Runs the scenarios and builds the document and the report.
 pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
     let site =
         Site::load(&opts.site).with_context(|| format!("loading site {}", opts.site.display()))?;
     let dir = transfer_cache::site_dir(&opts.site);
     if opts.scenarios.is_empty() {
-        bail!("--scenarios: at least one of ordinary, cfst, sfst");
+        bail!("--scenarios: at least one of ordinary, cfst, sfst (each optionally +piles or +hollow-piles)");
     }
     let table = if opts.build {
         transfer_cache::load_or_build(&dir, &site, &opts.spec, true)?
@@ -173,7 +210,18 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
         )
     })?;
     let speed = opts.passage.speed_m_s.unwrap_or_else(|| site.model.train.speed_m_s());
-    for &v in &opts.scenarios {
+    // One passage per distinct track, one barrier per distinct pile kind.
+    let mut tracks: Vec<TrackVariant> = Vec::new();
+    let mut kinds = Vec::new();
+    for sc in &opts.scenarios {
+        if !tracks.contains(&sc.track) {
+            tracks.push(sc.track);
+        }
+        if let Some(k) = sc.piles.filter(|k| !kinds.contains(k)) {
+            kinds.push(k);
+        }
+    }
+    for &v in &tracks {
         let (vc, which) = track_model(&site.model, v)?.critical_speed();
         if speed >= vc {
             bail!(
@@ -182,33 +230,59 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
             );
         }
     }
-    let mut preds = Vec::new();
-    for &v in &opts.scenarios {
+    let barriers: Vec<SiteBarrier> = kinds
+        .iter()
+        .map(|&k| site_barrier(&site, &table, k, &opts.barrier))
+        .collect::<Result<_>>()?;
+    let mut notes = Vec::new();
+    if let Some(b) = barriers.first() {
+        let [front, back] = b.doc.strip_m;
+        let x = table.receivers_x_m()[ri];
+        if x <= front {
+            notes.push(format!(
+                "the receiver at {x} m is in front of the pile rows ({front}–{back} m): the pile \
+                 scenarios equal their tracks there (reflection from the rows is neglected)"
+            ));
+        }
+    }
+    let mut passages: Vec<(TrackVariant, Passage)> = Vec::new();
+    for &v in &tracks {
         let p = simulate(&site.model, v, &opts.passage)
             .with_context(|| format!("passage on {} track", v.name()))?;
-        preds.push(predict_with_passage(&table, &p, opts.tube, &[ri])?);
+        passages.push((v, p));
     }
-    let scenarios: Vec<GroundScenario> = preds.iter().map(scenario_doc).collect::<Result<_>>()?;
-    let insertion_loss = match scenarios.iter().find(|s| s.name == "ordinary") {
-        None => Vec::new(),
-        Some(o) => scenarios
+    let mut scenarios = Vec::new();
+    for sc in &opts.scenarios {
+        let p = passages
             .iter()
-            .filter(|s| s.name != "ordinary")
-            .map(|s| InsertionLossDoc {
-                scenario: s.name,
-                bands: o
-                    .bands
+            .find(|(v, _)| *v == sc.track)
+            .map(|(_, p)| p)
+            .context("a scenario's passage is missing")?;
+        let bf = match sc.piles {
+            None => None,
+            Some(k) => Some(
+                &barriers
                     .iter()
-                    .zip(&s.bands)
-                    .map(|(a, b)| IlBand {
-                        nominal_hz: a.nominal_hz,
-                        receiver_db: a.accel_db - b.accel_db,
-                        source_db: a.total_force_db - b.total_force_db,
-                    })
-                    .collect(),
-            })
-            .collect(),
-    };
+                    .find(|b| b.kind == k)
+                    .context("a scenario's barrier is missing")?
+                    .factors,
+            ),
+        };
+        let pred = predict_through(&table, p, opts.tube, &[ri], bf)?;
+        scenarios.push(scenario_doc(sc, &pred)?);
+    }
+    let mut insertion_loss: Vec<InsertionLossDoc> =
+        match scenarios.iter().find(|s| s.name == "ordinary") {
+            None => Vec::new(),
+            Some(o) => {
+                scenarios.iter().filter(|s| s.name != "ordinary").map(|s| il_doc(o, s)).collect()
+            }
+        };
+    for s in scenarios.iter().filter(|s| s.piles.is_some()) {
+        if let Some(r) = scenarios.iter().find(|r| r.piles.is_none() && r.track == s.track) {
+            insertion_loss.push(il_doc(r, s));
+        }
+    }
     let doc = PredictGroundDoc {
         schema: PREDICT_GROUND_SCHEMA,
         metrovib_version: env!("CARGO_PKG_VERSION"),
@@ -229,8 +303,11 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
         },
         scenarios,
         insertion_loss,
+        barriers: barriers.iter().map(|b| b.doc.clone()).collect(),
+        notes,
     };
-    let html = crate::report::ground::render(&doc)?;
+    let diagrams: Vec<&str> = barriers.iter().filter_map(|b| b.diagram_svg.as_deref()).collect();
+    let html = crate::report::ground::render(&doc, &diagrams)?;
     Ok((doc, html))
 }
 
@@ -240,21 +317,29 @@ pub fn summary(doc: &PredictGroundDoc) -> String {
         "receiver {} m (tube {}), table {}–{} Hz ({} pairs)\n  band (Hz)",
         doc.receiver_x_m, doc.tube, doc.table.band_lo_hz, doc.table.band_hi_hz, doc.table.pairs
     );
-    for s in &doc.scenarios {
-        t += &format!(" {:>9}", s.name);
+    let w: Vec<usize> = doc.scenarios.iter().map(|s| s.name.len().max(7)).collect();
+    let il_names: Vec<String> = doc
+        .insertion_loss
+        .iter()
+        .map(|il| format!("IL {}/{}", il.scenario, il.reference))
+        .collect();
+    let wil: Vec<usize> = il_names.iter().map(|n| n.len().max(11)).collect();
+    for (s, w) in doc.scenarios.iter().zip(&w) {
+        t += &format!(" {:>w$}", s.name);
     }
-    for il in &doc.insertion_loss {
-        t += &format!("  IL {:<6}", il.scenario);
+    for (n, w) in il_names.iter().zip(&wil) {
+        t += &format!(" {n:>w$}");
     }
     t += "   (accel dB re 1e-6 m/s²; IL receiver / source dB)\n";
     let nb = doc.scenarios.first().map_or(0, |s| s.bands.len());
     for i in 0..nb {
         t += &format!("  {:>9}", doc.scenarios[0].bands[i].nominal_hz);
-        for s in &doc.scenarios {
-            t += &format!(" {:>9.1}", s.bands[i].accel_db);
+        for (s, w) in doc.scenarios.iter().zip(&w) {
+            t += &format!(" {:>w$.1}", s.bands[i].accel_db);
         }
-        for il in &doc.insertion_loss {
-            t += &format!(" {:>5.1}/{:<5.1}", il.bands[i].receiver_db, il.bands[i].source_db);
+        for (il, w) in doc.insertion_loss.iter().zip(&wil) {
+            let cell = format!("{:.1}/{:.1}", il.bands[i].receiver_db, il.bands[i].source_db);
+            t += &format!(" {cell:>w$}");
         }
         t += "\n";
     }
@@ -267,6 +352,25 @@ pub fn summary(doc: &PredictGroundDoc) -> String {
             s.peak_accel,
             s.vc_class.as_deref().unwrap_or("none (VC-A exceeded)")
         );
+    }
+    for b in &doc.barriers {
+        let gaps: Vec<String> = b
+            .gaps
+            .iter()
+            .map(|g| format!("{} {:.2}–{:.2} Hz", g.polarisation, g.lower_hz, g.upper_hz))
+            .collect();
+        t += &format!(
+            "  barrier {}: {} rows at {:.2}–{:.2} m, {} m long, gaps: {}\n",
+            b.pile,
+            b.rows,
+            b.strip_m[0],
+            b.strip_m[1],
+            b.pile_length_m,
+            if gaps.is_empty() { "none computed".to_string() } else { gaps.join(", ") }
+        );
+    }
+    for n in &doc.notes {
+        t += &format!("  note: {n}\n");
     }
     t
 }
