@@ -467,6 +467,7 @@ enum PredictCommand {
     #[command(
         after_help = "Examples:\n  metrovib predict ground --site calibration/tianjin-line3 --scenarios ordinary,cfst,sfst --report out/ground.html\n  \
                             metrovib predict ground --band-hi 50 --scenarios ordinary,sfst,sfst+piles,sfst+hollow-piles --report out/piles.html\n  \
+                            metrovib predict ground --band-hi 50 --snapshot latest --scenarios ordinary,sfst --report out/calibrated.html\n  \
                             metrovib predict ground --scenarios cfst --receiver 20 --json out/ground.json"
     )]
     Ground {
@@ -522,6 +523,10 @@ enum PredictCommand {
         /// Pile scenarios: skip the band diagrams of the report.
         #[arg(long)]
         no_band_diagram: bool,
+        /// Use a calibration snapshot's θ: `latest` (the newest under <site>/snapshots/) or a
+        /// snapshot file.
+        #[arg(long)]
+        snapshot: Option<String>,
         #[arg(long)]
         json: Option<PathBuf>,
         #[arg(long)]
@@ -738,6 +743,7 @@ fn run(cli: Cli) -> Result<()> {
             barrier_loss_factor,
             barrier_depth_leak,
             no_band_diagram,
+            snapshot,
             json,
             report,
         }) => {
@@ -772,6 +778,7 @@ fn run(cli: Cli) -> Result<()> {
                     depth_leak: barrier_depth_leak,
                     band_diagram: !no_band_diagram,
                 },
+                snapshot: snapshot.as_deref().map(predict_ground::snapshot::SnapshotChoice::parse),
             };
             let (doc, html) = predict_ground::run(&opts)?;
             stdout_write(&predict_ground::summary(&doc))?;

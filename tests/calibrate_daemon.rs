@@ -17,6 +17,7 @@ use std::time::Duration;
 fn settings(dir: &std::path::Path, nb: usize) -> WorkerSettings {
     WorkerSettings {
         site_id: "test".into(),
+        variant: "cfst".into(),
         site_dir: dir.to_path_buf(),
         inputs_hash: "h".into(),
         receiver_of: vec![("s0".into(), 0), ("s1".into(), 1), ("s2".into(), 2)],

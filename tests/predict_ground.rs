@@ -171,3 +171,98 @@ fn predict_ground_refuses_unknown_receiver_and_missing_cache() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("missing") && err.contains("rebuild"), "{err}");
 }
+
+/// `--snapshot FILE`: a calibrated θ changes the prediction the way the forward model says.
+/// The snapshot raises the irregularity by 6 dB at every wavelength and the soil loss factor
+/// from η0 to η0 + 0.02: above the quasi-static bands the ordinary-track levels at 36 m move by
+/// 6 − 27.29·f·0.02·r/c dB (r from the near tube's axis, c and η0 of the path), and the JSON
+/// and the report name the snapshot.
+#[test]
+fn predict_ground_with_a_snapshot_applies_the_calibrated_parameters() {
+    use metrovib::calibrate::{DataWindow, ParamKind, SnapParam, Snapshot, Transform};
+    let dir = tempfile::tempdir().unwrap();
+    let site = metrovib::config::Site::load(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("calibration/tianjin-line3").as_path(),
+    )
+    .unwrap();
+    let depth = site.model.tunnel.axis_depth_m();
+    let (c, eta0) = metrovib::app::calibrate::tables::path_constants(&site.model, depth);
+    let eta = eta0 + 0.02;
+    let snap = Snapshot {
+        schema: metrovib::calibrate::SNAPSHOT_SCHEMA.into(),
+        created_utc: "2026-12-14T00:00:00.000Z".into(),
+        site_id: "tianjin-line3".into(),
+        estimator: "batch".into(),
+        code_version: "test".into(),
+        inputs_hash: "test".into(),
+        misfit_db: 1.0,
+        condition_number: 1.0,
+        window: DataWindow {
+            first_utc: "a".into(),
+            last_utc: "b".into(),
+            passages: 1,
+            rejected: 0,
+        },
+        parameters: vec![
+            SnapParam {
+                name: "roughness_level".into(),
+                kind: ParamKind::RoughnessLevel,
+                unit: "dB".into(),
+                transform: Transform::Identity,
+                value: 6.0,
+                std: 0.5,
+                internal: 6.0,
+            },
+            SnapParam {
+                name: "soil_loss_factor".into(),
+                kind: ParamKind::SoilLossFactor,
+                unit: "1".into(),
+                transform: Transform::Log,
+                value: eta,
+                std: 0.01,
+                internal: eta.ln(),
+            },
+        ],
+        covariance: vec![vec![0.25, 0.0], vec![0.0, 0.01]],
+        variant: Some("ordinary".into()),
+    };
+    let file = dir.path().join("snap.toml");
+    std::fs::write(&file, snap.to_toml().unwrap()).unwrap();
+    let levels = |extra: &[&str], json: &Path| -> Vec<(f64, f64)> {
+        let mut args = BASE.to_vec();
+        let j = json.to_str().unwrap();
+        args.extend(["--scenarios", "ordinary", "--json", j]);
+        args.extend(extra);
+        let out = run(&args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+        doc["scenarios"][0]["bands"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| (b["nominal_hz"].as_f64().unwrap(), b["accel_db"].as_f64().unwrap()))
+            .collect()
+    };
+    let nominal = levels(&[], &dir.path().join("n.json"));
+    let html = dir.path().join("c.html");
+    let (f, h) = (file.to_str().unwrap(), html.to_str().unwrap());
+    let cj = dir.path().join("c.json");
+    let calibrated = levels(&["--snapshot", f, "--report", h], &cj);
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&cj).unwrap()).unwrap();
+    assert_eq!(doc["snapshot"]["file"], f);
+    assert_eq!(doc["snapshot"]["variant"], "ordinary");
+    let r = doc["snapshot"]["r_m"].as_f64().unwrap();
+    assert!((r - (30f64.powi(2) + depth * depth).sqrt()).abs() < 1e-9, "r = {r}");
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(page.contains("Calibrated model") && page.contains(f), "the report names the snapshot");
+    for ((fb, a), (_, b)) in nominal.iter().zip(&calibrated) {
+        let want = 6.0 - 27.29 * fb * 0.02 * r / c;
+        let got = b - a;
+        eprintln!("{fb} Hz: {got:+.2} dB (expected {want:+.2} above 5 Hz)");
+        if *fb >= 6.3 {
+            assert!((got - want).abs() < 0.2, "{fb} Hz: {got} vs {want}");
+        }
+    }
+}

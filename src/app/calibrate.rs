@@ -165,6 +165,13 @@ pub fn fnv64_hex(text: &str) -> String {
     format!("{h:016x}")
 }
 
+/// The lowest band of a batch fit unless `--band-lo` says otherwise, Hz. The forward model's
+/// source term is dynamic-only (it scales with the irregularity), while a measured passage
+/// also carries the quasi-static moving axle loads, which dominate the 1–5 Hz bands at 36 m:
+/// in the closed loop on the bundled synthetic recording, fitting from 1 Hz put +18–21 dB of
+/// spurious irregularity at the 1.6–5 Hz wavelengths (README "Calibration").
+pub const DEFAULT_BAND_LO_HZ: f64 = 6.3;
+
 /// The site and the loaded transfer cache.
 pub struct SiteModel {
     pub site: Site,
@@ -369,14 +376,24 @@ pub fn run(
     site: Site,
     transfer: Box<dyn TransferSource>,
 ) -> Result<CalibrateOutcome> {
-    let sm = SiteModel::new(site, transfer, o.band_lo_hz, o.band_hi_hz)?;
+    let sm = SiteModel::new(
+        site,
+        transfer,
+        Some(o.band_lo_hz.unwrap_or(DEFAULT_BAND_LO_HZ)),
+        o.band_hi_hz,
+    )?;
     let (lo, hi) = crate::dsp::octave::band_range(sm.band_lo_hz, sm.band_hi_hz)
         .ok_or_else(|| anyhow!("band range {}–{} Hz", sm.band_lo_hz, sm.band_hi_hz))?;
+    let mut notes = Vec::new();
+    // Ordinary track has no FST springs: their damping cannot be a parameter there.
+    let free_fst = o.free_fst && o.variant != "ordinary";
+    if o.free_fst && !free_fst {
+        notes.push("ordinary track: the FST spring damping is not a parameter".to_string());
+    }
     let bands: Vec<crate::calibrate::BandInfo> = crate::dsp::octave::bands(lo, hi)
         .iter()
         .map(|b| crate::calibrate::BandInfo { nominal_hz: b.nominal_hz, center_hz: b.center_hz })
         .collect();
-    let mut notes = Vec::new();
     let passages = read_passages(&sm, &o.recordings, &bands, o.margin_db, &mut notes)?;
     if passages.is_empty() {
         return Err(anyhow!(
@@ -393,7 +410,7 @@ pub fn run(
         band_hi_hz: sm.band_hi_hz,
         speed_min_m_s: vmin,
         speed_max_m_s: vmax,
-        free_fst: o.free_fst,
+        free_fst,
         free_fastener: o.free_fastener,
         receivers_x_m: sm.transfer.receivers_x_m(),
         tube_x_m: sm.transfer.tube_x_m(),
@@ -410,7 +427,7 @@ pub fn run(
         (vmin, vmax),
         o.roughness,
         o.free_eta,
-        o.free_fst,
+        free_fst,
         o.free_fastener,
     )?;
     let model = ForwardModel::new(t, params)?;
@@ -446,7 +463,7 @@ fn now_utc() -> String {
 pub fn snapshot_of(sm: &SiteModel, out: &CalibrateOutcome, estimator: &str) -> Result<Snapshot> {
     let first = out.passages.iter().map(|p| p.time_ns).min().unwrap_or(0);
     let last = out.passages.iter().map(|p| p.time_ns).max().unwrap_or(0);
-    Ok(Snapshot::of(
+    let mut snap = Snapshot::of(
         &out.model,
         &out.fit.u,
         &out.fit.diagnostics.covariance,
@@ -462,7 +479,9 @@ pub fn snapshot_of(sm: &SiteModel, out: &CalibrateOutcome, estimator: &str) -> R
             passages: out.passages.len() as u64,
             rejected: 0,
         },
-    ))
+    );
+    snap.variant = Some(out.doc.variant.clone());
+    Ok(snap)
 }
 
 /// The HTML report of a batch outcome.

@@ -55,6 +55,10 @@ pub struct Snapshot {
     pub parameters: Vec<SnapParam>,
     /// Posterior covariance in internal coordinates, one row per parameter.
     pub covariance: Vec<Vec<f64>>,
+    /// The track variant the data were measured on (`ordinary`, an FST id): the track whose
+    /// damping the snapshot's damping parameters describe. Absent in older snapshots.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
 }
 
 impl Snapshot {
@@ -99,6 +103,7 @@ impl Snapshot {
                 })
                 .collect(),
             covariance: (0..n).map(|i| p[i * n..(i + 1) * n].to_vec()).collect(),
+            variant: None,
         }
     }
 

@@ -13,8 +13,8 @@
 //! ⟨f²⟩_band = 2·Σ_{k ∈ band} |Δf·X_k|² (one-sided Fourier-series power).
 
 use super::irregularity::{
-    Components, IrregularityError, PhaseModel, Rail, Spectrum, SpectrumModel, SynthesisBand,
-    SynthesisSettings, Wheel as IrrWheel,
+    Components, IrregularityError, PhaseModel, Rail, RoughnessCorrection, Spectrum, SpectrumModel,
+    SynthesisBand, SynthesisSettings, Wheel as IrrWheel,
 };
 use super::track::{
     FrequencyGrid, RailSide, SupportForces, SupportKind, SupportOptions, TrackError, TrackModel,
@@ -83,6 +83,9 @@ pub struct PassageOptions {
     pub include_static_loads: bool,
     /// Override of the FRA safety factor k (None: the site's), e.g. to scale the irregularity.
     pub fra_k: Option<f64>,
+    /// A calibrated correction of the irregularity PSD by wavelength (None: the site's
+    /// spectrum as it is).
+    pub roughness_correction: Option<RoughnessCorrection>,
 }
 
 impl Default for PassageOptions {
@@ -98,6 +101,7 @@ impl Default for PassageOptions {
             seed: None,
             include_static_loads: true,
             fra_k: None,
+            roughness_correction: None,
         }
     }
 }
@@ -300,7 +304,7 @@ pub fn site_spectrum(
         }
         None => 1.0,
     };
-    Ok(ScaledSpectrum { inner, factor })
+    Ok(ScaledSpectrum { inner, factor, correction: opts.roughness_correction.clone() })
 }
 
 /// A spectrum times a constant factor.
@@ -308,11 +312,14 @@ pub fn site_spectrum(
 pub struct ScaledSpectrum {
     pub inner: SpectrumModel,
     pub factor: f64,
+    /// ΔL_R(λ) from a calibration snapshot.
+    pub correction: Option<RoughnessCorrection>,
 }
 
 impl Spectrum for ScaledSpectrum {
     fn psd(&self, omega_rad_m: f64) -> f64 {
-        self.factor * self.inner.psd(omega_rad_m)
+        let c = self.correction.as_ref().map_or(1.0, |c| c.factor(omega_rad_m));
+        self.factor * c * self.inner.psd(omega_rad_m)
     }
     fn breakpoints_rad_m(&self) -> Vec<f64> {
         self.inner.breakpoints_rad_m()

@@ -38,6 +38,38 @@ pub fn render(doc: &PredictGroundDoc, diagrams: &[&str]) -> Result<String, PlotE
         doc.metrovib_version,
         doc.schema
     );
+    match &doc.snapshot {
+        None => h += "<p>Model: the site's nominal parameters (no calibration snapshot).</p>",
+        Some(sn) => {
+            let _ = write!(
+                h,
+                "<p><b>Calibrated model:</b> snapshot <code>{}</code> ({} estimator, created {}, \
+                 measured on {} track, misfit {:.2} dB, inputs hash <code>{}</code>). Applied: \
+                 the irregularity correction to every scenario, the soil loss factor as the path \
+                 term −27.29·f·(η − η0)·r/c (η0 = {:.3}, r = {:.1} m, c = {:.0} m/s), the track \
+                 damping only to the scenario on the measured track.</p><table><tr>\
+                 <th>parameter</th><th>value</th><th>std</th><th>unit</th></tr>",
+                super::html::esc(&sn.file),
+                super::html::esc(&sn.estimator),
+                super::html::esc(&sn.created_utc),
+                super::html::esc(sn.variant.as_deref().unwrap_or("an unrecorded")),
+                sn.misfit_db,
+                super::html::esc(&sn.inputs_hash),
+                sn.eta0,
+                sn.r_m,
+                sn.c_m_s
+            );
+            for (name, v, sd, unit) in &sn.parameters {
+                let _ = write!(
+                    h,
+                    "<tr><td>{}</td><td>{v:.4}</td><td>{sd:.4}</td><td>{}</td></tr>",
+                    super::html::esc(name),
+                    super::html::esc(unit)
+                );
+            }
+            h += "</table>";
+        }
+    }
     let hist: Vec<Series> = doc
         .scenarios
         .iter()

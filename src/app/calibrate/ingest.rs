@@ -7,7 +7,8 @@
 //! Band selection: a band is used when the method resolves it at the event window and its
 //! level exceeds the sensor's background in that band by `margin_db`; the background is the
 //! band spectrum of the equally long clean stretch just before the event (if there is none,
-//! the band is used on resolution alone and the passage says so).
+//! the band is used on resolution alone and the passage says so). A used band's level is
+//! background-corrected: 10·lg(10^{L/10} − 10^{L_bg/10}), the train's own mean square.
 
 use super::super::convert;
 use super::super::segments::axis_segments;
@@ -106,11 +107,18 @@ pub fn passages_of(
                             .as_ref()
                             .map(|g| lv[i].value > g[i].value + o.margin_db)
                             .unwrap_or(true);
-                        (
-                            b.nominal_hz,
-                            lv[i].value,
-                            a.spectrum.resolved[i] && above && lv[i].value.is_finite(),
-                        )
+                        // Background correction (energy subtraction): the train's share of
+                        // the event's mean square. With the margin ≥ 6 dB it is at most
+                        // −1.26 dB; without a background stretch the level is used as is.
+                        let level = match &bg_lv {
+                            Some(g) if above => {
+                                let (e, n) =
+                                    (10f64.powf(lv[i].value / 10.0), 10f64.powf(g[i].value / 10.0));
+                                10.0 * (e - n).log10()
+                            }
+                            _ => lv[i].value,
+                        };
+                        (b.nominal_hz, level, a.spectrum.resolved[i] && above && level.is_finite())
                     })
                     .collect();
                 let start = seg.t0.add_seconds(ws as f64 / seg.fs);

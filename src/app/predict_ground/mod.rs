@@ -7,6 +7,7 @@
 //! report (`report::ground`).
 
 pub mod barrier;
+pub mod snapshot;
 
 use super::transfer_cache;
 use crate::config::Site;
@@ -36,6 +37,8 @@ pub struct GroundPredictOptions {
     pub build: bool,
     /// The barrier model of the pile scenarios.
     pub barrier: BarrierSettings,
+    /// A calibration snapshot whose θ the prediction uses (issue 6 item 7).
+    pub snapshot: Option<snapshot::SnapshotChoice>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -121,6 +124,8 @@ pub struct PredictGroundDoc {
     pub barriers: Vec<BarrierDoc>,
     /// What the reader must know (e.g. a receiver in front of the barrier).
     pub notes: Vec<String>,
+    /// The calibration snapshot used (None: the site's nominal model).
+    pub snapshot: Option<snapshot::SnapshotDoc>,
 }
 
 /// The strictest VC class of velocity band levels.
@@ -245,12 +250,49 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
             ));
         }
     }
+    let cal = match &opts.snapshot {
+        None => None,
+        Some(choice) => {
+            let (path, snap) = snapshot::load(&site, choice)?;
+            let sec = table.tube_x_m.len().checked_sub(1 + opts.tube).context("--tube")?;
+            let c = snapshot::calibrated(
+                &site,
+                &path,
+                &snap,
+                table.tube_x_m[sec],
+                table.receivers_x_m()[ri],
+            )?;
+            if c.doc.variant.is_none() {
+                notes.push(format!(
+                    "snapshot {} records no track variant: its damping is not applied",
+                    c.doc.file
+                ));
+            }
+            Some(c)
+        }
+    };
     let mut passages: Vec<(TrackVariant, Passage)> = Vec::new();
     for &v in &tracks {
-        let p = simulate(&site.model, v, &opts.passage)
-            .with_context(|| format!("passage on {} track", v.name()))?;
+        let p = match &cal {
+            None => simulate(&site.model, v, &opts.passage),
+            Some(c) => {
+                let po = PassageOptions {
+                    roughness_correction: Some(c.roughness.clone()),
+                    ..opts.passage.clone()
+                };
+                simulate(&c.model_for(&site.model, v), v, &po)
+            }
+        }
+        .with_context(|| format!("passage on {} track", v.name()))?;
         passages.push((v, p));
     }
+    let path_db = |f: f64| cal.as_ref().map_or(0.0, |c| c.path_db(f));
+    let gain: Option<crate::model::chain::PathGainDb> =
+        if cal.as_ref().is_some_and(|c| c.soil_loss_factor.is_some()) {
+            Some(&path_db)
+        } else {
+            None
+        };
     let mut scenarios = Vec::new();
     for sc in &opts.scenarios {
         let p = passages
@@ -268,7 +310,7 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
                     .factors,
             ),
         };
-        let pred = predict_through(&table, p, opts.tube, &[ri], bf)?;
+        let pred = predict_through(&table, p, opts.tube, &[ri], bf, gain)?;
         scenarios.push(scenario_doc(sc, &pred)?);
     }
     let mut insertion_loss: Vec<InsertionLossDoc> =
@@ -305,6 +347,7 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
         insertion_loss,
         barriers: barriers.iter().map(|b| b.doc.clone()).collect(),
         notes,
+        snapshot: cal.map(|c| c.doc),
     };
     let diagrams: Vec<&str> = barriers.iter().filter_map(|b| b.diagram_svg.as_deref()).collect();
     let html = crate::report::ground::render(&doc, &diagrams)?;
@@ -367,6 +410,16 @@ pub fn summary(doc: &PredictGroundDoc) -> String {
             b.strip_m[1],
             b.pile_length_m,
             if gaps.is_empty() { "none computed".to_string() } else { gaps.join(", ") }
+        );
+    }
+    if let Some(s) = &doc.snapshot {
+        t += &format!(
+            "  calibrated with snapshot {} ({}, {}, variant {}, misfit {:.2} dB)\n",
+            s.file,
+            s.estimator,
+            s.created_utc,
+            s.variant.as_deref().unwrap_or("unknown"),
+            s.misfit_db
         );
     }
     for n in &doc.notes {

@@ -46,6 +46,8 @@ pub struct EventMsg {
 #[derive(Debug, Clone)]
 pub struct WorkerSettings {
     pub site_id: String,
+    /// The track variant of the forward tables (recorded in the snapshots).
+    pub variant: String,
     /// Where snapshots go (the site directory).
     pub site_dir: PathBuf,
     pub inputs_hash: String,
@@ -275,7 +277,7 @@ impl Worker {
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.as_nanos() as i64)
             .unwrap_or(0);
-        let snap = Snapshot::of(
+        let mut snap = Snapshot::of(
             &self.model,
             &self.kf.u,
             &self.kf.p,
@@ -292,6 +294,7 @@ impl Worker {
                 rejected: self.kf.rejected,
             },
         );
+        snap.variant = Some(self.s.variant.clone());
         match crate::app::calibrate::snapshots::write(&self.s.site_dir, &snap) {
             Ok(p) => {
                 lock(&self.status).snapshots += 1;
@@ -450,6 +453,7 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
         .map(|(p, s)| (p.display().to_string(), s));
     let s = WorkerSettings {
         site_id: site.id.clone(),
+        variant: cfg.variant.clone(),
         site_dir: site.dir.clone(),
         inputs_hash: cached.key,
         receiver_of,

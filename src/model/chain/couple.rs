@@ -344,18 +344,36 @@ pub fn predict_with_passage(
     tube: usize,
     receivers: &[usize],
 ) -> Result<ScenarioPrediction, ChainError> {
-    predict_through(table, p, tube, receivers, None)
+    predict_through(table, p, tube, receivers, None, None)
 }
 
-/// As [`predict_with_passage`], through a pile barrier ([`super::barrier`]).
+/// A path correction in dB as a function of frequency (Hz), applied to the receiver spectra
+/// (e.g. the calibrated soil-damping term −27.29·f·(η − η0)·r/c).
+pub type PathGainDb<'a> = &'a (dyn Fn(f64) -> f64 + Sync);
+
+/// As [`predict_with_passage`], through a pile barrier ([`super::barrier`]) and with a path
+/// correction `gain_db` (both optional).
 pub fn predict_through(
     table: &TransferTable,
     p: &Passage,
     tube: usize,
     receivers: &[usize],
     barrier: Option<&BarrierFactors>,
+    gain_db: Option<PathGainDb>,
 ) -> Result<ScenarioPrediction, ChainError> {
-    let spectra = receiver_spectra_through(table, &p.support, tube, receivers, barrier)?;
+    let mut spectra = receiver_spectra_through(table, &p.support, tube, receivers, barrier)?;
+    if let Some(g) = gain_db {
+        let gains: Vec<f64> =
+            p.support.omega.iter().map(|w| 10f64.powf(g(w / (2.0 * PI)) / 20.0)).collect();
+        for sp in &mut spectra {
+            for (u, a) in sp.up.iter_mut().zip(&gains) {
+                *u *= *a;
+            }
+            for (u, a) in sp.x.iter_mut().zip(&gains) {
+                *u *= *a;
+            }
+        }
+    }
     let omega = &p.support.omega;
     let nk = omega.len();
     let df = if nk > 1 { omega[1] / (2.0 * PI) } else { 1.0 };

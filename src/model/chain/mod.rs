@@ -28,7 +28,8 @@ pub mod table;
 pub use build::{build_table, BuildProgress};
 pub use couple::{
     band_transfer_db, predict_passage, predict_through, predict_with_passage, receiver_spectra,
-    receiver_spectra_through, BandLevel, ReceiverPrediction, ReceiverSpectra, ScenarioPrediction,
+    receiver_spectra_through, BandLevel, PathGainDb, ReceiverPrediction, ReceiverSpectra,
+    ScenarioPrediction,
 };
 pub use error::ChainError;
 pub use grid::{GridRules, KyGrid};

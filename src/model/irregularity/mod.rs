@@ -10,6 +10,7 @@
 //! * `measured`: measured roughness from 1/3-octave wavelength-band levels (dB re 1 µm).
 //! * `srni`: parser of the SBB Niederwangen `SRni.csv` text.
 //! * `combined`: long-wave spectrum above, short-wave below a switch-over wavelength.
+//! * `correction`: a calibrated ΔL_R(λ) applied to a spectrum ([`RoughnessCorrection`]).
 //! * `temporal`: S_t(f) = (2π/v)·S(2πf/v) and S_t(ω) = S(ω/v)/v.
 //! * `bands`: wavelength bands, band levels, RMS per frequency band at speed v.
 //! * `quadrature`: ∫S dΩ, split at discontinuities.
@@ -19,6 +20,7 @@
 
 mod bands;
 mod combined;
+mod correction;
 mod error;
 mod fra;
 mod from_config;
@@ -36,6 +38,7 @@ pub use bands::{
     BandLevel, WavelengthBand, ROUGHNESS_REF_M,
 };
 pub use combined::Combined;
+pub use correction::RoughnessCorrection;
 pub use error::IrregularityError;
 pub use fra::{
     fra_class_row, FraClassRow, FraVertical, CM2_TO_M2, FRA_K, FRA_MAX_WAVELENGTH_M,
