@@ -52,7 +52,20 @@ pub fn write(site_dir: &Path, snap: &Snapshot) -> Result<PathBuf> {
     Ok(path)
 }
 
-/// Snapshot files of a site, oldest first (by name = by time).
+/// The order of snapshot files: the UTC second, then the `-N` suffix of later files of the
+/// same second (the unsuffixed file is the first: plain name order would put `Z.toml` after
+/// `Z-1.toml`, and `-10` before `-2`).
+fn order_key(p: &Path) -> (String, u64) {
+    let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+    match stem.rsplit_once('-') {
+        Some((base, k)) if !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()) => {
+            (base.to_string(), k.parse().unwrap_or(u64::MAX))
+        }
+        _ => (stem.to_string(), 0),
+    }
+}
+
+/// Snapshot files of a site, oldest first (by time, then by write order within a second).
 pub fn list(site_dir: &Path) -> Result<Vec<PathBuf>> {
     let dir = snapshot_dir(site_dir);
     if !dir.exists() {
@@ -66,7 +79,7 @@ pub fn list(site_dir: &Path) -> Result<Vec<PathBuf>> {
                 && !p.file_name().and_then(|n| n.to_str()).unwrap_or(".").starts_with('.')
         })
         .collect();
-    v.sort();
+    v.sort_by_cached_key(|p| order_key(p));
     Ok(v)
 }
 
@@ -152,4 +165,34 @@ pub fn history(site_dir: &Path) -> Result<(String, String)> {
     )
     .unwrap_or_default();
     Ok((table, svg))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn files_of_one_second_sort_in_write_order() {
+        let names = [
+            "20261214T053727Z-10",
+            "20261214T053728Z",
+            "20261214T053727Z-2",
+            "20261214T053727Z",
+            "20261214T053727Z-1",
+        ];
+        let mut v: Vec<PathBuf> =
+            names.iter().map(|n| PathBuf::from(format!("{n}.toml"))).collect();
+        v.sort_by_cached_key(|p| order_key(p));
+        let got: Vec<&str> = v.iter().map(|p| p.file_stem().unwrap().to_str().unwrap()).collect();
+        assert_eq!(
+            got,
+            [
+                "20261214T053727Z",
+                "20261214T053727Z-1",
+                "20261214T053727Z-2",
+                "20261214T053727Z-10",
+                "20261214T053728Z"
+            ]
+        );
+    }
 }

@@ -1,0 +1,146 @@
+//! Issue 6 end to end on the bundled synthetic recording (`recordings/tianjin-line3-synthetic.mcap`:
+//! 16 near-tube passages, the irregularity rising 0.5 dB per passage from passage 7): the real
+//! `metrovib serve` replays it with the bundled `[calibration]` settings, calibrates
+//! continuously (the recursive filter, snapshots written atomically), and raises a
+//! `calibration_drift` alarm through the alert engine after the simulated trend has crossed
+//! the 3 dB threshold, and not before. The truth comes from the recording's `metrovib.truth`
+//! metadata. The site is a temporary copy (site file, transfer cache and the committed forward
+//! tables), so the snapshots do not land in the repository.
+
+// Helpers of this test binary are not #[test] fns, so allow-unwrap-in-tests does not reach them.
+#![allow(clippy::unwrap_used)]
+
+mod serve_common;
+use serve_common as sc;
+use std::path::Path;
+use std::time::Duration;
+
+/// (pass time ns, roughness offset dB) of every simulated passage.
+fn truth(recording: &Path) -> Vec<(i64, f64)> {
+    let bytes = std::fs::read(recording).unwrap();
+    let summary = mcap::read::Summary::read(&bytes).unwrap().unwrap();
+    for idx in &summary.metadata_indexes {
+        let m = mcap::read::metadata(&bytes, idx).unwrap();
+        if m.name == "metrovib.truth" {
+            let v: serde_json::Value = serde_json::from_str(&m.metadata["json"]).unwrap();
+            return v["passages"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| {
+                    (p["time_ns"].as_i64().unwrap(), p["roughness_offset_db"].as_f64().unwrap())
+                })
+                .collect();
+        }
+    }
+    panic!("no metrovib.truth metadata in {}", recording.display());
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
+    let root = sc::root();
+    let recording = root.join("recordings/tianjin-line3-synthetic.mcap");
+    let passages = truth(&recording);
+    let dir = tempfile::tempdir().unwrap();
+    let site = dir.path().join("site");
+    std::fs::create_dir_all(&site).unwrap();
+    let src = root.join("calibration/tianjin-line3");
+    std::fs::copy(src.join("site.toml"), site.join("site.toml")).unwrap();
+    copy_dir(&src.join("transfer"), &site.join("transfer"));
+    copy_dir(&src.join("calibration-cache"), &site.join("calibration-cache"));
+    // The bundled configuration's [calibration] section, with this test's site and state.
+    let bundled = std::fs::read_to_string(src.join("serve.toml")).unwrap();
+    let cal = &bundled[bundled.find("[calibration]").expect("bundled [calibration]")..];
+    let cfg = dir.path().join("serve.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "site = {site:?}\nstate_dir = {state:?}\ninterval_s = 10.0\n[http]\nlisten = \
+             \"127.0.0.1:0\"\n[[sources.replay]]\npath = {rec:?}\npacing = \"fast\"\n{cal}",
+            site = site.display().to_string(),
+            state = dir.path().join("state").display().to_string(),
+            rec = recording.display().to_string(),
+        ),
+    )
+    .unwrap();
+    let mut child = sc::spawn(&cfg, &["--exit-at-end"], &[]);
+    let status = sc::wait(&mut child, Duration::from_secs(300));
+    let log = sc::log(&cfg);
+    assert!(status.success(), "serve failed: {log}");
+
+    // Continuous calibration: a snapshot every few passages and one at the end, recursive,
+    // on ordinary track, covering the replayed passages.
+    let snaps = metrovib::app::calibrate::snapshots::list(&site).unwrap();
+    assert!(snaps.len() >= 3, "{} snapshots; log: {log}", snaps.len());
+    let (_, last) = metrovib::app::calibrate::snapshots::latest(&site).unwrap().unwrap();
+    assert_eq!(last.estimator, "recursive");
+    assert_eq!(last.variant.as_deref(), Some("ordinary"));
+    let accepted = last.window.passages;
+    assert!(accepted + last.window.rejected >= 14, "{accepted} accepted: {log}");
+    // The recovered irregularity rises with the truth (0 dB up to passage 6, +5 dB at 16):
+    // mean over the nodes the data inform (λ ≤ 2.6 m at 6.3–50 Hz and 15 m/s), from the first
+    // snapshot (after 4 passages) to the last. The random-walk filter lags a ramp, so the rise
+    // is less than the truth's; it must be clearly positive and not overshoot.
+    let mean_nodes = |s: &metrovib::calibrate::Snapshot| {
+        let v: Vec<f64> = s
+            .parameters
+            .iter()
+            .filter(|p| {
+                matches!(p.kind, metrovib::calibrate::ParamKind::RoughnessNode { wavelength_m }
+                    if wavelength_m <= 2.6)
+            })
+            .map(|p| p.value)
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    let first_snap = metrovib::app::calibrate::snapshots::read(&snaps[0]).unwrap();
+    let (m0, m1) = (mean_nodes(&first_snap), mean_nodes(&last));
+    let truth_end = passages.last().unwrap().1;
+    eprintln!(
+        "snapshots: {}; first after {} passages: {m0:+.2} dB; last after {accepted} accepted, \
+         {} rejected: {m1:+.2} dB (truth 0 → {truth_end:+.2} dB)",
+        snaps.len(),
+        first_snap.window.passages,
+        last.window.rejected,
+    );
+    assert!(m1 - m0 > 1.5 && m1 < truth_end + 1.0, "recovered {m0:+.2} → {m1:+.2} dB");
+
+    // Drift: the alarm comes after the truth crosses 3 dB, never before.
+    let threshold = 3.0;
+    let crossing = passages.iter().find(|p| p.1 >= threshold).expect("the trend crosses").0;
+    let c = sc::db(&dir.path().join("state"));
+    let mut stmt = c
+        .prepare(
+            "SELECT band, severity, value, starts_at_ns FROM alerts WHERE criterion = \
+             'calibration_drift' AND status = 'raised' ORDER BY seq",
+        )
+        .unwrap();
+    let raised: Vec<(String, String, f64, i64)> = stmt
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    for r in &raised {
+        eprintln!("drift {} Hz {} at {:+.2} dB, {} ns", r.0, r.1, r.2, r.3);
+    }
+    let alarms: Vec<&(String, String, f64, i64)> =
+        raised.iter().filter(|r| r.1 == "alarm").collect();
+    assert!(!alarms.is_empty(), "no drift alarm; raised: {raised:?}");
+    let first = alarms.iter().map(|r| r.3).min().unwrap();
+    assert!(first >= crossing, "alarm at {first} ns before the truth crossed at {crossing} ns");
+    let lag = passages.iter().filter(|p| p.0 > crossing && p.0 <= first).count();
+    eprintln!("first drift alarm {lag} passage(s) after the truth crossed {threshold} dB");
+}
