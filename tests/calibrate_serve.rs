@@ -12,7 +12,7 @@
 
 mod serve_common;
 use serve_common as sc;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// (pass time ns, roughness offset dB) of every simulated passage.
@@ -36,6 +36,13 @@ fn truth(recording: &Path) -> Vec<(i64, f64)> {
     panic!("no metrovib.truth metadata in {}", recording.display());
 }
 
+/// The bundled recording and its truth.
+fn bundled() -> (PathBuf, Vec<(i64, f64)>) {
+    let recording = sc::root().join("recordings/tianjin-line3-synthetic.mcap");
+    let passages = truth(&recording);
+    (recording, passages)
+}
+
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
@@ -52,8 +59,7 @@ fn copy_dir(from: &Path, to: &Path) {
 #[test]
 fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
     let root = sc::root();
-    let recording = root.join("recordings/tianjin-line3-synthetic.mcap");
-    let passages = truth(&recording);
+    let (recording, passages) = bundled();
     let dir = tempfile::tempdir().unwrap();
     let site = dir.path().join("site");
     std::fs::create_dir_all(&site).unwrap();
@@ -143,4 +149,54 @@ fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
     assert!(first >= crossing, "alarm at {first} ns before the truth crossed at {crossing} ns");
     let lag = passages.iter().filter(|p| p.0 > crossing && p.0 <= first).count();
     eprintln!("first drift alarm {lag} passage(s) after the truth crossed {threshold} dB");
+}
+
+/// The batch path of `metrovib calibrate` on the same recording (the committed forward tables,
+/// so no table build): with the soil loss factor fixed (one receiver cannot separate it from
+/// the short-wave irregularity, and the fit says so when it is free), the parametric
+/// irregularity level recovers the truth's mean offset within 1 dB and its posterior
+/// uncertainty (2.5σ), and the per-passage offsets follow the simulated trend.
+#[test]
+fn batch_fit_recovers_the_irregularity_level_of_the_bundled_recording() {
+    let (recording, passages) = bundled();
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("cal.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_metrovib"))
+        .current_dir(sc::root())
+        .args(["calibrate", "--variant", "ordinary", "--roughness", "parametric", "--fixed-soil"])
+        .args(["--no-snapshot", "--json", json.to_str().unwrap()])
+        .arg(&recording)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let level = doc["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "roughness_level")
+        .unwrap()
+        .clone();
+    let (v, sd) = (level["value"].as_f64().unwrap(), level["std"].as_f64().unwrap());
+    let truth_mean = passages.iter().map(|p| p.1).sum::<f64>() / passages.len() as f64;
+    let offsets: Vec<f64> = doc["passages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["offset_db"].as_f64().unwrap())
+        .collect();
+    assert_eq!(offsets.len(), passages.len(), "every passage is used");
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+    let rise = mean(&offsets[12..]) - mean(&offsets[..6]);
+    let truth: Vec<f64> = passages.iter().map(|p| p.1).collect();
+    let truth_rise = mean(&truth[12..]) - mean(&truth[..6]);
+    eprintln!(
+        "level {v:+.2} ± {sd:.2} dB (truth mean {truth_mean:+.2}); offsets rise {rise:+.2} dB \
+         (truth {truth_rise:+.2}); misfit {} → {} dB",
+        doc["misfit_db_before"], doc["misfit_db_after"]
+    );
+    assert!((v - truth_mean).abs() < 1.0, "level {v} vs {truth_mean}");
+    assert!((v - truth_mean).abs() < 2.5 * sd, "level {v} ± {sd} vs {truth_mean}");
+    assert!((rise - truth_rise).abs() < 1.5, "offsets rise {rise} vs {truth_rise}");
 }

@@ -47,7 +47,9 @@ fn example_config_passes_check_config_and_prints_the_effective_config() {
 fn the_bundled_default_is_valid() {
     let c = ServeConfig::bundled().unwrap();
     assert_eq!(c.sources.replay.len(), 1);
-    assert!(c.sources.replay[0].path.ends_with("recordings/munich-bridge.mcap"));
+    assert!(c.sources.replay[0].path.ends_with("recordings/tianjin-line3-synthetic.mcap"));
+    assert!(c.calibration.enabled);
+    assert_eq!(c.calibration.variant, "ordinary");
     assert_eq!(c.listen().ip().to_string(), "127.0.0.1");
 }
 

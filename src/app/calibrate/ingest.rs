@@ -1,5 +1,5 @@
-//! From recordings to measured passages: each sensor's events are detected and analysed as in
-//! `replay` (one Hann window over the event window, hybrid with the filter bank), events of
+//! From recordings to measured passages: each sensor's events are detected as in `replay` and
+//! analysed with the filter bank over the event window (energy-correct for a transient), events of
 //! different sensors that overlap in time form one passage, and each passage takes its speed
 //! and tube from the operator's trains log when the recording carries one (else the site's
 //! speed and tube 0, stated as `speed_source = site`).
@@ -87,7 +87,15 @@ pub fn passages_of(
             for d in found {
                 let (ws, we) = (d.window_start as usize, d.window_end as usize);
                 let w = &seg.x[ws..we];
-                let cfg = dsp::AnalysisConfig { window_s: w.len() as f64 / seg.fs, ..acfg };
+                // The filter bank for every band: the band mean square of a transient is then
+                // its energy over the window. A Hann-windowed FFT weights the middle of the
+                // window by up to 1/⟨w²⟩ = 2.67, so a centred pass-by read ≈ 1.1 dB high on
+                // the bundled recording (README "Calibration").
+                let cfg = dsp::AnalysisConfig {
+                    window_s: w.len() as f64 / seg.fs,
+                    method: dsp::MethodChoice::FilterBank,
+                    ..acfg
+                };
                 let Ok(a) = dsp::analyze_axis(w, seg.fs, &cfg) else {
                     out.notes.push(format!("sensor {id}: event at sample {ws} not analysed"));
                     continue;

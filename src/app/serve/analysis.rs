@@ -60,6 +60,10 @@ pub struct EventValue {
     pub blocks: Vec<SampleBlock>,
     /// The event's band spectrum (for the event recording's derived topics).
     pub spectrum: Option<BandSpectrum>,
+    /// The filter-bank spectrum of the event window, for continuous calibration (energy-correct
+    /// for a transient, as the batch `calibrate` reads its events; the Hann-windowed spectrum
+    /// above weights the middle of the window up to 2.67×). Only when calibration is on.
+    pub energy_spectrum: Option<BandSpectrum>,
 }
 
 /// A per-block health finding.
@@ -110,6 +114,8 @@ pub struct SensorAnalyzer {
     crit: Vec<(Criterion, f64)>,
     acfg: AnalysisConfig,
     acfg_event: AnalysisConfig,
+    /// Also compute [`EventValue::energy_spectrum`] (continuous calibration is on).
+    pub calibration_spectra: bool,
     dcfg: DetectorConfig,
     interval_s: f64,
     ring_s: f64,
@@ -155,6 +161,7 @@ impl SensorAnalyzer {
             crit: profile_criteria(m.profile),
             acfg: convert::analysis_config(&site.analysis, None),
             acfg_event: convert::analysis_config(&site.analysis, None),
+            calibration_spectra: false,
             dcfg: convert::detector_config(d),
             interval_s,
             ring_s: d.pre_roll_s + d.max_duration_s + d.post_roll_s + 2.0 * interval_s + 5.0,
@@ -339,6 +346,16 @@ impl SensorAnalyzer {
                         .cloned()
                         .collect();
                     let spectrum = Some(spectrum);
+                    let energy_spectrum = if self.calibration_spectra {
+                        let cfg = AnalysisConfig {
+                            window_s: axseg.x.len() as f64 / fs,
+                            method: dsp::MethodChoice::FilterBank,
+                            ..self.acfg_event
+                        };
+                        dsp::analyze_axis(&axseg.x, fs, &cfg).ok().map(|a| a.spectrum)
+                    } else {
+                        None
+                    };
                     out.events.push(EventValue {
                         sensor: self.sensor.clone(),
                         doc,
@@ -347,6 +364,7 @@ impl SensorAnalyzer {
                         trigger: seg.t0.add_seconds(d.trigger as f64 / fs),
                         blocks,
                         spectrum,
+                        energy_spectrum,
                     });
                 }
                 Err(e) => out.errors.push(format!(

@@ -225,8 +225,11 @@ impl Pipeline {
         for (i, b) in blocks {
             let site = self.site.clone();
             let interval_s = self.settings.interval_s;
+            let calibrating = self.calibration.is_some();
             let an = self.analyzers.entry(b.channel.clone()).or_insert_with(|| {
-                SensorAnalyzer::new(&site, &b.channel, &b.sensor_id, interval_s)
+                let mut a = SensorAnalyzer::new(&site, &b.channel, &b.sensor_id, interval_s);
+                a.calibration_spectra = calibrating;
+                a
             });
             let sensor = an.sensor.clone();
             if !self.resumed_skip(&sensor, b.t0) {
@@ -548,7 +551,7 @@ impl Pipeline {
     }
 
     fn event(&mut self, ev: EventValue, alerts: &[Notification]) {
-        if let (Some(c), Some(sp)) = (&self.calibration, &ev.spectrum) {
+        if let (Some(c), Some(sp)) = (&self.calibration, &ev.energy_spectrum) {
             c.offer(super::calibration::event_msg(&ev.sensor, ev.start, ev.end, sp));
         }
         let worst = ev
