@@ -56,10 +56,10 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
-#[test]
-fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
+/// Runs the real daemon on `recording` with the bundled `[calibration]` section (plus
+/// `extra` lines in it) on a temporary copy of the site; returns (temp dir, site dir, log).
+fn serve_calibrating(recording: &Path, extra: &str) -> (tempfile::TempDir, PathBuf, String) {
     let root = sc::root();
-    let (recording, passages) = bundled();
     let dir = tempfile::tempdir().unwrap();
     let site = dir.path().join("site");
     std::fs::create_dir_all(&site).unwrap();
@@ -67,15 +67,19 @@ fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
     std::fs::copy(src.join("site.toml"), site.join("site.toml")).unwrap();
     copy_dir(&src.join("transfer"), &site.join("transfer"));
     copy_dir(&src.join("calibration-cache"), &site.join("calibration-cache"));
-    // The bundled configuration's [calibration] section, with this test's site and state.
     let bundled = std::fs::read_to_string(src.join("serve.toml")).unwrap();
     let cal = &bundled[bundled.find("[calibration]").expect("bundled [calibration]")..];
+    let cal: String = cal
+        .lines()
+        .filter(|l| extra.lines().all(|e| e.split('=').next() != l.split('=').next()))
+        .collect::<Vec<_>>()
+        .join("\n");
     let cfg = dir.path().join("serve.toml");
     std::fs::write(
         &cfg,
         format!(
             "site = {site:?}\nstate_dir = {state:?}\ninterval_s = 10.0\n[http]\nlisten = \
-             \"127.0.0.1:0\"\n[[sources.replay]]\npath = {rec:?}\npacing = \"fast\"\n{cal}",
+             \"127.0.0.1:0\"\n[[sources.replay]]\npath = {rec:?}\npacing = \"fast\"\n{cal}\n{extra}\n",
             site = site.display().to_string(),
             state = dir.path().join("state").display().to_string(),
             rec = recording.display().to_string(),
@@ -86,6 +90,28 @@ fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
     let status = sc::wait(&mut child, Duration::from_secs(300));
     let log = sc::log(&cfg);
     assert!(status.success(), "serve failed: {log}");
+    (dir, site, log)
+}
+
+/// Mean irregularity correction over the nodes the data inform (λ ≤ 2.6 m at 6.3–50 Hz and
+/// 15 m/s), dB.
+fn mean_nodes(s: &metrovib::calibrate::Snapshot) -> f64 {
+    let v: Vec<f64> = s
+        .parameters
+        .iter()
+        .filter(|p| {
+            matches!(p.kind, metrovib::calibrate::ParamKind::RoughnessNode { wavelength_m }
+                if wavelength_m <= 2.6)
+        })
+        .map(|p| p.value)
+        .collect();
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+#[test]
+fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
+    let (recording, passages) = bundled();
+    let (dir, site, log) = serve_calibrating(&recording, "");
 
     // Continuous calibration: a snapshot every few passages and one at the end, recursive,
     // on ordinary track, covering the replayed passages.
@@ -100,18 +126,6 @@ fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
     // mean over the nodes the data inform (λ ≤ 2.6 m at 6.3–50 Hz and 15 m/s), from the first
     // snapshot (after 4 passages) to the last. The random-walk filter lags a ramp, so the rise
     // is less than the truth's; it must be clearly positive and not overshoot.
-    let mean_nodes = |s: &metrovib::calibrate::Snapshot| {
-        let v: Vec<f64> = s
-            .parameters
-            .iter()
-            .filter(|p| {
-                matches!(p.kind, metrovib::calibrate::ParamKind::RoughnessNode { wavelength_m }
-                    if wavelength_m <= 2.6)
-            })
-            .map(|p| p.value)
-            .collect();
-        v.iter().sum::<f64>() / v.len().max(1) as f64
-    };
     let first_snap = metrovib::app::calibrate::snapshots::read(&snaps[0]).unwrap();
     let (m0, m1) = (mean_nodes(&first_snap), mean_nodes(&last));
     let truth_end = passages.last().unwrap().1;
@@ -199,4 +213,50 @@ fn batch_fit_recovers_the_irregularity_level_of_the_bundled_recording() {
     assert!((v - truth_mean).abs() < 1.0, "level {v} vs {truth_mean}");
     assert!((v - truth_mean).abs() < 2.5 * sd, "level {v} ± {sd} vs {truth_mean}");
     assert!((rise - truth_rise).abs() < 1.5, "offsets rise {rise} vs {truth_rise}");
+}
+
+/// The recursive filter tracks a roughness **step** in a simulated recording
+/// (`tests/data/sim-step/step-synthetic.mcap`: 10 near-tube passages, seed 2, the irregularity
+/// +4 dB from passage 5 on). With a snapshot after every passage: the recovered level stays
+/// within 1.5 dB of 0 before the step, comes within 1.5 dB of the step within 5 passages after
+/// it (measured: 4; within 1 dB after 6), and no drift alarm is raised before the step.
+#[test]
+fn serve_tracks_a_roughness_step_in_a_simulated_recording() {
+    let recording = sc::root().join("tests/data/sim-step/step-synthetic.mcap");
+    let passages = truth(&recording);
+    let step_at = passages.iter().position(|p| p.1 > 0.0).expect("a step");
+    let step = passages[step_at].1;
+    let (dir, site, log) = serve_calibrating(&recording, "snapshot_every = 1");
+    let snaps = metrovib::app::calibrate::snapshots::list(&site).unwrap();
+    let mut track: Vec<(u64, f64)> = snaps
+        .iter()
+        .map(|p| {
+            let s = metrovib::app::calibrate::snapshots::read(p).unwrap();
+            (s.window.passages + s.window.rejected, mean_nodes(&s))
+        })
+        .collect();
+    track.dedup_by_key(|t| t.0);
+    eprintln!("(passages seen, recovered dB): {track:?}; truth step {step:+.1} dB after passage {step_at}");
+    assert!(track.len() >= passages.len() - 1, "{track:?}: {log}");
+    let before = track.iter().filter(|t| (t.0 as usize) <= step_at).map(|t| t.1);
+    for v in before {
+        assert!(v.abs() < 1.5, "before the step: {v:+.2} dB");
+    }
+    let within = track
+        .iter()
+        .find(|t| (t.0 as usize) > step_at && (t.1 - step).abs() < 1.5)
+        .map(|t| t.0 as usize - step_at)
+        .unwrap_or_else(|| panic!("never within 1.5 dB of {step} dB: {track:?}"));
+    eprintln!("within 1.5 dB of the step after {within} passage(s)");
+    assert!(within <= 5, "{within} passages to track the step: {track:?}");
+    let c = sc::db(&dir.path().join("state"));
+    let early: i64 = c
+        .query_row(
+            "SELECT COUNT(*) FROM alerts WHERE criterion = 'calibration_drift' AND \
+             status = 'raised' AND severity = 'alarm' AND starts_at_ns < ?1",
+            [passages[step_at].0 - 30_000_000_000],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert_eq!(early, 0, "a drift alarm before the step");
 }

@@ -56,6 +56,9 @@ pub struct SimulateArgs {
     /// The trend starts after this passage (1-based; passages up to it are at 0 dB).
     #[arg(long, default_value_t = 1)]
     pub roughness_trend_from: usize,
+    /// A roughness step, dB, for every passage after --roughness-trend-from.
+    #[arg(long, default_value_t = 0.0)]
+    pub roughness_step_db: f64,
     /// Ambient background band level at 10 Hz, dB re 1 µm/s² (the whole shape shifts).
     #[arg(long, default_value_t = 42.0)]
     pub ambient_db: f64,
@@ -132,6 +135,7 @@ impl SimulateArgs {
             variant: Some(self.variant.clone()),
             trend_db_per_passage: self.roughness_trend_db_per_passage,
             trend_from_passage: self.roughness_trend_from,
+            step_db: self.roughness_step_db,
             ambient: (!self.no_ambient).then_some(AmbientSpec {
                 level_10hz_db: self.ambient_db,
                 sensor_noise_m_s2_rt_hz: self.sensor_noise,

@@ -59,6 +59,8 @@ pub struct SimulateOptions {
     pub variant: Option<String>,
     pub trend_db_per_passage: f64,
     pub trend_from_passage: usize,
+    /// A roughness step after `trend_from_passage`, dB.
+    pub step_db: f64,
     /// None: no ambient at all.
     pub ambient: Option<AmbientSpec>,
     /// None: the site's `[[sensors]]`. Entries: a sensor id, or `x=<metres>` for a cache
@@ -92,6 +94,7 @@ impl Default for SimulateOptions {
             variant: None,
             trend_db_per_passage: 0.0,
             trend_from_passage: 1,
+            step_db: 0.0,
             ambient: Some(AmbientSpec::default()),
             receivers: None,
             band_lo_hz: None,
@@ -232,6 +235,7 @@ pub fn timetable_spec(
         trend: RoughnessTrend {
             db_per_passage: o.trend_db_per_passage,
             from_passage: o.trend_from_passage,
+            step_db: o.step_db,
         },
         record_s,
         seed: o.seed,

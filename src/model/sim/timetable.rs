@@ -14,7 +14,9 @@
 //! * speed: Gaussian with standard deviation `speed_scatter × nominal`, truncated at ±2σ;
 //! * irregularity seed: a SplitMix64 derivation of (seed, passage index), so every passage has
 //!   a fresh, reproducible realisation;
-//! * roughness trend: passage i (1-based) gets `db_per_passage × max(0, i − from_passage)` dB
+//! * roughness trend: passage i (1-based) gets `db_per_passage × max(0, i − from_passage)` dB,
+//!   plus `step_db` for every passage after `from_passage` (a step: ground rails replaced by
+//!   rough ones, or a defect)
 //!   of irregularity PSD level (passage `from_passage` is the last at 0 dB).
 
 use super::rng::{self, TAG_PASSAGE_SEED, TAG_TIMETABLE};
@@ -76,21 +78,27 @@ pub enum Schedule {
     Offsets(Vec<TimetableEntry>),
 }
 
-/// The roughness trend: dB of irregularity PSD per passage after passage `from_passage`.
+/// The roughness trend: dB of irregularity PSD per passage after passage `from_passage`, and
+/// a step of `step_db` from the next passage on.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RoughnessTrend {
     pub db_per_passage: f64,
     /// 1-based: passages up to and including this one are at 0 dB (0: passage 1 is already
     /// raised by one step).
     pub from_passage: usize,
+    /// A step added to every passage after `from_passage`, dB (absent in older truth records).
+    #[serde(default)]
+    pub step_db: f64,
 }
 
 impl RoughnessTrend {
-    pub const NONE: RoughnessTrend = RoughnessTrend { db_per_passage: 0.0, from_passage: 1 };
+    pub const NONE: RoughnessTrend =
+        RoughnessTrend { db_per_passage: 0.0, from_passage: 1, step_db: 0.0 };
 
     /// The offset of passage `i` (1-based), dB.
     pub fn offset_db(&self, i: usize) -> f64 {
-        self.db_per_passage * i.saturating_sub(self.from_passage) as f64
+        let step = if i > self.from_passage { self.step_db } else { 0.0 };
+        self.db_per_passage * i.saturating_sub(self.from_passage) as f64 + step
     }
 }
 
@@ -154,6 +162,9 @@ pub fn plan(spec: &TimetableSpec) -> Result<Vec<PlannedPassage>, SimError> {
     }
     if !spec.trend.db_per_passage.is_finite() {
         return Err(invalid("--roughness-trend-db-per-passage", "must be finite"));
+    }
+    if !spec.trend.step_db.is_finite() {
+        return Err(invalid("--roughness-step-db", "must be finite"));
     }
     if !(spec.lead_in_s.is_finite() && spec.lead_in_s >= 0.0) {
         return Err(invalid("--lead-in", format!("{} must be ≥ 0", spec.lead_in_s)));
@@ -305,7 +316,7 @@ mod tests {
             n_tubes: 2,
             nominal_speed_m_s: 15.0,
             speed_scatter: 0.05,
-            trend: RoughnessTrend { db_per_passage: 0.5, from_passage: 3 },
+            trend: RoughnessTrend { db_per_passage: 0.5, from_passage: 3, step_db: 0.0 },
             record_s: 32.0,
             seed: 42,
         }
