@@ -51,7 +51,7 @@
 //! - `report`: the versioned JSON documents, the terminal table and the self-contained HTML
 //!   report with SVG plots.
 //! - `model` (pure): `irregularity` (FRA/German/measured spectra, temporal PSD, seeded
-//!   synthesis, Eqs. 8–9), `vehicle` (17-DOF car, 48-wheel train receptance, Hertz), `track`
+//!   synthesis, Eqs. 8–9, the calibrated correction ΔL_R(λ)), `vehicle` (17-DOF car, 48-wheel train receptance, Hertz), `track`
 //!   (rails, slab, Floquet cell, coupling, support forces), `passage` (the three composed into
 //!   one train passage: wheel–rail forces, support forces, band levels), `source_term` (the
 //!   band-wise transfer from irregularity level to support-force level; the full-passage
@@ -65,7 +65,9 @@
 //!   vertical unit loads at the support positions to surface receivers over an adaptive
 //!   (ω, k_y ≥ 0) grid, its k_y → Δy synthesis, and the coupling of a passage's stationary
 //!   support forces to receiver spectra, time histories, band levels and insertion losses;
-//!   `app::transfer_cache` keeps the table on disk under `calibration/<site>/transfer/`),
+//!   `chain::barrier` applies a row-pile barrier's 2D transmission to the waves crossing it,
+//!   issue 7; `app::transfer_cache` keeps the table on disk under
+//!   `calibration/<site>/transfer/`),
 //!   `sim` (the simulator's pure generators: timetable, speed scatter, roughness trend, ambient
 //!   noise, spectral resampling; `app::simulate` writes the synthetic recordings).
 //!   Support-force representation for the ground model: per-support spectra (and time
@@ -87,7 +89,8 @@
 //!   durable SQLite outbox, retry with backoff), the structured-log sink, the SQLite history
 //!   (`sink::sqlite`: WAL, single writer, retention, queries) and the MCAP event recordings.
 //! - `app` (binary-side wiring, `anyhow` allowed): `replay`, `analyze`, `import`, `predict`
-//!   (`predict track`, `predict ground`), `transfer_cache`, `simulate`, `calibrate`, and `serve`
+//!   (`predict track`, `predict ground` with its pile scenarios and `--snapshot`),
+//!   `transfer_cache`, `simulate`, `calibrate`, and `serve`
 //!   (the daemon: config, replay source and pacing, pipeline, HTTP, metrics, status page,
 //!   sd-notify/watchdog, SIGHUP reload, shutdown).
 //!
