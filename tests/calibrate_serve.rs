@@ -43,6 +43,22 @@ fn bundled() -> (PathBuf, Vec<(i64, f64)>) {
     (recording, passages)
 }
 
+/// Runs `metrovib calibrate ARGS… --no-snapshot --json <dir>/cal.json RECORDING` from the crate
+/// root and returns the document.
+fn calibrate_json(dir: &Path, args: &[&str], recording: &Path) -> serde_json::Value {
+    let json = dir.join("cal.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_metrovib"))
+        .current_dir(sc::root())
+        .arg("calibrate")
+        .args(args)
+        .args(["--no-snapshot", "--json", json.to_str().unwrap()])
+        .arg(recording)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+}
+
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
@@ -174,17 +190,8 @@ fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
 fn batch_fit_recovers_the_irregularity_level_of_the_bundled_recording() {
     let (recording, passages) = bundled();
     let dir = tempfile::tempdir().unwrap();
-    let json = dir.path().join("cal.json");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_metrovib"))
-        .current_dir(sc::root())
-        .args(["calibrate", "--variant", "ordinary", "--roughness", "parametric", "--fixed-soil"])
-        .args(["--no-snapshot", "--json", json.to_str().unwrap()])
-        .arg(&recording)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let doc: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let args = ["--variant", "ordinary", "--roughness", "parametric", "--fixed-soil"];
+    let doc = calibrate_json(dir.path(), &args, &recording);
     let level = doc["parameters"]
         .as_array()
         .unwrap()
@@ -259,4 +266,57 @@ fn serve_tracks_a_roughness_step_in_a_simulated_recording() {
         )
         .unwrap();
     assert_eq!(early, 0, "a drift alarm before the step");
+}
+
+/// A batch fit in which the soil loss factor is identifiable: three receivers (20, 36 and
+/// 50 m; `tests/data/sim-multi/`, 6 passages, the site's irregularity and η = 0.06). Sensors
+/// x20 and x50 are added to a copy of the site (so the forward tables are built here, ≈ 45 s).
+/// The fit reports the setup identifiable, recovers η within the issue's ±20 % and 2.5σ, and
+/// the irregularity nodes scatter around the truth (0 dB) with a mean within 1.5 dB: the
+/// issue's ±1 dB per band is not met (README "Calibration": a +0.7–1 dB level bias remains).
+#[test]
+fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
+    let root = sc::root();
+    let recording = root.join("tests/data/sim-multi/multi-synthetic.mcap");
+    let dir = tempfile::tempdir().unwrap();
+    let site = dir.path().join("site");
+    std::fs::create_dir_all(&site).unwrap();
+    let src = root.join("calibration/tianjin-line3");
+    copy_dir(&src.join("transfer"), &site.join("transfer"));
+    let text = std::fs::read_to_string(src.join("site.toml")).unwrap();
+    let a = text.find("[[sensors]]\nid = \"p36\"").unwrap();
+    let b = a + text[a..].find("# ----").unwrap();
+    let block = &text[a..b];
+    let mut extra = String::new();
+    for x in [20, 50] {
+        extra += &block
+            .replace("id = \"p36\"", &format!("id = \"x{x}\""))
+            .replace("/p36/accel", &format!("/x{x}/accel"))
+            .replace("position_m = [36.0, 0.0, 0.0]", &format!("position_m = [{x}.0, 0.0, 0.0]"))
+            .replace(
+                "distance_from_centreline_m = 36.0",
+                &format!("distance_from_centreline_m = {x}.0"),
+            );
+    }
+    std::fs::write(site.join("site.toml"), format!("{}{extra}{}", &text[..b], &text[b..])).unwrap();
+    let doc = calibrate_json(
+        dir.path(),
+        &["--site", site.to_str().unwrap(), "--variant", "ordinary"],
+        &recording,
+    );
+    assert_eq!(doc["identifiable"], true, "{}", doc["warnings"]);
+    assert_eq!(doc["passages"].as_array().unwrap().len(), 6);
+    let params = doc["parameters"].as_array().unwrap();
+    let eta = params.iter().find(|p| p["name"] == "soil_loss_factor").unwrap();
+    let (e, sd) = (eta["value"].as_f64().unwrap(), eta["std"].as_f64().unwrap());
+    let nodes: Vec<f64> = params
+        .iter()
+        .filter(|p| p["name"].as_str().unwrap().starts_with("roughness["))
+        .map(|p| p["value"].as_f64().unwrap())
+        .collect();
+    let mean = nodes.iter().sum::<f64>() / nodes.len() as f64;
+    eprintln!("η = {e:.4} ± {sd:.4} (truth 0.06); nodes {nodes:.2?}, mean {mean:+.2} dB");
+    assert!((e / 0.06 - 1.0).abs() < 0.2, "η = {e}");
+    assert!((e - 0.06).abs() < 2.5 * sd, "η = {e} ± {sd}");
+    assert!(mean.abs() < 1.5, "mean irregularity correction {mean} dB");
 }
