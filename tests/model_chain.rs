@@ -348,11 +348,9 @@ fn scenario(
 
 /// Golden: the default-site CFST receiver levels at 36 m from the committed cache (default
 /// seed, one line per band). A change of the site, the builder or the coupling fails here.
-#[test]
-fn golden_default_site_levels_at_36_m() {
-    use metrovib::model::passage::TrackVariant;
-    let (site, t) = committed();
-    let s = scenario(&site, &t, TrackVariant::Fst("cfst"));
+/// Called by the paper-comparison test, which computes the same CFST passage (one passage of
+/// test time less than a test of its own).
+fn assert_golden_default_site_levels_at_36_m(s: &metrovib::model::chain::ScenarioPrediction) {
     let got: Vec<f64> = s.receivers[0].bands.iter().map(|b| b.accel_db).collect();
     eprintln!(
         "golden cfst 36 m: {:?}",
@@ -365,7 +363,7 @@ fn golden_default_site_levels_at_36_m() {
     }
 }
 
-/// Paper §4.1 (Fig. 10) through the whole chain: CFST amplifies near its natural frequency,
+/// Paper §4.1 (Fig. 10) through the whole chain, and the golden CFST levels: CFST amplifies near its natural frequency,
 /// reduces above 20 Hz by about the source insertion loss, and SFST moves the amplification
 /// from the 10 Hz to the 8 Hz band.
 #[test]
@@ -374,6 +372,7 @@ fn full_chain_reproduces_the_paper_comparison() {
     let (site, t) = committed();
     let ord = scenario(&site, &t, TrackVariant::Ordinary);
     let cfst = scenario(&site, &t, TrackVariant::Fst("cfst"));
+    assert_golden_default_site_levels_at_36_m(&cfst);
     let sfst = scenario(&site, &t, TrackVariant::Fst("sfst"));
     let lv = |s: &metrovib::model::chain::ScenarioPrediction| -> Vec<(f64, f64, f64)> {
         s.receivers[0]

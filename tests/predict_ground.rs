@@ -56,6 +56,13 @@ fn predict_ground_writes_json_and_report() {
     let f0 = sc[1]["natural_frequency_hz"].as_f64().unwrap();
     assert!((f0 - 7.57).abs() < 0.3, "{f0}");
     assert_eq!(sc[2]["piles"], "local-resonance");
+    let nominal: Vec<(f64, f64)> = sc[0]["bands"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| (b["nominal_hz"].as_f64().unwrap(), b["accel_db"].as_f64().unwrap()))
+        .collect();
+    predict_ground_with_a_snapshot_applies_the_calibrated_parameters(&nominal);
     assert_eq!(sc[3]["piles"], "hollow-pipe");
     for s in sc {
         let bands = s["bands"].as_array().unwrap();
@@ -177,8 +184,9 @@ fn predict_ground_refuses_unknown_receiver_and_missing_cache() {
 /// from η0 to η0 + 0.02: above the quasi-static bands the ordinary-track levels at 36 m move by
 /// 6 − 27.29·f·0.02·r/c dB (r from the near tube's axis, c and η0 of the path), and the JSON
 /// and the report name the snapshot.
-#[test]
-fn predict_ground_with_a_snapshot_applies_the_calibrated_parameters() {
+/// Called by the four-scenario test with its nominal ordinary-track levels (the same passage:
+/// one passage of test time less than a test of its own).
+fn predict_ground_with_a_snapshot_applies_the_calibrated_parameters(nominal: &[(f64, f64)]) {
     use metrovib::calibrate::{DataWindow, ParamKind, SnapParam, Snapshot, Transform};
     let dir = tempfile::tempdir().unwrap();
     let site = metrovib::config::Site::load(
@@ -244,7 +252,6 @@ fn predict_ground_with_a_snapshot_applies_the_calibrated_parameters() {
             .map(|b| (b["nominal_hz"].as_f64().unwrap(), b["accel_db"].as_f64().unwrap()))
             .collect()
     };
-    let nominal = levels(&[], &dir.path().join("n.json"));
     let html = dir.path().join("c.html");
     let (f, h) = (file.to_str().unwrap(), html.to_str().unwrap());
     let cj = dir.path().join("c.json");
@@ -257,6 +264,7 @@ fn predict_ground_with_a_snapshot_applies_the_calibrated_parameters() {
     assert!((r - (30f64.powi(2) + depth * depth).sqrt()).abs() < 1e-9, "r = {r}");
     let page = std::fs::read_to_string(&html).unwrap();
     assert!(page.contains("Calibrated model") && page.contains(f), "the report names the snapshot");
+    assert_eq!(nominal.len(), calibrated.len());
     for ((fb, a), (_, b)) in nominal.iter().zip(&calibrated) {
         let want = 6.0 - 27.29 * fb * 0.02 * r / c;
         let got = b - a;
