@@ -264,25 +264,20 @@ impl Kalman {
             None
         };
         if let Some(reason) = reason {
+            let rejected = |reason| UpdateOutcome::Rejected {
+                d2,
+                limit,
+                offset_db: fit.offset_db,
+                misfit_db: fit.rms_db,
+                reason,
+            };
             if depth > 0 {
-                return Ok(UpdateOutcome::Rejected {
-                    d2,
-                    limit,
-                    offset_db: fit.offset_db,
-                    misfit_db: fit.rms_db,
-                    reason,
-                });
+                return Ok(rejected(reason));
             }
             self.consecutive_rejections += 1;
             if self.consecutive_rejections < self.opts.change_after.max(1) {
                 self.rejected += 1;
-                return Ok(UpdateOutcome::Rejected {
-                    d2,
-                    limit,
-                    offset_db: fit.offset_db,
-                    misfit_db: fit.rms_db,
-                    reason,
-                });
+                return Ok(rejected(reason));
             }
             // A persistent change? Raise the irregularity variances to their priors and gate
             // again: a roughness step then passes, a sensor fault or another train does not.

@@ -145,42 +145,44 @@ pub fn default_params(
     free_fastener: bool,
 ) -> ParamSet {
     let mut params = Vec::new();
+    // An irregularity parameter in dB (identity transform, prior mean 0).
+    let db = |name: String, kind: ParamKind, unit: &str, prior_std: f64, bound: f64| Param {
+        name,
+        kind,
+        unit: unit.into(),
+        transform: Transform::Identity,
+        prior: 0.0,
+        prior_std,
+        lower: -bound,
+        upper: bound,
+    };
     match spec {
         RoughnessSpec::Bands { nodes_m, prior_std_db } => {
             for &l in nodes_m {
-                params.push(Param {
-                    name: format!("roughness[{l:.3} m]"),
-                    kind: ParamKind::RoughnessNode { wavelength_m: l },
-                    unit: "dB".into(),
-                    transform: Transform::Identity,
-                    prior: 0.0,
-                    prior_std: *prior_std_db,
-                    lower: -40.0,
-                    upper: 40.0,
-                });
+                params.push(db(
+                    format!("roughness[{l:.3} m]"),
+                    ParamKind::RoughnessNode { wavelength_m: l },
+                    "dB",
+                    *prior_std_db,
+                    40.0,
+                ));
             }
         }
         RoughnessSpec::Parametric { switch_wavelength_m, prior_std_db, slope_prior_std_db } => {
-            params.push(Param {
-                name: "roughness_level".into(),
-                kind: ParamKind::RoughnessLevel,
-                unit: "dB".into(),
-                transform: Transform::Identity,
-                prior: 0.0,
-                prior_std: *prior_std_db,
-                lower: -40.0,
-                upper: 40.0,
-            });
-            params.push(Param {
-                name: "roughness_short_wave".into(),
-                kind: ParamKind::RoughnessShortWave { switch_wavelength_m: *switch_wavelength_m },
-                unit: "dB/octave".into(),
-                transform: Transform::Identity,
-                prior: 0.0,
-                prior_std: *slope_prior_std_db,
-                lower: -20.0,
-                upper: 20.0,
-            });
+            params.push(db(
+                "roughness_level".into(),
+                ParamKind::RoughnessLevel,
+                "dB",
+                *prior_std_db,
+                40.0,
+            ));
+            params.push(db(
+                "roughness_short_wave".into(),
+                ParamKind::RoughnessShortWave { switch_wavelength_m: *switch_wavelength_m },
+                "dB/octave",
+                *slope_prior_std_db,
+                20.0,
+            ));
         }
         RoughnessSpec::Fixed => {}
     }

@@ -237,11 +237,6 @@ fn barrier_section(doc: &PredictGroundDoc) -> String {
          reflection back towards the tunnel and in-plane mode conversion.</p>",
     );
     for b in &doc.barriers {
-        let gaps: Vec<String> = b
-            .gaps
-            .iter()
-            .map(|g| format!("{} {:.2}–{:.2} Hz", g.polarisation, g.lower_hz, g.upper_hz))
-            .collect();
         let _ = write!(
             h,
             "<h3>{}</h3><p>{} rows, a = {} m, first row {} m from the centreline (strip \
@@ -263,7 +258,7 @@ fn barrier_section(doc: &PredictGroundDoc) -> String {
             b.beyond_cone,
             b.sub_frequencies,
             if b.depth_leak_applied { "applied" } else { "reported only" },
-            if gaps.is_empty() { "none computed".to_string() } else { gaps.join(", ") }
+            b.gaps_text()
         );
         for r in &b.bands {
             let _ = write!(

@@ -57,6 +57,14 @@ pub struct IngestOptions {
     pub site_speed_m_s: f64,
 }
 
+/// The analysis of an event window for calibration (batch and daemon): the filter bank for
+/// every band, so the band mean square of a transient is its energy over the window. A
+/// Hann-windowed FFT weights the middle of the window by up to 1/⟨w²⟩ = 2.67, so a centred
+/// pass-by read ≈ 1.1 dB high on the bundled recording (README "Calibration").
+pub fn energy_config(acfg: &dsp::AnalysisConfig, window_s: f64) -> dsp::AnalysisConfig {
+    dsp::AnalysisConfig { window_s, method: dsp::MethodChoice::FilterBank, ..*acfg }
+}
+
 /// Analyses one recording into passages. `receiver_of_sensor(id)` maps a sensor to the
 /// model's receiver index (None: not modelled, skipped with a note).
 pub fn passages_of(
@@ -87,15 +95,7 @@ pub fn passages_of(
             for d in found {
                 let (ws, we) = (d.window_start as usize, d.window_end as usize);
                 let w = &seg.x[ws..we];
-                // The filter bank for every band: the band mean square of a transient is then
-                // its energy over the window. A Hann-windowed FFT weights the middle of the
-                // window by up to 1/⟨w²⟩ = 2.67, so a centred pass-by read ≈ 1.1 dB high on
-                // the bundled recording (README "Calibration").
-                let cfg = dsp::AnalysisConfig {
-                    window_s: w.len() as f64 / seg.fs,
-                    method: dsp::MethodChoice::FilterBank,
-                    ..acfg
-                };
+                let cfg = energy_config(&acfg, w.len() as f64 / seg.fs);
                 let Ok(a) = dsp::analyze_axis(w, seg.fs, &cfg) else {
                     out.notes.push(format!("sensor {id}: event at sample {ws} not analysed"));
                     continue;

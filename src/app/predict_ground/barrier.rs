@@ -125,6 +125,21 @@ pub struct BarrierDoc {
     pub bands: Vec<BarrierBand>,
 }
 
+impl BarrierDoc {
+    /// The gaps as text, e.g. `out-of-plane 7.31–9.01 Hz, in-plane 20.00–24.33 Hz`.
+    pub fn gaps_text(&self) -> String {
+        if self.gaps.is_empty() {
+            return "none computed".into();
+        }
+        let v: Vec<String> = self
+            .gaps
+            .iter()
+            .map(|g| format!("{} {:.2}–{:.2} Hz", g.polarisation, g.lower_hz, g.upper_hz))
+            .collect();
+        v.join(", ")
+    }
+}
+
 /// A barrier ready for the chain, with its document and band-diagram SVG.
 pub struct SiteBarrier {
     pub kind: PileKind,

@@ -397,11 +397,6 @@ pub fn summary(doc: &PredictGroundDoc) -> String {
         );
     }
     for b in &doc.barriers {
-        let gaps: Vec<String> = b
-            .gaps
-            .iter()
-            .map(|g| format!("{} {:.2}–{:.2} Hz", g.polarisation, g.lower_hz, g.upper_hz))
-            .collect();
         t += &format!(
             "  barrier {}: {} rows at {:.2}–{:.2} m, {} m long, gaps: {}\n",
             b.pile,
@@ -409,7 +404,7 @@ pub fn summary(doc: &PredictGroundDoc) -> String {
             b.strip_m[0],
             b.strip_m[1],
             b.pile_length_m,
-            if gaps.is_empty() { "none computed".to_string() } else { gaps.join(", ") }
+            b.gaps_text()
         );
     }
     if let Some(s) = &doc.snapshot {

@@ -60,9 +60,9 @@ pub struct EventValue {
     pub blocks: Vec<SampleBlock>,
     /// The event's band spectrum (for the event recording's derived topics).
     pub spectrum: Option<BandSpectrum>,
-    /// The filter-bank spectrum of the event window, for continuous calibration (energy-correct
-    /// for a transient, as the batch `calibrate` reads its events; the Hann-windowed spectrum
-    /// above weights the middle of the window up to 2.67×). Only when calibration is on.
+    /// The spectrum of the event window for continuous calibration, read as the batch
+    /// `calibrate` reads its events (`app::calibrate::ingest::energy_config`). Only when
+    /// calibration is on.
     pub energy_spectrum: Option<BandSpectrum>,
 }
 
@@ -347,11 +347,10 @@ impl SensorAnalyzer {
                         .collect();
                     let spectrum = Some(spectrum);
                     let energy_spectrum = if self.calibration_spectra {
-                        let cfg = AnalysisConfig {
-                            window_s: axseg.x.len() as f64 / fs,
-                            method: dsp::MethodChoice::FilterBank,
-                            ..self.acfg_event
-                        };
+                        let cfg = crate::app::calibrate::ingest::energy_config(
+                            &self.acfg_event,
+                            axseg.x.len() as f64 / fs,
+                        );
                         dsp::analyze_axis(&axseg.x, fs, &cfg).ok().map(|a| a.spectrum)
                     } else {
                         None

@@ -221,14 +221,13 @@ fn transfer_at_supports(
                 .enumerate()
                 .map(|(fi, f)| {
                     let k0 = taper_start(f.k_max, taper, taper_knee(&f.k_y, &f.g, nl * nr));
-                    // The barrier's factors on this frequency's k_y samples (1 without one).
-                    let (fac_z, fac_x): (Vec<f64>, f64) = match barrier {
-                        None => (vec![1.0; f.k_y.len()], 1.0),
-                        Some(bf) => (
+                    // The barrier's factors on this frequency's k_y samples (none: 1).
+                    let fac: Option<(Vec<f64>, f64)> = barrier.map(|bf| {
+                        (
                             f.k_y.iter().map(|&k| bf.vertical(bi, fi, k)).collect(),
                             bf.bands[bi][fi].lateral,
-                        ),
-                    };
+                        )
+                    });
                     support
                         .points
                         .iter()
@@ -241,13 +240,13 @@ fn transfer_at_supports(
                                 .iter()
                                 .map(|&r| {
                                     let mut h = [C64::new(0.0, 0.0); 3];
-                                    let cross = crossing[l][r];
+                                    let scale = fac.as_ref().filter(|_| crossing[l][r]);
                                     for (j, (ce, co)) in we.iter().zip(&wo).enumerate() {
                                         let g = f.g[(j * nl + l) * nr + r];
                                         // Only the pairs crossing the barrier are scaled
                                         // (G_y, along the rows, is left unscaled: unused).
                                         let (fx, fz) =
-                                            if cross { (fac_x, fac_z[j]) } else { (1.0, 1.0) };
+                                            scale.map_or((1.0, 1.0), |(z, x)| (*x, z[j]));
                                         h[0] += ce * g[0] * fx;
                                         h[1] += co * g[1];
                                         h[2] += ce * g[2] * fz;
