@@ -1,7 +1,8 @@
 //! The daemon's calibration worker on the synthetic problem: events of several sensors form
 //! passages, the filter runs per passage, a rising short-wave irregularity raises a drift alert
 //! through the alert engine (criterion `calibration_drift`), the misfit of a changed model
-//! raises `calibration_misfit`, and snapshots are written atomically and reloaded.
+//! raises `calibration_misfit`, the operator's train log gives each passage its speed and tube, and
+//! snapshots are written atomically and reloaded.
 
 mod calibrate_common;
 use calibrate_common as c;
@@ -11,6 +12,7 @@ use metrovib::app::serve::calibration::{
     observe_drift, CalibrationStatus, EventMsg, Worker, WorkerSettings,
 };
 use metrovib::calibrate::*;
+use metrovib::source::trains::TrainLog;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -23,6 +25,7 @@ fn settings(dir: &std::path::Path, nb: usize) -> WorkerSettings {
         receiver_of: vec![("s0".into(), 0), ("s1".into(), 1), ("s2".into(), 2)],
         site_speed_m_s: 15.0,
         record_s: 32.0,
+        margin_db: 6.0,
         noise: NoiseModel::uniform(nb, 2.0, 1.5),
         kalman: KalmanOptions::default(),
         drift: DriftOptions {
@@ -125,6 +128,62 @@ fn worker_tracks_passages_raises_drift_through_the_engine_and_writes_snapshots()
     let (table, svg) = snapshots::history(dir.path()).expect("history");
     assert!(table.lines().count() >= 4, "{table}");
     assert!(svg.contains("<svg"));
+}
+
+#[test]
+fn worker_takes_speed_and_tube_from_the_train_log() {
+    // passages at 12 and 18 m/s in both tubes (tube 1 is 12 m further away); worker A hears the
+    // operator's train log, worker B does not and must assume the site's 15 m/s in tube 0
+    let dir = tempfile::tempdir().expect("tmp");
+    let speeds = [12.0, 18.0];
+    let m = c::model(&[5.0, 25.0, 45.0], c::band_params(&speeds, false, false, false));
+    let nb = m.tables.bands.len();
+    let st_a = Arc::new(Mutex::new(CalibrationStatus::default()));
+    let st_b = Arc::new(Mutex::new(CalibrationStatus::default()));
+    let mut a = Worker::new(m.clone(), None, settings(dir.path(), nb), st_a.clone());
+    let mut b = Worker::new(m.clone(), None, settings(dir.path(), nb), st_b.clone());
+    let truth = c::truth(&m, c::ETA0, c::C_FST0, c::C_R0);
+    let n = 40;
+    let ps = c::passages(&m, &truth, n, &speeds, 1.0, 1.0, 77);
+    assert!(ps.iter().any(|p| p.tube == 1) && ps.iter().any(|p| p.speed_m_s == 18.0));
+    for p in &ps {
+        // the log entry carries the pass time, a few seconds into the event windows
+        a.on_train(TrainLog {
+            time_ns: p.time_ns + 4_000_000_000,
+            tube: p.tube,
+            speed_m_s: p.speed_m_s,
+        });
+        for e in events(&m, p) {
+            a.on_event(e.clone());
+            b.on_event(e);
+        }
+    }
+    a.flush();
+    b.flush();
+    let (sa, sb) = (st_a.lock().unwrap().clone(), st_b.lock().unwrap().clone());
+    eprintln!(
+        "with log: {} accepted, {} rejected, misfit {:.2} dB; without: {} accepted, {} rejected, misfit {:.2} dB",
+        sa.accepted, sa.rejected, sa.misfit_db, sb.accepted, sb.rejected, sb.misfit_db
+    );
+    let node_error = |w: &Worker| {
+        w.model
+            .params
+            .params
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| matches!(p.kind, metrovib::calibrate::ParamKind::RoughnessNode { .. }))
+            .map(|(k, _)| (w.kf.u[k] - truth[k]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (ea, eb) = (node_error(&a), node_error(&b));
+    eprintln!("max |roughness node error|: {ea:.2} dB with the log, {eb:.2} dB without");
+    assert_eq!((sa.accepted, sa.rejected), (n as u64, 0), "{sa:?}");
+    // the band noise is 1 dB: the misfit with the right speed and tube is about that
+    assert!(sa.misfit_db < 1.5, "{sa:?}");
+    assert!(sb.misfit_db > sa.misfit_db + 0.5, "{sb:?}");
+    // the log-fed estimate recovers the irregularity correction; the site-speed one does not
+    assert!(ea < 1.0, "{ea}");
+    assert!(eb > 2.0 * ea, "{eb} vs {ea}");
 }
 
 #[test]

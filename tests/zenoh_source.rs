@@ -1,5 +1,5 @@
 //! The live zenoh source against real zenoh sessions on loopback: Rust and Python publishers,
-//! AccelBlock and Imu payloads, liveliness, malformed payloads, ring overflow and a restarting
+//! AccelBlock and Imu payloads, liveliness, the train log, malformed payloads, ring overflow and a restarting
 //! peer. Every wait is bounded; every session is closed explicitly.
 //!
 //! Ports: 18210–18219 (one per test; the brief's range for fixed ports is 18200–18399).
@@ -324,6 +324,42 @@ async fn malformed_payloads_are_counted_and_good_blocks_keep_flowing() {
     let st = src.stats();
     assert_eq!((st.received, st.decoded, st.malformed), (5, 3, 2), "{st:?}");
     assert_eq!(st.malformed_by_key[&key], 2);
+    drop(p);
+    close(peer).await;
+    src.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn train_log_messages_become_train_events() {
+    let src = ZenohSource::open(&source_cfg(&[18219], &[]), SITE).await.unwrap();
+    let peer = open_peer(&[], &[18219]).await;
+    let key = format!("vib/{SITE}/trains");
+    let p = peer
+        .declare_publisher(key.clone())
+        .encoding(Encoding::APPLICATION_JSON)
+        .congestion_control(CongestionControl::Block)
+        .await
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !p.matching_status().await.unwrap().matching() {
+        assert!(t0.elapsed() < WAIT, "no trains subscriber matched {key}");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    p.put(r#"{"time_ns": 1700000000000000000, "tube": 1, "speed_m_s": 14.2}"#).await.unwrap();
+    p.put(r#"{"time_ns": 1700000000000000000, "tube": 1}"#).await.unwrap();
+    match next_event(&src).await {
+        LiveEvent::Train(t) => {
+            assert_eq!((t.time_ns, t.tube, t.speed_m_s), (1_700_000_000_000_000_000, 1, 14.2))
+        }
+        other => panic!("expected a train event, got {other:?}"),
+    }
+    match next_event(&src).await {
+        LiveEvent::Malformed { key: k, reason, .. } => {
+            assert_eq!(k, key);
+            assert!(reason.contains(&key) && reason.contains("speed_m_s"), "{reason}");
+        }
+        other => panic!("expected a malformed event, got {other:?}"),
+    }
     drop(p);
     close(peer).await;
     src.close().await;

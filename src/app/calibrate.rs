@@ -30,7 +30,8 @@ use std::path::{Path, PathBuf};
 pub trait TransferSource: Send + Sync {
     /// Receivers, lateral from the line centreline, m.
     fn receivers_x_m(&self) -> Vec<f64>;
-    /// Tube axes, lateral, m.
+    /// Tube axes, lateral, m, indexed as `band_transfer`'s `tube` (tube 0 = the near tube of
+    /// the chain).
     fn tube_x_m(&self) -> Vec<f64>;
     /// Hash of everything the transfer was computed from.
     fn hash(&self) -> String;
@@ -334,7 +335,7 @@ pub fn read_passages(
             &ingest::IngestOptions {
                 margin_db,
                 record_s: 32.0,
-                match_s: 20.0,
+                match_s: ingest::TRAIN_MATCH_S,
                 site_speed_m_s: sm.site.model.train.speed_m_s(),
             },
         );

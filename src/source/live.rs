@@ -16,4 +16,7 @@ pub enum LiveEvent {
     Malformed { key: String, reason: String, at: TimestampNs },
     /// Samples were dropped before analysis (ring buffer overflow): data loss, counted.
     Dropped { count: u64, at: TimestampNs },
+    /// An entry of the operator's train log (`source::trains`): the speed and tube of a
+    /// passage, for continuous calibration.
+    Train(crate::source::trains::TrainLog),
 }

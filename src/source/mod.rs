@@ -42,6 +42,7 @@ pub mod mcap_read;
 pub mod mcap_write;
 pub mod quality;
 pub mod rolling;
+pub mod trains;
 pub mod zenoh;
 
 pub use error::SourceError;

@@ -30,7 +30,10 @@ impl TransferSource for ChainTransfer {
         self.table.receivers_x_m().to_vec()
     }
     fn tube_x_m(&self) -> Vec<f64> {
-        self.table.tube_x_m.clone()
+        // The table holds the section's tubes left to right; the chain numbers them from the
+        // receivers' side (tube 0 = the near tube, `model::chain::couple` maps tube t to
+        // section tube n − 1 − t), and so do the forward tables' distances r_j.
+        self.table.tube_x_m.iter().rev().copied().collect()
     }
     fn hash(&self) -> String {
         self.table.input_hash().to_string()

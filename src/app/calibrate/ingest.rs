@@ -18,14 +18,13 @@ use crate::detect::Detector;
 use crate::dsp;
 use crate::sample::Axis;
 use crate::source::mcap_read::Recording;
+use crate::source::trains::match_passage;
+pub use crate::source::trains::TrainLog;
 
-/// One train log entry (the recording's trains topic).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrainLog {
-    pub time_ns: i64,
-    pub tube: usize,
-    pub speed_m_s: f64,
-}
+/// A train log entry matches a passage when it lies within this time of the passage's event
+/// window, s (batch and daemon): wider than the detector's pre-roll and a clock offset between
+/// the signalling system and the sensors, narrower than half a headway.
+pub const TRAIN_MATCH_S: f64 = 20.0;
 
 /// One analysed event of one sensor.
 #[derive(Debug, Clone)]
@@ -63,6 +62,39 @@ pub struct IngestOptions {
 /// pass-by read ≈ 1.1 dB high on the bundled recording (README "Calibration").
 pub fn energy_config(acfg: &dsp::AnalysisConfig, window_s: f64) -> dsp::AnalysisConfig {
     dsp::AnalysisConfig { window_s, method: dsp::MethodChoice::FilterBank, ..*acfg }
+}
+
+/// Band selection and background correction of one event (batch and daemon): `measured` is
+/// (nominal Hz, level dB re 1 µm/s², resolved) per band of the event window, `background`
+/// (nominal Hz, level dB) of a quiet stretch before it (None: no stretch). A band is usable
+/// when resolved, finite and, with a background, more than `margin_db` above the background's
+/// band of the same nominal frequency (a band the background lacks is used on resolution
+/// alone); a usable band's level is the train's own mean square 10·lg(10^{L/10} − 10^{L_bg/10})
+/// (with the margin ≥ 6 dB at most −1.26 dB). Returns (nominal Hz, level dB, usable).
+pub fn select_bands(
+    measured: &[(f64, f64, bool)],
+    background: Option<&[(f64, f64)]>,
+    margin_db: f64,
+) -> Vec<(f64, f64, bool)> {
+    measured
+        .iter()
+        .map(|&(nominal, level, resolved)| {
+            let bg = background.and_then(|g| {
+                g.iter()
+                    .find(|(n, _)| (n - nominal).abs() < 1e-6 * nominal.max(1.0))
+                    .map(|(_, l)| *l)
+            });
+            match bg {
+                Some(g) if level > g + margin_db => {
+                    let e = 10f64.powf(level / 10.0) - 10f64.powf(g / 10.0);
+                    let l = 10.0 * e.log10();
+                    (nominal, l, resolved && l.is_finite())
+                }
+                Some(_) => (nominal, level, false),
+                None => (nominal, level, resolved && level.is_finite()),
+            }
+        })
+        .collect()
 }
 
 /// Analyses one recording into passages. `receiver_of_sensor(id)` maps a sensor to the
@@ -104,31 +136,23 @@ pub fn passages_of(
                     .then(|| dsp::analyze_axis(&seg.x[ws - w.len()..ws], seg.fs, &cfg).ok())
                     .flatten();
                 let lv = a.spectrum.accel_levels();
-                let bg_lv = bg.as_ref().map(|b| b.spectrum.accel_levels());
-                let bands_out = a
+                let bg_lv = bg.as_ref().map(|b| {
+                    let l = b.spectrum.accel_levels();
+                    b.spectrum
+                        .bands
+                        .iter()
+                        .zip(l)
+                        .map(|(b, l)| (b.nominal_hz, l.value))
+                        .collect::<Vec<_>>()
+                });
+                let measured: Vec<(f64, f64, bool)> = a
                     .spectrum
                     .bands
                     .iter()
                     .enumerate()
-                    .map(|(i, b)| {
-                        let above = bg_lv
-                            .as_ref()
-                            .map(|g| lv[i].value > g[i].value + o.margin_db)
-                            .unwrap_or(true);
-                        // Background correction (energy subtraction): the train's share of
-                        // the event's mean square. With the margin ≥ 6 dB it is at most
-                        // −1.26 dB; without a background stretch the level is used as is.
-                        let level = match &bg_lv {
-                            Some(g) if above => {
-                                let (e, n) =
-                                    (10f64.powf(lv[i].value / 10.0), 10f64.powf(g[i].value / 10.0));
-                                10.0 * (e - n).log10()
-                            }
-                            _ => lv[i].value,
-                        };
-                        (b.nominal_hz, level, a.spectrum.resolved[i] && above && level.is_finite())
-                    })
+                    .map(|(i, b)| (b.nominal_hz, lv[i].value, a.spectrum.resolved[i]))
                     .collect();
+                let bands_out = select_bands(&measured, bg_lv.as_deref(), o.margin_db);
                 let start = seg.t0.add_seconds(ws as f64 / seg.fs);
                 let end = seg.t0.add_seconds(we as f64 / seg.fs);
                 events.push(SensorEvent {
@@ -155,11 +179,7 @@ pub fn passages_of(
     for (k, c) in clusters.into_iter().enumerate() {
         let start = c.iter().map(|e| e.start_ns).min().unwrap_or(0);
         let end = c.iter().map(|e| e.end_ns).max().unwrap_or(0);
-        let pad = (o.match_s * 1e9) as i64;
-        let log = trains
-            .iter()
-            .filter(|t| t.time_ns >= start - pad && t.time_ns <= end + pad)
-            .min_by_key(|t| (t.time_ns - (start + end) / 2).abs());
+        let log = match_passage(trains, start, end, o.match_s);
         let (speed, tube, source) = match log {
             Some(t) => (t.speed_m_s, t.tube, SpeedSource::TrainsTopic),
             None => (o.site_speed_m_s, 0, SpeedSource::Site),
@@ -210,29 +230,9 @@ pub fn passages_of(
     out
 }
 
-/// One message of the trains topic (`metrovib.train_passage`).
-#[derive(Debug, serde::Deserialize)]
-struct TrainMsg {
-    time_ns: i64,
-    tube: usize,
-    speed_m_s: f64,
-}
-
-/// The train log of a recording: the messages of every topic ending in `/trains`;
-/// unparsable ones are noted and skipped.
+/// The train log of a recording (`source::trains`), its problems appended to `notes`.
 pub fn read_trains(path: &std::path::Path, notes: &mut Vec<String>) -> Vec<TrainLog> {
-    let (msgs, err) = crate::source::mcap_json::read_topics(path, &|t| t.ends_with("/trains"));
-    if let Some(e) = err {
-        notes.push(format!("{}: trains topic: {e}", path.display()));
-    }
-    let mut out = Vec::new();
-    for (_, _, data) in msgs {
-        match serde_json::from_slice::<TrainMsg>(&data) {
-            Ok(m) => {
-                out.push(TrainLog { time_ns: m.time_ns, tube: m.tube, speed_m_s: m.speed_m_s })
-            }
-            Err(e) => notes.push(format!("{}: trains message not understood: {e}", path.display())),
-        }
-    }
-    out
+    let (log, problems) = crate::source::trains::read_trains(path);
+    notes.extend(problems);
+    log
 }

@@ -64,6 +64,10 @@ pub struct EventValue {
     /// `calibrate` reads its events (`app::calibrate::ingest::energy_config`). Only when
     /// calibration is on.
     pub energy_spectrum: Option<BandSpectrum>,
+    /// The same analysis of the equally long stretch just before the event window (the
+    /// background the calibration subtracts, as the batch ingest does). None when calibration
+    /// is off or the segment does not reach that far back.
+    pub background_spectrum: Option<BandSpectrum>,
 }
 
 /// A per-block health finding.
@@ -114,11 +118,17 @@ pub struct SensorAnalyzer {
     crit: Vec<(Criterion, f64)>,
     acfg: AnalysisConfig,
     acfg_event: AnalysisConfig,
-    /// Also compute [`EventValue::energy_spectrum`] (continuous calibration is on).
-    pub calibration_spectra: bool,
+    /// Also compute [`EventValue::energy_spectrum`] and `background_spectrum` (continuous
+    /// calibration is on); set it with [`SensorAnalyzer::enable_calibration_spectra`], which
+    /// lengthens the sample ring so a background stretch as long as the longest event fits.
+    calibration_spectra: bool,
     dcfg: DetectorConfig,
     interval_s: f64,
+    /// Span of the sample ring, s (the event window plus margins; twice the window with
+    /// calibration on).
     ring_s: f64,
+    /// Span of the raw-block ring, s (the event recording's: window plus margins).
+    blocks_s: f64,
     prev: Option<SampleBlock>,
     seg: Option<Segment>,
     /// The interval analyser, built for the rate of the first segment and rebuilt only when the
@@ -165,10 +175,25 @@ impl SensorAnalyzer {
             dcfg: convert::detector_config(d),
             interval_s,
             ring_s: d.pre_roll_s + d.max_duration_s + d.post_roll_s + 2.0 * interval_s + 5.0,
+            blocks_s: d.pre_roll_s + d.max_duration_s + d.post_roll_s + 2.0 * interval_s + 5.0,
             prev: None,
             seg: None,
             interval: None,
         }
+    }
+
+    /// Turns on the calibration spectra of events. The sample ring (one axis, f32) doubles to
+    /// hold the background stretch before the longest event; the raw-block ring stays as it is.
+    pub fn enable_calibration_spectra(&mut self) {
+        if !self.calibration_spectra {
+            self.calibration_spectra = true;
+            self.ring_s = 2.0 * self.blocks_s;
+        }
+    }
+
+    /// Whether events carry calibration spectra.
+    pub fn calibration_spectra(&self) -> bool {
+        self.calibration_spectra
     }
 
     /// The criteria (with warning margins) this sensor is assessed against.
@@ -276,7 +301,9 @@ impl SensorAnalyzer {
         let excess = seg.ring.len().saturating_sub(max_ring);
         seg.ring.drain(..excess);
         seg.ring_start += excess as u64;
-        let ring_t0 = seg.t0.add_seconds(seg.ring_start as f64 / fs);
+        let blocks_keep = (self.blocks_s * fs) as u64;
+        let blocks_from = (seg.ring_start + seg.ring.len() as u64).saturating_sub(blocks_keep);
+        let ring_t0 = seg.t0.add_seconds(blocks_from as f64 / fs);
         while seg.blocks.len() > 1 && seg.blocks.get(1).is_some_and(|b| b.t0 <= ring_t0) {
             seg.blocks.pop_front();
         }
@@ -346,14 +373,22 @@ impl SensorAnalyzer {
                         .cloned()
                         .collect();
                     let spectrum = Some(spectrum);
-                    let energy_spectrum = if self.calibration_spectra {
+                    let (energy_spectrum, background_spectrum) = if self.calibration_spectra {
+                        let n = axseg.x.len();
                         let cfg = crate::app::calibrate::ingest::energy_config(
                             &self.acfg_event,
-                            axseg.x.len() as f64 / fs,
+                            n as f64 / fs,
                         );
-                        dsp::analyze_axis(&axseg.x, fs, &cfg).ok().map(|a| a.spectrum)
+                        let bg = (shift(lo) as usize >= n && lo == d.window_start)
+                            .then(|| {
+                                let b = shift(lo) as usize;
+                                let x: Vec<f32> = seg.ring.range(b - n..b).copied().collect();
+                                dsp::analyze_axis(&x, fs, &cfg).ok().map(|a| a.spectrum)
+                            })
+                            .flatten();
+                        (dsp::analyze_axis(&axseg.x, fs, &cfg).ok().map(|a| a.spectrum), bg)
                     } else {
-                        None
+                        (None, None)
                     };
                     out.events.push(EventValue {
                         sensor: self.sensor.clone(),
@@ -364,6 +399,7 @@ impl SensorAnalyzer {
                         blocks,
                         spectrum,
                         energy_spectrum,
+                        background_spectrum,
                     });
                 }
                 Err(e) => out.errors.push(format!(

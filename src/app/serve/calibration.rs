@@ -10,7 +10,14 @@
 //!   it).
 //! * **Passages.** Events of different sensors whose windows overlap form one passage; a
 //!   passage is complete when an event starts after its last end (or at flush/shutdown). Speed
-//!   and tube: the site's (the daemon has no trains log; stated as `speed_source = site`).
+//!   and tube come from the operator's train log when a source delivers one
+//!   ([`LiveEvent::Train`](crate::source::live::LiveEvent): the replayed file's `/trains`
+//!   topic, or zenoh `vib/<site>/trains`), matched as the batch does
+//!   (`source::trains::match_passage`, [`TRAIN_MATCH_S`]); without an entry, the site's speed
+//!   and tube 0 (`speed_source = site`). The worker keeps the last [`TRAIN_LOG_KEEP`] entries.
+//! * **Bands.** As in the batch ingest (`app::calibrate::ingest::select_bands`): a band is used
+//!   when the event analysis resolves it and it is `margin_db` above the equally long stretch
+//!   before the event window, and its level is background-corrected.
 //! * **Time limit.** Each update is timed; one that takes longer than `time_limit_ms` is
 //!   discarded (the state before it is kept) and counted as an overrun, so a pathological
 //!   passage cannot make the state depend on machine speed.
@@ -31,6 +38,11 @@ use std::path::PathBuf;
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+
+pub use crate::app::calibrate::ingest::TRAIN_MATCH_S;
+
+/// Train log entries the worker keeps (the oldest go first): hours of a busy timetable.
+pub const TRAIN_LOG_KEEP: usize = 4096;
 
 /// One analysed event, as the worker needs it.
 #[derive(Debug, Clone)]
@@ -54,6 +66,8 @@ pub struct WorkerSettings {
     pub receiver_of: Vec<(String, usize)>,
     pub site_speed_m_s: f64,
     pub record_s: f64,
+    /// A band is used when this far above the background before the event, dB.
+    pub margin_db: f64,
     pub noise: NoiseModel,
     pub kalman: KalmanOptions,
     pub drift: DriftOptions,
@@ -86,6 +100,8 @@ pub struct Worker {
     pub drift: DriftDetector,
     pub s: WorkerSettings,
     pending: Vec<EventMsg>,
+    /// The operator's train log, in arrival order (bounded by [`TRAIN_LOG_KEEP`]).
+    trains: Vec<crate::source::trains::TrainLog>,
     first_ns: Option<i64>,
     last_ns: i64,
     since_snapshot: u64,
@@ -111,6 +127,7 @@ impl Worker {
             kf,
             s,
             pending: Vec::new(),
+            trains: Vec::new(),
             first_ns: None,
             last_ns: 0,
             since_snapshot: 0,
@@ -142,6 +159,14 @@ impl Worker {
             st.misfit_db = m;
         }
         st.accepted = self.kf.accepted;
+    }
+
+    /// One train log entry (kept for matching the passages to come).
+    pub fn on_train(&mut self, t: crate::source::trains::TrainLog) {
+        if self.trains.len() >= TRAIN_LOG_KEEP {
+            self.trains.remove(0);
+        }
+        self.trains.push(t);
     }
 
     /// One event; returns the drift statuses of the passage it completed, if any.
@@ -196,12 +221,18 @@ impl Worker {
                 }
             }
         }
+        let end = self.pending.iter().map(|e| e.end_ns).max().unwrap_or(start);
+        let (speed_m_s, speed_source, tube) =
+            match crate::source::trains::match_passage(&self.trains, start, end, TRAIN_MATCH_S) {
+                Some(t) => (t.speed_m_s, SpeedSource::TrainsTopic, t.tube),
+                None => (self.s.site_speed_m_s, SpeedSource::Site, 0),
+            };
         Some(PassageObs {
             id: TimestampNs(start).to_utc_string(),
             time_ns: start,
-            speed_m_s: self.s.site_speed_m_s,
-            speed_source: SpeedSource::Site,
-            tube: 0,
+            speed_m_s,
+            speed_source,
+            tube,
             event_correction_db: ct(t_event),
             obs,
         })
@@ -314,6 +345,7 @@ fn lock(m: &Mutex<CalibrationStatus>) -> std::sync::MutexGuard<'_, CalibrationSt
 
 enum ToWorker {
     Event(EventMsg),
+    Train(crate::source::trains::TrainLog),
     Flush,
 }
 
@@ -323,6 +355,7 @@ pub struct Calibrator {
     drift: Receiver<Vec<DriftAlert>>,
     pub status: Arc<Mutex<CalibrationStatus>>,
     join: Option<std::thread::JoinHandle<()>>,
+    margin_db: f64,
 }
 
 impl Calibrator {
@@ -331,6 +364,7 @@ impl Calibrator {
         let (tx, rx) = sync_channel::<ToWorker>(worker.s.queue.max(1));
         let (dtx, drx) = sync_channel::<Vec<DriftAlert>>(64);
         let status = worker.status.clone();
+        let w_margin = worker.s.margin_db;
         let join = std::thread::Builder::new().name("calibration".into()).spawn(move || {
             let mut w = worker;
             let send = |d: Vec<DriftAlert>| {
@@ -342,6 +376,7 @@ impl Calibrator {
             while let Ok(msg) = rx.recv() {
                 match msg {
                     ToWorker::Event(e) => send(w.on_event(e)),
+                    ToWorker::Train(t) => w.on_train(t),
                     ToWorker::Flush => send(w.flush()),
                 }
             }
@@ -349,7 +384,8 @@ impl Calibrator {
             let misfit = lock(&w.status).misfit_db;
             w.snapshot(misfit);
         })?;
-        Ok(Calibrator { tx: Some(tx), drift: drx, status, join: Some(join) })
+        let margin_db = w_margin;
+        Ok(Calibrator { tx: Some(tx), drift: drx, status, join: Some(join), margin_db })
     }
 
     /// Offers an event; drops it (counted) when the queue is full.
@@ -359,6 +395,20 @@ impl Calibrator {
                 lock(&self.status).dropped += 1;
             }
         }
+    }
+
+    /// Offers a train log entry; dropped (counted with the events) when the queue is full.
+    pub fn offer_train(&self, t: crate::source::trains::TrainLog) {
+        if let Some(tx) = &self.tx {
+            if let Err(TrySendError::Full(_)) = tx.try_send(ToWorker::Train(t)) {
+                lock(&self.status).dropped += 1;
+            }
+        }
+    }
+
+    /// The band-selection margin over the background, dB.
+    pub fn margin_db(&self) -> f64 {
+        self.margin_db
     }
 
     /// Completes the pending passage (end of a replay).
@@ -459,6 +509,7 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
         receiver_of,
         site_speed_m_s: site.model.train.speed_m_s(),
         record_s: 32.0,
+        margin_db: cfg.margin_db,
         noise: NoiseModel::uniform(nb, cfg.sigma_db, cfg.sigma_offset_db),
         kalman: cfg.kalman(),
         drift: cfg.drift(),
@@ -476,18 +527,24 @@ pub fn event_msg(
     start: TimestampNs,
     end: TimestampNs,
     spectrum: &crate::dsp::BandSpectrum,
+    background: Option<&crate::dsp::BandSpectrum>,
+    margin_db: f64,
 ) -> EventMsg {
-    let lv = spectrum.accel_levels();
+    let levels = |s: &crate::dsp::BandSpectrum| {
+        let lv = s.accel_levels();
+        s.bands.iter().zip(lv).map(|(b, l)| (b.nominal_hz, l.value)).collect::<Vec<_>>()
+    };
+    let measured: Vec<(f64, f64, bool)> = levels(spectrum)
+        .into_iter()
+        .zip(&spectrum.resolved)
+        .map(|((n, l), r)| (n, l, *r))
+        .collect();
+    let bg = background.map(levels);
     EventMsg {
         sensor: sensor.to_string(),
         start_ns: start.0,
         end_ns: end.0,
-        bands: spectrum
-            .bands
-            .iter()
-            .enumerate()
-            .map(|(i, b)| (b.nominal_hz, lv[i].value, spectrum.resolved[i]))
-            .collect(),
+        bands: crate::app::calibrate::ingest::select_bands(&measured, bg.as_deref(), margin_db),
     }
 }
 

@@ -36,6 +36,10 @@ pub struct CalibrationConfig {
     pub recent_passages: usize,
     /// Warning when a drift comes within this many dB of its threshold (alarm beyond it).
     pub warning_margin_db: f64,
+    /// A band of a pass-by is used when it is this far above the background stretch before
+    /// the event, dB (the batch `calibrate --margin`; 6 dB keeps the background correction
+    /// ≤ 1.26 dB).
+    pub margin_db: f64,
 }
 
 impl Default for CalibrationConfig {
@@ -60,6 +64,7 @@ impl Default for CalibrationConfig {
             baseline_passages: d.baseline_passages,
             recent_passages: d.recent_passages,
             warning_margin_db: 1.0,
+            margin_db: 6.0,
         }
     }
 }
@@ -72,6 +77,9 @@ impl CalibrationConfig {
         ck.positive("calibration.drift_window_s", self.drift_window_s);
         ck.positive("calibration.drift_rise_db", self.drift_rise_db);
         ck.positive("calibration.misfit_rise_db", self.misfit_rise_db);
+        if !(self.margin_db.is_finite() && self.margin_db >= 0.0) {
+            ck.err("calibration.margin_db", "must be ≥ 0 dB");
+        }
         if self.queue == 0 {
             ck.err("calibration.queue", "must be ≥ 1");
         }

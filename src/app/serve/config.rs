@@ -78,6 +78,8 @@ pub struct ZenohServeConfig {
     pub key_expr: Option<String>,
     #[serde(default)]
     pub liveliness_key_expr: Option<String>,
+    #[serde(default)]
+    pub trains_key_expr: Option<String>,
     #[serde(default = "default_ring_capacity")]
     pub ring_capacity: usize,
     #[serde(default)]
@@ -106,6 +108,7 @@ impl ZenohServeConfig {
             connect: self.connect.clone(),
             key_expr: self.key_expr.clone(),
             liveliness_key_expr: self.liveliness_key_expr.clone(),
+            trains_key_expr: self.trains_key_expr.clone(),
             ring_capacity: self.ring_capacity,
             multicast_scouting: self.multicast_scouting,
             imu_block_s: self.imu_block_s,

@@ -228,7 +228,9 @@ impl Pipeline {
             let calibrating = self.calibration.is_some();
             let an = self.analyzers.entry(b.channel.clone()).or_insert_with(|| {
                 let mut a = SensorAnalyzer::new(&site, &b.channel, &b.sensor_id, interval_s);
-                a.calibration_spectra = calibrating;
+                if calibrating {
+                    a.enable_calibration_spectra();
+                }
                 a
             });
             let sensor = an.sensor.clone();
@@ -327,6 +329,11 @@ impl Pipeline {
                 });
                 self.push_notifications(n.into_iter().collect());
                 self.mark();
+            }
+            LiveEvent::Train(t) => {
+                if let Some(c) = &self.calibration {
+                    c.offer_train(t);
+                }
             }
             LiveEvent::Dropped { count, at } => {
                 self.dropped_since_check += count;
@@ -552,7 +559,14 @@ impl Pipeline {
 
     fn event(&mut self, ev: EventValue, alerts: &[Notification]) {
         if let (Some(c), Some(sp)) = (&self.calibration, &ev.energy_spectrum) {
-            c.offer(super::calibration::event_msg(&ev.sensor, ev.start, ev.end, sp));
+            c.offer(super::calibration::event_msg(
+                &ev.sensor,
+                ev.start,
+                ev.end,
+                sp,
+                ev.background_spectrum.as_ref(),
+                c.margin_db(),
+            ));
         }
         let worst = ev
             .doc

@@ -4,6 +4,9 @@
 //! pipeline takes them). With `at_end = "loop"` the recording starts again with its times and
 //! sample indices shifted to continue the previous pass (no false gap, no stale data time).
 //! Reader errors (truncation, undecodable messages) are sent as [`LiveEvent::Malformed`].
+//! A file's train log (its `/trains` topic, `source::trains`) is sent as [`LiveEvent::Train`]s
+//! when the file is opened, before its blocks: it is the operator's timetable record, which a
+//! live site has at the time of the passage; on a loop its times are shifted like the blocks'.
 //!
 //! Channel policy: the source → pipeline channel holds [`SOURCE_QUEUE`] items and a replay
 //! **blocks** when it is full (nothing is dropped; the replay simply slows down).
@@ -38,6 +41,8 @@ pub struct ReplayStats {
     pub blocks: u64,
     pub passes: u64,
     pub errors: u64,
+    /// Train log entries sent.
+    pub trains: u64,
 }
 
 /// The recordings a replay path names: the file, or the directory's `*.mcap` sorted by name.
@@ -95,6 +100,25 @@ pub async fn run_replay(
                     continue;
                 }
             };
+            let (log, problems) = crate::source::trains::read_trains(file);
+            for reason in problems {
+                stats.errors += 1;
+                let ev = LiveEvent::Malformed {
+                    key: file.display().to_string(),
+                    reason,
+                    at: TimestampNs(t_offset),
+                };
+                if send(&tx, ev, &cancel).await.is_err() {
+                    return Ok(stats);
+                }
+            }
+            for mut t in log {
+                t.time_ns += t_offset;
+                stats.trains += 1;
+                if send(&tx, LiveEvent::Train(t), &cancel).await.is_err() {
+                    return Ok(stats);
+                }
+            }
             for item in stream {
                 let ev = match item {
                     Ok(mut b) => {

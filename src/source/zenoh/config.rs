@@ -65,6 +65,10 @@ pub struct ZenohSourceConfig {
     /// `vib/alive/<site>/*`.
     #[serde(default)]
     pub liveliness_key_expr: Option<String>,
+    /// Key expression of the operator's train log (`source::trains`: JSON per passage with
+    /// its time, tube and speed, for continuous calibration). Default `vib/<site>/trains`.
+    #[serde(default)]
+    pub trains_key_expr: Option<String>,
     /// Samples buffered between zenoh and the pipeline. Default [`DEFAULT_RING_CAPACITY`]. When
     /// full the oldest sample is dropped and counted (the subscriber never blocks zenoh).
     #[serde(default = "default_ring_capacity")]
@@ -93,6 +97,7 @@ impl Default for ZenohSourceConfig {
             connect: Vec::new(),
             key_expr: None,
             liveliness_key_expr: None,
+            trains_key_expr: None,
             ring_capacity: DEFAULT_RING_CAPACITY,
             multicast_scouting: false,
             imu_block_s: DEFAULT_IMU_BLOCK_S,
@@ -157,9 +162,11 @@ impl ZenohSourceConfig {
                  off can reach nobody; set listen or connect"
             ));
         }
-        for (name, k) in
-            [("key_expr", &self.key_expr), ("liveliness_key_expr", &self.liveliness_key_expr)]
-        {
+        for (name, k) in [
+            ("key_expr", &self.key_expr),
+            ("liveliness_key_expr", &self.liveliness_key_expr),
+            ("trains_key_expr", &self.trains_key_expr),
+        ] {
             if let Some(p) = k.as_deref().and_then(key_expr_problem) {
                 out.push(format!("{prefix}{name}: {p}"));
             }
@@ -184,6 +191,11 @@ impl ZenohSourceConfig {
     /// The liveliness key expression for `site`.
     pub fn liveliness_key(&self, site: &str) -> String {
         self.liveliness_key_expr.clone().unwrap_or_else(|| format!("vib/alive/{site}/*"))
+    }
+
+    /// The train-log key expression for `site`.
+    pub fn trains_key(&self, site: &str) -> String {
+        self.trains_key_expr.clone().unwrap_or_else(|| format!("vib/{site}/trains"))
     }
 
     /// The zenoh configuration (mode, endpoints, scouting). Errors name the key that zenoh
@@ -234,6 +246,7 @@ mod tests {
             connect: vec![],
             key_expr: Some("vib//x".into()),
             liveliness_key_expr: None,
+            trains_key_expr: None,
             ring_capacity: 0,
             multicast_scouting: false,
             imu_block_s: -1.0,

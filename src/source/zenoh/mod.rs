@@ -6,7 +6,8 @@
 //!
 //! ```text
 //!  zenoh RX ──callback──▶ data ring (drop oldest, counted) ──┐
-//!  zenoh RX ──callback──▶ presence ring (drop oldest) ───────┴─ recv(): decode ─▶ LiveEvent
+//!  zenoh RX ──callback──▶ presence ring (drop oldest) ───────┤
+//!  zenoh RX ──callback──▶ trains ring (drop oldest) ─────────┴─ recv(): decode ─▶ LiveEvent
 //! ```
 //!
 //! * The subscriber is declared with `.callback(..)` pushing into [`ring::DropOldestRing`]s:
@@ -20,6 +21,9 @@
 //!   disappearance into [`LiveEvent::Presence`]; `sensor` is the key's part after
 //!   `vib/alive/<site>/` (the short sensor id of the site configuration, the `<sensor>` chunk of
 //!   `vib/<site>/<sensor>/accel`), or the last chunk for other key expressions.
+//! * Train log: a subscriber on `vib/<site>/trains` (configurable) turns each JSON message
+//!   (`source::trains`) into [`LiveEvent::Train`], or [`LiveEvent::Malformed`] naming the key.
+//!   It has its own small ring, like presence.
 //! * Reconnection: `connect` endpoints are retried by zenoh for ever, also after the remote end
 //!   restarts; blocks simply resume, and the gap shows in `first_sample_index`.
 //! * zenoh needs tokio's multi-thread runtime (it panics on current_thread). The session is
@@ -49,6 +53,9 @@ use std::time::Duration;
 
 /// Capacity of the presence ring (changes of sensor liveliness).
 pub const PRESENCE_RING_CAPACITY: usize = 1024;
+
+/// Capacity of the train-log ring (one message per passage).
+pub const TRAINS_RING_CAPACITY: usize = 256;
 
 /// Bound on `close`: undeclarations and `session.close()` each get this long (zenoh's own close
 /// timeout is 10 s; a daemon's stop budget is smaller).
@@ -99,6 +106,27 @@ fn presence_event(p: PresenceChange) -> LiveEvent {
     LiveEvent::Presence { sensor: p.sensor, online: p.online, at: p.at }
 }
 
+/// Closes the half-opened session (bounded) and names the subscription that failed.
+async fn declare_failed(
+    session: &Session,
+    what: &'static str,
+    key_expr: String,
+    e: impl std::fmt::Display,
+) -> ZenohSourceError {
+    let _ = tokio::time::timeout(CLOSE_TIMEOUT, session.close()).await;
+    ZenohSourceError::Declare { what, key_expr, reason: e.to_string() }
+}
+
+/// A train-log sample as an event: [`LiveEvent::Train`], or `Malformed` naming the key.
+fn train_event(r: Received) -> LiveEvent {
+    let key = r.sample.key_expr().as_str().to_string();
+    let payload = r.sample.payload().to_bytes();
+    match crate::source::trains::parse(&payload, &format!("zenoh key {key}")) {
+        Ok(t) => LiveEvent::Train(t),
+        Err(e) => LiveEvent::Malformed { key, reason: e.to_string(), at: r.at },
+    }
+}
+
 struct Consumer {
     decoder: LiveDecoder,
     pending: VecDeque<LiveEvent>,
@@ -110,8 +138,10 @@ pub struct ZenohSource {
     session: Session,
     data_sub: Option<Subscriber<()>>,
     alive_sub: Option<Subscriber<()>>,
+    trains_sub: Option<Subscriber<()>>,
     data: Arc<DropOldestRing<Received>>,
     presence: Arc<DropOldestRing<PresenceChange>>,
+    trains: Arc<DropOldestRing<Received>>,
     consumer: Mutex<Consumer>,
     key_expr: String,
     liveliness_key_expr: String,
@@ -164,14 +194,7 @@ impl ZenohSource {
             .await;
         let data_sub = match data_sub {
             Ok(s) => s,
-            Err(e) => {
-                let _ = tokio::time::timeout(CLOSE_TIMEOUT, session.close()).await;
-                return Err(ZenohSourceError::Declare {
-                    what: "data",
-                    key_expr,
-                    reason: e.to_string(),
-                });
-            }
+            Err(e) => return Err(declare_failed(&session, "data", key_expr, e).await),
         };
         let pguard = CloseOnDrop(presence.clone());
         let site_owned = site.to_string();
@@ -188,17 +211,26 @@ impl ZenohSource {
         let alive_sub = match alive_sub {
             Ok(s) => s,
             Err(e) => {
-                let _ = tokio::time::timeout(CLOSE_TIMEOUT, session.close()).await;
-                return Err(ZenohSourceError::Declare {
-                    what: "liveliness",
-                    key_expr: liveliness_key_expr,
-                    reason: e.to_string(),
-                });
+                return Err(declare_failed(&session, "liveliness", liveliness_key_expr, e).await)
             }
+        };
+        let trains_key_expr = cfg.trains_key(site);
+        let trains = Arc::new(DropOldestRing::new(TRAINS_RING_CAPACITY));
+        let tguard = CloseOnDrop(trains.clone());
+        let trains_sub = session
+            .declare_subscriber(trains_key_expr.clone())
+            .callback(move |sample| {
+                tguard.0.push(Received { sample, at: now_ns() });
+            })
+            .await;
+        let trains_sub = match trains_sub {
+            Ok(s) => s,
+            Err(e) => return Err(declare_failed(&session, "trains", trains_key_expr, e).await),
         };
         tracing::info!(
             key_expr = %key_expr,
             liveliness = %liveliness_key_expr,
+            trains = %trains_key_expr,
             listen = ?cfg.listen,
             connect = ?cfg.connect,
             "zenoh source open"
@@ -207,8 +239,10 @@ impl ZenohSource {
             session,
             data_sub: Some(data_sub),
             alive_sub: Some(alive_sub),
+            trains_sub: Some(trains_sub),
             data,
             presence,
+            trains,
             consumer: Mutex::new(Consumer {
                 decoder: LiveDecoder::new(cfg.imu_block_s),
                 pending: VecDeque::new(),
@@ -228,14 +262,23 @@ impl ZenohSource {
             }
             if self.data.is_closed() && self.data.is_empty() {
                 // The data subscription is gone (session closed): hand out what is left.
+                if let Some(t) = self.trains.try_pop() {
+                    return Some(train_event(t));
+                }
                 return self.presence.try_pop().map(presence_event);
             }
             let presence_open = !self.presence.is_closed() || !self.presence.is_empty();
+            let trains_open = !self.trains.is_closed() || !self.trains.is_empty();
             tokio::select! {
                 biased;
                 p = self.presence.pop(), if presence_open => {
                     if let Some(p) = p {
                         self.lock().pending.push_back(presence_event(p));
+                    }
+                }
+                t = self.trains.pop(), if trains_open => {
+                    if let Some(t) = t {
+                        self.lock().pending.push_back(train_event(t));
                     }
                 }
                 d = self.data.pop() => {
@@ -254,7 +297,7 @@ impl ZenohSource {
 
     /// A pending event, with a `Dropped` report first if samples were lost since the last one.
     fn ready_event(&self) -> Option<LiveEvent> {
-        let drops = self.data.dropped() + self.presence.dropped();
+        let drops = self.data.dropped() + self.presence.dropped() + self.trains.dropped();
         let mut c = self.lock();
         if drops > c.reported_drops {
             let count = drops - c.reported_drops;
@@ -307,6 +350,13 @@ impl ZenohSource {
         if let Some(s) = self.data_sub.take() {
             if !matches!(tokio::time::timeout(CLOSE_TIMEOUT, s.undeclare()).await, Ok(Ok(()))) {
                 tracing::warn!("zenoh source: undeclaring the data subscriber failed or timed out");
+            }
+        }
+        if let Some(s) = self.trains_sub.take() {
+            if !matches!(tokio::time::timeout(CLOSE_TIMEOUT, s.undeclare()).await, Ok(Ok(()))) {
+                tracing::warn!(
+                    "zenoh source: undeclaring the trains subscriber failed or timed out"
+                );
             }
         }
         if let Some(s) = self.alive_sub.take() {
