@@ -375,6 +375,13 @@ struct CalibrateArgs {
     /// Do not write a snapshot.
     #[arg(long)]
     no_snapshot: bool,
+    /// Irregularity realisations averaged in the forward tables (their cost grows with it; a
+    /// table cached under the site's calibration-cache/ is reused).
+    #[arg(long, default_value_t = metrovib::app::calibrate::tables::DEFAULT_ENSEMBLE_SEEDS)]
+    ensemble_seeds: usize,
+    /// Fail (naming the file) instead of building forward tables that are not cached.
+    #[arg(long)]
+    cached_tables_only: bool,
     #[arg(long)]
     json: Option<PathBuf>,
     #[arg(long)]
@@ -897,6 +904,8 @@ fn run(cli: Cli) -> Result<()> {
                     band_hi_hz: a.band_hi,
                     write_snapshot: !a.no_snapshot,
                     progress: true,
+                    ensemble_seeds: a.ensemble_seeds,
+                    cached_tables_only: a.cached_tables_only,
                 };
                 let out = cal::run(&o, site, transfer)?;
                 stdout_write(&cal::summary(&out.doc))?;

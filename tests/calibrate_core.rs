@@ -389,7 +389,13 @@ fn snapshot_round_trip_gives_an_identical_prediction() {
         "2026-12-14T00:00:00Z",
         fit.misfit_db_after,
         fit.diagnostics.condition_number,
-        DataWindow { first_utc: "a".into(), last_utc: "b".into(), passages: 30, rejected: 0 },
+        DataWindow {
+            first_utc: "a".into(),
+            last_utc: "b".into(),
+            passages: 30,
+            rejected: 0,
+            train_log_passages: 0,
+        },
     );
     let text = snap.to_toml().expect("toml");
     let back = Snapshot::from_toml(&text).expect("parse");

@@ -43,15 +43,16 @@ fn bundled() -> (PathBuf, Vec<(i64, f64)>) {
     (recording, passages)
 }
 
-/// Runs `metrovib calibrate ARGS… --no-snapshot --json <dir>/cal.json RECORDING` from the crate
-/// root and returns the document.
+/// Runs `metrovib calibrate ARGS… --no-snapshot --cached-tables-only --json <dir>/cal.json
+/// RECORDING` from the crate root and returns the document (the committed forward tables must
+/// match: a stale table fails at once instead of a 20-minute rebuild).
 fn calibrate_json(dir: &Path, args: &[&str], recording: &Path) -> serde_json::Value {
     let json = dir.join("cal.json");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_metrovib"))
         .current_dir(sc::root())
         .arg("calibrate")
         .args(args)
-        .args(["--no-snapshot", "--json", json.to_str().unwrap()])
+        .args(["--no-snapshot", "--cached-tables-only", "--json", json.to_str().unwrap()])
         .arg(recording)
         .output()
         .unwrap();
@@ -138,6 +139,12 @@ fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
     assert_eq!(last.variant.as_deref(), Some("ordinary"));
     let accepted = last.window.passages;
     assert!(accepted + last.window.rejected >= 14, "{accepted} accepted: {log}");
+    // every passage took its speed and tube from the replayed /trains topic
+    assert_eq!(
+        last.window.train_log_passages,
+        accepted + last.window.rejected,
+        "passages without a train-log match: {log}"
+    );
     // The recovered irregularity rises with the truth (0 dB up to passage 6, +5 dB at 16):
     // mean over the nodes the data inform (λ ≤ 2.6 m at 6.3–50 Hz and 15 m/s), from the first
     // snapshot (after 4 passages) to the last. The random-walk filter lags a ramp, so the rise
@@ -283,6 +290,9 @@ fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
     std::fs::create_dir_all(&site).unwrap();
     let src = root.join("calibration/tianjin-line3");
     copy_dir(&src.join("transfer"), &site.join("transfer"));
+    // the forward tables of this site text and recording (24-realisation ensemble, ≈ 20 min to
+    // build in the dev profile), built once with the same command and committed
+    copy_dir(&root.join("tests/data/sim-multi/calibration-cache"), &site.join("calibration-cache"));
     let text = std::fs::read_to_string(src.join("site.toml")).unwrap();
     let a = text.find("[[sensors]]\nid = \"p36\"").unwrap();
     let b = a + text[a..].find("# ----").unwrap();

@@ -52,8 +52,10 @@ fn replay_of_the_bundled_recording_writes_json_and_report() {
         html.to_str().unwrap(),
     ]);
     assert!(table.contains("sensor munich-bridge/acc01"), "{table}");
+    assert!(!table.contains("SYNTHETIC"), "measured data labelled synthetic: {table}");
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(doc["schema"], "metrovib.replay/1");
+    assert_eq!(doc["synthetic"], false);
     assert_eq!(doc["site_id"], "tianjin-line3");
     assert!((doc["duration_s"].as_f64().unwrap() - 720.0).abs() < 0.1);
     let s = &doc["sensors"][0];
@@ -97,6 +99,36 @@ fn replay_of_the_bundled_recording_writes_json_and_report() {
     // No scripts, no external resources (the SVG namespace URI is not a fetch).
     assert!(!h.contains("<script") && !h.contains("src=\"http") && !h.contains("href=\"http"));
     assert!(h.contains("VC-D") || h.contains("vc-d"));
+}
+
+/// The README's first command: the bundled simulated recording is labelled synthetic in the
+/// table, the JSON and the report, and its near-tube passages are found.
+#[test]
+fn replay_of_the_synthetic_default_is_labelled_synthetic() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("replay.json");
+    let html = dir.path().join("report.html");
+    let rec = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/tianjin-line3-synthetic.mcap");
+    let table = ok(&[
+        "replay",
+        rec.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+        "--report",
+        html.to_str().unwrap(),
+    ]);
+    assert!(table.contains("SYNTHETIC recording"), "{table}");
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(doc["synthetic"], true);
+    let events: usize = doc["sensors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["events"].as_array().unwrap().len())
+        .sum();
+    assert_eq!(events, 16, "the 16 simulated near-tube passages");
+    let h = std::fs::read_to_string(&html).unwrap();
+    assert!(h.contains("SYNTHETIC recording"));
 }
 
 #[test]

@@ -210,6 +210,7 @@ fn predict_ground_with_a_snapshot_applies_the_calibrated_parameters(nominal: &[(
             last_utc: "b".into(),
             passages: 1,
             rejected: 0,
+            train_log_passages: 0,
         },
         parameters: vec![
             SnapParam {

@@ -82,6 +82,11 @@ pub struct CalibrateOptions {
     /// Write a snapshot under the site's `snapshots/`.
     pub write_snapshot: bool,
     pub progress: bool,
+    /// Irregularity realisations of the forward tables' ensemble
+    /// (`tables::DEFAULT_ENSEMBLE_SEEDS`).
+    pub ensemble_seeds: usize,
+    /// Fail instead of building forward tables that are not cached.
+    pub cached_tables_only: bool,
 }
 
 /// One parameter in the JSON document.
@@ -211,12 +216,14 @@ impl SiteModel {
     }
 
     /// The forward tables for `req`, from the cache file when its key matches, else built and
-    /// cached. Returns the tables and the inputs' hash.
+    /// cached (or, with `cached_only`, an error naming the file that was looked for). Returns
+    /// the tables and the inputs' hash.
     pub fn tables(
         &self,
         req: &tables::TableRequest,
         free_eta: bool,
         progress: bool,
+        cached_only: bool,
     ) -> Result<(Tables, String)> {
         let site_text = std::fs::read_to_string(&self.site.file).unwrap_or_default();
         let site_hash = fnv64_hex(&site_text);
@@ -235,6 +242,12 @@ impl SiteModel {
                     path.display()
                 ),
             }
+        }
+        if cached_only {
+            return Err(anyhow!(
+                "forward tables {} are not cached (or stale) and --cached-tables-only was given",
+                path.display()
+            ));
         }
         let variant = tables::variant_of(&self.site.model, &req.variant)?;
         let t = tables::build(
@@ -415,8 +428,9 @@ pub fn run(
         free_fastener: o.free_fastener,
         receivers_x_m: sm.transfer.receivers_x_m(),
         tube_x_m: sm.transfer.tube_x_m(),
+        ensemble_seeds: o.ensemble_seeds,
     };
-    let (t, inputs_hash) = sm.tables(&req, o.free_eta, o.progress)?;
+    let (t, inputs_hash) = sm.tables(&req, o.free_eta, o.progress, o.cached_tables_only)?;
     let nominal = Nominal {
         eta0: t.eta0,
         fst_damping_n_s_m: t.fst_damping0,
@@ -479,6 +493,11 @@ pub fn snapshot_of(sm: &SiteModel, out: &CalibrateOutcome, estimator: &str) -> R
             last_utc: utc(last),
             passages: out.passages.len() as u64,
             rejected: 0,
+            train_log_passages: out
+                .passages
+                .iter()
+                .filter(|p| p.speed_source == crate::calibrate::SpeedSource::TrainsTopic)
+                .count() as u64,
         },
     );
     snap.variant = Some(out.doc.variant.clone());

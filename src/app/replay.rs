@@ -163,6 +163,10 @@ pub fn replay_recording(
         schema: doc::REPLAY_SCHEMA,
         metrovib_version: env!("CARGO_PKG_VERSION"),
         file: file.display().to_string(),
+        synthetic: rec
+            .channels
+            .iter()
+            .any(|c| c.metadata.get("synthetic").is_some_and(|v| v == "true")),
         start_utc: origin.to_utc_string(),
         duration_s,
         site_id,

@@ -20,6 +20,10 @@ pub struct DataWindow {
     pub last_utc: String,
     pub passages: u64,
     pub rejected: u64,
+    /// Passages (accepted or rejected) whose speed and tube came from the operator's train log
+    /// rather than the site's defaults (absent in older snapshots: 0).
+    #[serde(default)]
+    pub train_log_passages: u64,
 }
 
 /// One parameter of a snapshot.

@@ -84,6 +84,13 @@ pub fn render(doc: &ReplayDoc, figs: &Figures) -> Result<String, PlotError> {
          <title>metrovib report: {}</title><style>{CSS}</style></head><body>",
         esc(&doc.file)
     );
+    if doc.synthetic {
+        h.push_str(
+            "<p class=\"synthetic\"><strong>SYNTHETIC recording</strong>: written by a \
+             simulator (channel metadata <code>synthetic = true</code>); the events below are \
+             model output, not measurements.</p>",
+        );
+    }
     let _ = write!(
         h,
         "<h1>Vibration report: {}</h1><dl><dt>Recording</dt><dd>{}</dd><dt>Start</dt><dd>{}</dd>\

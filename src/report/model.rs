@@ -204,6 +204,10 @@ pub struct ReplayDoc {
     pub schema: &'static str,
     pub metrovib_version: &'static str,
     pub file: String,
+    /// The recording says it was written by a simulator (a channel's metadata has
+    /// `synthetic = true`, as `metrovib simulate` writes): its events are model output, not
+    /// measurements, and every output says so.
+    pub synthetic: bool,
     pub start_utc: String,
     pub duration_s: f64,
     pub site_id: String,

@@ -16,6 +16,12 @@ pub fn replay_table(doc: &ReplayDoc) -> String {
         "{}  start {}  {:.1} s  site {}",
         doc.file, doc.start_utc, doc.duration_s, doc.site_id
     );
+    if doc.synthetic {
+        let _ = writeln!(
+            s,
+            "  SYNTHETIC recording (written by a simulator: model output, not measurements)"
+        );
+    }
     for e in &doc.errors {
         let _ = writeln!(s, "  reader error: {e}");
     }

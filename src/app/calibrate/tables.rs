@@ -12,6 +12,11 @@
 //! the data's range ±3 % (three nodes, linear in v); the irregularity on 41 nodes in ln v;
 //! c = the thickness-weighted harmonic mean Vs and η0 = the thickness-weighted mean 2ζ of the
 //! layers from the surface to the tube axis (the straight path a surface receiver sees).
+//!
+//! The receiver level per unit irregularity is an **ensemble mean**: the transfer column holds
+//! Tr_eff(v) = 10·lg⟨10^{(T_b,s + Tr_s)/10}⟩_s − T_b(v, c0) over `ensemble_seeds` realisations
+//! s of the random phases, so T_b + L_R + Tr_eff is the expected level at nominal damping,
+//! and T_b's damping dependence (one realisation, the site's seed) only enters as a difference.
 
 use crate::calibrate::{BandInfo, GridTable, Tables};
 use crate::config::{ModelSite, Site};
@@ -33,6 +38,22 @@ pub struct TableRequest {
     pub free_fastener: bool,
     pub receivers_x_m: Vec<f64>,
     pub tube_x_m: Vec<f64>,
+    /// Irregularity realisations averaged (in energy) for the receiver level per unit
+    /// irregularity ([`DEFAULT_ENSEMBLE_SEEDS`]; 1 = the site's seed alone).
+    pub ensemble_seeds: usize,
+}
+
+/// Realisations of the forward tables' ensemble. One realisation of a passage (random phases
+/// per wheel, one line per band) scatters by ±3–5 dB per band around the expectation
+/// (measured on the default site, 6.3–50 Hz at 36 m: the 1/3-octave level of a sum of 24
+/// random-phase wheel contributions is close to exponentially distributed); a table built on
+/// one realisation froze errors of up to 2.6 dB into the calibration. 24 realisations bring
+/// the standard error of the mean power to ≈ 0.2 (≈ ±0.9 dB) per band at 24× the cost of one.
+pub const DEFAULT_ENSEMBLE_SEEDS: usize = 24;
+
+/// Seed of realisation `k` of the ensemble (k = 0 is the site's seed).
+pub fn ensemble_seed(site_seed: u64, k: usize) -> u64 {
+    site_seed.wrapping_add(7919 * k as u64)
 }
 
 /// Variant by name (`ordinary`, or an FST id of the site).
@@ -158,24 +179,51 @@ pub fn build(
     }
     let base_roughness = GridTable::new(vec![lv], nb, base)?;
     let tv = vec![speeds[0], speeds[speeds.len() - 1]];
-    let mut tables = Vec::new();
-    for tube in 0..req.tube_x_m.len() {
-        let mut vals = Vec::new();
-        for &v in &tv {
-            if progress {
-                eprintln!("calibrate: transfer tube {tube} at {v:.2} m/s");
+    let nr = req.receivers_x_m.len();
+    let n_seeds = req.ensemble_seeds.max(1);
+    // per speed node: T_b at nominal damping (the site's seed) and Σ_s 10^{R_s/10} per tube
+    let mut tables = vec![Vec::new(); req.tube_x_m.len()];
+    for &v in &tv {
+        let t0 = source_term_fast(ms, variant, &opts(v), &FastOptions::default())
+            .with_context(|| format!("source term at {v:.2} m/s"))?;
+        let mut power = vec![vec![0.0; nr * nb]; req.tube_x_m.len()];
+        for k in 0..n_seeds {
+            let seed = ensemble_seed(ms.irregularity.seed, k);
+            let o = PassageOptions { seed: Some(seed), ..opts(v) };
+            let ts = source_term_fast(ms, variant, &o, &FastOptions::default())
+                .with_context(|| format!("source term at {v:.2} m/s, seed {seed}"))?;
+            for (tube, acc) in power.iter_mut().enumerate() {
+                if progress {
+                    eprintln!(
+                        "calibrate: transfer tube {tube} at {v:.2} m/s, realisation {}/{n_seeds}",
+                        k + 1
+                    );
+                }
+                let t =
+                    transfer(tube, &PassageOptions { include_static_loads: true, ..o.clone() })?;
+                if t.len() != nr || t.iter().any(|r| r.len() != nb) {
+                    return Err(anyhow!(
+                        "transfer for tube {tube}: shape does not match {nr} receivers × {nb} bands"
+                    ));
+                }
+                for (j, row) in t.iter().enumerate() {
+                    for (b, tr) in row.iter().enumerate() {
+                        acc[j * nb + b] += 10f64.powf((ts.transfer_db[b] + tr) / 10.0);
+                    }
+                }
             }
-            let t = transfer(tube, &PassageOptions { include_static_loads: true, ..opts(v) })?;
-            if t.len() != req.receivers_x_m.len() || t.iter().any(|r| r.len() != nb) {
-                return Err(anyhow!(
-                    "transfer for tube {tube}: shape does not match {} receivers × {nb} bands",
-                    req.receivers_x_m.len()
-                ));
-            }
-            vals.extend(t.into_iter().flatten());
         }
-        tables.push(GridTable::new(vec![tv.clone()], req.receivers_x_m.len() * nb, vals)?);
+        for (tube, acc) in power.iter().enumerate() {
+            for (i, p) in acc.iter().enumerate() {
+                let mean_db = 10.0 * (p / n_seeds as f64).max(1e-300).log10();
+                tables[tube].push(mean_db - t0.transfer_db[i % nb]);
+            }
+        }
     }
+    let tables = tables
+        .into_iter()
+        .map(|vals| GridTable::new(vec![tv.clone()], nr * nb, vals))
+        .collect::<Result<Vec<_>, _>>()?;
     let depth = ms.tunnel.axis_depth_m();
     let (c, eta0) = path_constants(ms, depth);
     Ok(Tables {

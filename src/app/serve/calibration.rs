@@ -102,6 +102,8 @@ pub struct Worker {
     pending: Vec<EventMsg>,
     /// The operator's train log, in arrival order (bounded by [`TRAIN_LOG_KEEP`]).
     trains: Vec<crate::source::trains::TrainLog>,
+    /// Passages so far whose speed and tube came from the train log.
+    train_log_passages: u64,
     first_ns: Option<i64>,
     last_ns: i64,
     since_snapshot: u64,
@@ -128,6 +130,7 @@ impl Worker {
             s,
             pending: Vec::new(),
             trains: Vec::new(),
+            train_log_passages: 0,
             first_ns: None,
             last_ns: 0,
             since_snapshot: 0,
@@ -272,6 +275,9 @@ impl Worker {
         };
         self.first_ns.get_or_insert(p.time_ns);
         self.last_ns = p.time_ns;
+        if p.speed_source == SpeedSource::TrainsTopic {
+            self.train_log_passages += 1;
+        }
         match outcome {
             UpdateOutcome::Rejected { reason, misfit_db, .. } => {
                 tracing::info!(passage = %p.id, %reason, "calibration: passage rejected");
@@ -323,6 +329,7 @@ impl Worker {
                 last_utc: TimestampNs(self.last_ns).to_utc_string(),
                 passages: self.kf.accepted,
                 rejected: self.kf.rejected,
+                train_log_passages: self.train_log_passages,
             },
         );
         snap.variant = Some(self.s.variant.clone());
