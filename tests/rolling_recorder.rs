@@ -2,7 +2,7 @@
 //! every file is read back with `source::mcap_read` AND with the Python `mcap` +
 //! `mcap-ros2-support` libraries (`tests/py/read_accel.py`), and together they hold every block
 //! exactly once, in order. Also: file names carry the UTC start time, and an unfinished file
-//! (crash) is readable up to its last flush.
+//! (crash) is readable up to its last flush, and `retain_bytes` deletes the oldest files.
 //!
 //! The Python part needs `python3` with `mcap mcap-ros2-support` (or `$METROVIB_PYTHON`); without
 //! it the test FAILS saying so, unless `METROVIB_SKIP_PYTHON=1` skips that part on purpose.
@@ -170,6 +170,46 @@ fn size_and_age_rotation_and_every_file_reads_back_in_rust_and_python() {
     py_seen.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));
     want.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));
     assert_eq!(py_seen, want);
+}
+
+#[test]
+fn retention_deletes_the_oldest_files_beyond_retain_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    // a file left by an earlier run counts too (oldest by name)
+    let old = dir.path().join("live_roll_20000101T000000.000Z.mcap");
+    std::fs::write(&old, vec![0u8; 8192]).unwrap();
+    let other_site = dir.path().join("live_other_20000101T000000.000Z.mcap");
+    std::fs::write(&other_site, vec![0u8; 8192]).unwrap();
+    let cfg = RollingConfig {
+        max_bytes: 16 * 1024,
+        chunk_size_bytes: 4096,
+        compression: RollingCompression::Lz4,
+        retain_bytes: 40 * 1024,
+        ..RollingConfig::new(dir.path())
+    };
+    let mut rec = RollingRecorder::new(&cfg, "roll").unwrap();
+    for k in 0..200 {
+        for s in ["a1", "b2"] {
+            // 1 ms apart on the wall clock, so every file gets its own name
+            rec.write(&block(s, k), T0 + k as i64 * 1_000_000).unwrap();
+        }
+    }
+    let deleted = rec.deleted_files().to_vec();
+    let kept = rec.finished_files().to_vec();
+    let current = rec.current_path().map(Path::to_path_buf);
+    assert!(deleted.len() >= 2, "deleted {deleted:?}");
+    assert_eq!(deleted[0], old, "the oldest goes first");
+    assert!(!old.exists() && other_site.exists(), "only this site's files are managed");
+    let total: u64 = kept.iter().map(|f| std::fs::metadata(f).unwrap().len()).sum();
+    assert!(total <= cfg.retain_bytes, "{total} B kept");
+    assert!(!kept.is_empty() && current.as_ref().is_some_and(|c| c.exists()));
+    // the kept files are the newest finished ones, each still a valid recording
+    let newest_deleted = deleted.iter().max().unwrap();
+    for f in &kept {
+        assert!(f > newest_deleted, "{} kept but older than a deleted file", f.display());
+        let (r, errors) = read_recording(f);
+        assert!(errors.is_empty() && r.sensor("roll/a1").is_some(), "{}", f.display());
+    }
 }
 
 #[test]

@@ -18,6 +18,10 @@
 //! * **Finish**: on rotation and in [`RollingRecorder::finish`] (shutdown) `finish()` writes the
 //!   summary; errors are returned. A write error (disk full …) abandons the current file (its
 //!   flushed part stays readable) and the next write starts a new one.
+//! * **Retention**: with `retain_bytes` > 0, after every rotation the oldest finished
+//!   `live_<site>_*.mcap` files of the directory (by name, i.e. by time; also those of earlier
+//!   runs) are deleted until the finished files total at most `retain_bytes`; the file being
+//!   written is never touched. Each deletion is logged.
 //! * **Channels**: one per sensor and file, created on the sensor's first block in that file;
 //!   the topic's sensor part is the block's `sensor_id` without the `<site>/` prefix.
 
@@ -78,6 +82,11 @@ pub struct RollingConfig {
     /// data a crash can lose.
     #[serde(default = "default_flush_every_s")]
     pub flush_every_s: u64,
+    /// Keep at most this many bytes of finished files in `dir`, deleting the oldest (0, the
+    /// default: keep everything and rely on the disk-space health alert). A month of 64
+    /// triaxial sensors is ≈ 2 TB; set this to what the disk can spare.
+    #[serde(default)]
+    pub retain_bytes: u64,
 }
 
 fn default_max_bytes() -> u64 {
@@ -103,6 +112,7 @@ impl RollingConfig {
             compression: RollingCompression::Zstd,
             chunk_size_bytes: default_chunk_size(),
             flush_every_s: default_flush_every_s(),
+            retain_bytes: 0,
         }
     }
 
@@ -144,6 +154,7 @@ pub struct RollingRecorder {
     site: String,
     current: Option<Current>,
     finished: Vec<PathBuf>,
+    deleted: Vec<PathBuf>,
 }
 
 /// The file-name form of a time: `YYYYMMDDTHHMMSS.mmmZ`.
@@ -178,6 +189,7 @@ impl RollingRecorder {
             site: site.to_string(),
             current: None,
             finished: vec![],
+            deleted: vec![],
         })
     }
 
@@ -186,9 +198,57 @@ impl RollingRecorder {
         self.current.as_ref().map(|c| c.path.as_path())
     }
 
-    /// Files finished so far (rotation order).
+    /// Files finished so far and still kept (rotation order).
     pub fn finished_files(&self) -> &[PathBuf] {
         &self.finished
+    }
+
+    /// Files deleted by the retention rule (deletion order).
+    pub fn deleted_files(&self) -> &[PathBuf] {
+        &self.deleted
+    }
+
+    /// Deletes the oldest finished files of this site in the directory until they total at
+    /// most `retain_bytes` (see the file documentation).
+    fn enforce_retention(&mut self) -> Result<(), SourceError> {
+        if self.cfg.retain_bytes == 0 {
+            return Ok(());
+        }
+        let prefix = format!("live_{}_", self.site);
+        let current = self.current.as_ref().map(|c| c.path.clone());
+        let rd = std::fs::read_dir(&self.cfg.dir).map_err(|source| SourceError::Io {
+            path: self.cfg.dir.clone(),
+            what: "listing the rolling recording directory",
+            source,
+        })?;
+        let mut files: Vec<(PathBuf, u64)> = rd
+            .filter_map(|e| e.ok())
+            .filter(|e| {
+                e.file_name()
+                    .to_str()
+                    .is_some_and(|n| n.starts_with(&prefix) && n.ends_with(".mcap"))
+            })
+            .map(|e| e.path())
+            .filter(|p| Some(p) != current.as_ref())
+            .filter_map(|p| Some((p.clone(), std::fs::metadata(&p).ok()?.len())))
+            .collect();
+        files.sort();
+        let mut total: u64 = files.iter().map(|f| f.1).sum();
+        for (path, len) in files {
+            if total <= self.cfg.retain_bytes {
+                break;
+            }
+            std::fs::remove_file(&path).map_err(|source| SourceError::Io {
+                path: path.clone(),
+                what: "deleting an old rolling recording (retain_bytes)",
+                source,
+            })?;
+            tracing::info!(path = %path.display(), bytes = len, "rolling recorder: old file deleted (retain_bytes)");
+            total -= len;
+            self.finished.retain(|p| p != &path);
+            self.deleted.push(path);
+        }
+        Ok(())
     }
 
     /// Appends one block; `now_ns` is the wall clock (ns since the epoch) used for naming, age
@@ -272,7 +332,7 @@ impl RollingRecorder {
             self.finished.push(c.path.clone());
             c.writer.finish()?;
         }
-        Ok(())
+        self.enforce_retention()
     }
 
     /// Finishes the current file and returns every file written (rotation order).

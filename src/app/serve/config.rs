@@ -135,6 +135,8 @@ pub struct LiveRecordingConfig {
     pub chunk_size_bytes: Option<u64>,
     #[serde(default)]
     pub flush_every_s: Option<u64>,
+    #[serde(default)]
+    pub retain_bytes: Option<u64>,
 }
 
 impl LiveRecordingConfig {
@@ -161,6 +163,9 @@ impl LiveRecordingConfig {
         }
         if let Some(v) = self.flush_every_s {
             r.flush_every_s = v;
+        }
+        if let Some(v) = self.retain_bytes {
+            r.retain_bytes = v;
         }
         r
     }
