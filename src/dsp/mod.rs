@@ -20,6 +20,7 @@
 //!   segment, with the streaming bank for the low bands).
 
 pub mod analyze;
+pub mod band_energy;
 pub mod bandmap;
 pub mod bank_stream;
 pub mod filterbank;

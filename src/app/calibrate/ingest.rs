@@ -1,5 +1,5 @@
 //! From recordings to measured passages: each sensor's events are detected as in `replay` and
-//! analysed with the filter bank over the event window (energy-correct for a transient), events of
+//! read as the exact band energy of the event window ([`event_bands`]), events of
 //! different sensors that overlap in time form one passage, and each passage takes its speed
 //! and tube from the operator's trains log when the recording carries one (else the site's
 //! speed and tube 0, stated as `speed_source = site`).
@@ -56,12 +56,24 @@ pub struct IngestOptions {
     pub site_speed_m_s: f64,
 }
 
-/// The analysis of an event window for calibration (batch and daemon): the filter bank for
-/// every band, so the band mean square of a transient is its energy over the window. A
-/// Hann-windowed FFT weights the middle of the window by up to 1/⟨w²⟩ = 2.67, so a centred
-/// pass-by read ≈ 1.1 dB high on the bundled recording (README "Calibration").
-pub fn energy_config(acfg: &dsp::AnalysisConfig, window_s: f64) -> dsp::AnalysisConfig {
-    dsp::AnalysisConfig { window_s, method: dsp::MethodChoice::FilterBank, ..*acfg }
+/// FFT bins a band needs inside it for its level to count (`dsp::band_energy`).
+pub const MIN_BAND_BINS: usize = 3;
+
+/// The calibration reading of a record (an event window or the background stretch before
+/// it), batch and daemon: the exact band mean square of the record (`dsp::band_energy`: one
+/// unwindowed FFT, rectangular band edges, the model's band definition), as (nominal Hz, level
+/// dB re 1 µm/s², resolved) for the site analysis's bands n_lo..=n_hi. README "Calibration"
+/// gives the bias of the alternatives (Hann window ≈ +1.1 dB, filter bank +0.44 dB on average).
+pub fn event_bands(x: &[f32], fs: f64, acfg: &dsp::AnalysisConfig) -> Vec<(f64, f64, bool)> {
+    let bands = dsp::octave::bands(acfg.n_lo, acfg.n_hi);
+    dsp::band_energy::band_mean_squares(x, fs, &bands)
+        .into_iter()
+        .filter(|e| e.band.upper_hz < fs / 2.0)
+        .map(|e| {
+            let level = 10.0 * (e.mean_square / 1e-12).log10();
+            (e.band.nominal_hz, level, e.bins >= MIN_BAND_BINS && level.is_finite())
+        })
+        .collect()
 }
 
 /// Band selection and background correction of one event (batch and daemon): `measured` is
@@ -127,31 +139,13 @@ pub fn passages_of(
             for d in found {
                 let (ws, we) = (d.window_start as usize, d.window_end as usize);
                 let w = &seg.x[ws..we];
-                let cfg = energy_config(&acfg, w.len() as f64 / seg.fs);
-                let Ok(a) = dsp::analyze_axis(w, seg.fs, &cfg) else {
-                    out.notes.push(format!("sensor {id}: event at sample {ws} not analysed"));
-                    continue;
-                };
-                let bg = (ws >= w.len())
-                    .then(|| dsp::analyze_axis(&seg.x[ws - w.len()..ws], seg.fs, &cfg).ok())
-                    .flatten();
-                let lv = a.spectrum.accel_levels();
-                let bg_lv = bg.as_ref().map(|b| {
-                    let l = b.spectrum.accel_levels();
-                    b.spectrum
-                        .bands
-                        .iter()
-                        .zip(l)
-                        .map(|(b, l)| (b.nominal_hz, l.value))
-                        .collect::<Vec<_>>()
+                let measured = event_bands(w, seg.fs, &acfg);
+                let bg_lv: Option<Vec<(f64, f64)>> = (ws >= w.len()).then(|| {
+                    event_bands(&seg.x[ws - w.len()..ws], seg.fs, &acfg)
+                        .into_iter()
+                        .map(|(n, l, _)| (n, l))
+                        .collect()
                 });
-                let measured: Vec<(f64, f64, bool)> = a
-                    .spectrum
-                    .bands
-                    .iter()
-                    .enumerate()
-                    .map(|(i, b)| (b.nominal_hz, lv[i].value, a.spectrum.resolved[i]))
-                    .collect();
                 let bands_out = select_bands(&measured, bg_lv.as_deref(), o.margin_db);
                 let start = seg.t0.add_seconds(ws as f64 / seg.fs);
                 let end = seg.t0.add_seconds(we as f64 / seg.fs);

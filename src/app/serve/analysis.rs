@@ -60,14 +60,14 @@ pub struct EventValue {
     pub blocks: Vec<SampleBlock>,
     /// The event's band spectrum (for the event recording's derived topics).
     pub spectrum: Option<BandSpectrum>,
-    /// The spectrum of the event window for continuous calibration, read as the batch
-    /// `calibrate` reads its events (`app::calibrate::ingest::energy_config`). Only when
-    /// calibration is on.
-    pub energy_spectrum: Option<BandSpectrum>,
-    /// The same analysis of the equally long stretch just before the event window (the
+    /// The event window's bands for continuous calibration, read as the batch `calibrate`
+    /// reads them (`app::calibrate::ingest::event_bands`: nominal Hz, level dB re 1 µm/s²,
+    /// resolved). Only when calibration is on.
+    pub calibration_bands: Option<Vec<(f64, f64, bool)>>,
+    /// The same reading of the equally long stretch just before the event window (the
     /// background the calibration subtracts, as the batch ingest does). None when calibration
     /// is off or the segment does not reach that far back.
-    pub background_spectrum: Option<BandSpectrum>,
+    pub background_bands: Option<Vec<(f64, f64)>>,
 }
 
 /// A per-block health finding.
@@ -118,7 +118,7 @@ pub struct SensorAnalyzer {
     crit: Vec<(Criterion, f64)>,
     acfg: AnalysisConfig,
     acfg_event: AnalysisConfig,
-    /// Also compute [`EventValue::energy_spectrum`] and `background_spectrum` (continuous
+    /// Also compute [`EventValue::calibration_bands`] and `background_bands` (continuous
     /// calibration is on); set it with [`SensorAnalyzer::enable_calibration_spectra`], which
     /// lengthens the sample ring so a background stretch as long as the longest event fits.
     calibration_spectra: bool,
@@ -373,20 +373,17 @@ impl SensorAnalyzer {
                         .cloned()
                         .collect();
                     let spectrum = Some(spectrum);
-                    let (energy_spectrum, background_spectrum) = if self.calibration_spectra {
+                    let (calibration_bands, background_bands) = if self.calibration_spectra {
                         let n = axseg.x.len();
-                        let cfg = crate::app::calibrate::ingest::energy_config(
-                            &self.acfg_event,
-                            n as f64 / fs,
-                        );
-                        let bg = (shift(lo) as usize >= n && lo == d.window_start)
-                            .then(|| {
-                                let b = shift(lo) as usize;
-                                let x: Vec<f32> = seg.ring.range(b - n..b).copied().collect();
-                                dsp::analyze_axis(&x, fs, &cfg).ok().map(|a| a.spectrum)
-                            })
-                            .flatten();
-                        (dsp::analyze_axis(&axseg.x, fs, &cfg).ok().map(|a| a.spectrum), bg)
+                        let read = |x: &[f32]| {
+                            crate::app::calibrate::ingest::event_bands(x, fs, &self.acfg_event)
+                        };
+                        let bg = (shift(lo) as usize >= n && lo == d.window_start).then(|| {
+                            let b = shift(lo) as usize;
+                            let x: Vec<f32> = seg.ring.range(b - n..b).copied().collect();
+                            read(&x).into_iter().map(|(nom, l, _)| (nom, l)).collect()
+                        });
+                        (Some(read(&axseg.x)), bg)
                     } else {
                         (None, None)
                     };
@@ -398,8 +395,8 @@ impl SensorAnalyzer {
                         trigger: seg.t0.add_seconds(d.trigger as f64 / fs),
                         blocks,
                         spectrum,
-                        energy_spectrum,
-                        background_spectrum,
+                        calibration_bands,
+                        background_bands,
                     });
                 }
                 Err(e) => out.errors.push(format!(

@@ -528,30 +528,21 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
     Ok(Worker::new(model, snapshot, s, Arc::new(Mutex::new(CalibrationStatus::default()))))
 }
 
-/// The event as the worker needs it (bands the event analysis resolves).
+/// The event as the worker needs it: its calibration bands, selected and background-corrected
+/// as in the batch ingest.
 pub fn event_msg(
     sensor: &str,
     start: TimestampNs,
     end: TimestampNs,
-    spectrum: &crate::dsp::BandSpectrum,
-    background: Option<&crate::dsp::BandSpectrum>,
+    bands: &[(f64, f64, bool)],
+    background: Option<&[(f64, f64)]>,
     margin_db: f64,
 ) -> EventMsg {
-    let levels = |s: &crate::dsp::BandSpectrum| {
-        let lv = s.accel_levels();
-        s.bands.iter().zip(lv).map(|(b, l)| (b.nominal_hz, l.value)).collect::<Vec<_>>()
-    };
-    let measured: Vec<(f64, f64, bool)> = levels(spectrum)
-        .into_iter()
-        .zip(&spectrum.resolved)
-        .map(|((n, l), r)| (n, l, *r))
-        .collect();
-    let bg = background.map(levels);
     EventMsg {
         sensor: sensor.to_string(),
         start_ns: start.0,
         end_ns: end.0,
-        bands: crate::app::calibrate::ingest::select_bands(&measured, bg.as_deref(), margin_db),
+        bands: crate::app::calibrate::ingest::select_bands(bands, background, margin_db),
     }
 }
 

@@ -558,13 +558,13 @@ impl Pipeline {
     }
 
     fn event(&mut self, ev: EventValue, alerts: &[Notification]) {
-        if let (Some(c), Some(sp)) = (&self.calibration, &ev.energy_spectrum) {
+        if let (Some(c), Some(bands)) = (&self.calibration, &ev.calibration_bands) {
             c.offer(super::calibration::event_msg(
                 &ev.sensor,
                 ev.start,
                 ev.end,
-                sp,
-                ev.background_spectrum.as_ref(),
+                bands,
+                ev.background_bands.as_deref(),
                 c.margin_db(),
             ));
         }
