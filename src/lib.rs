@@ -38,12 +38,16 @@
 //!   uniformly sampled, with `first_sample_index` for gap detection) and the `FLAG_*` bits.
 //! - `source`: the only module that knows wire formats: the `metrovib_msgs/msg/AccelBlock` CDR
 //!   message, ROS 2 `sensor_msgs/msg/Imu`, MCAP reading (indexed, linear fallback, truncated
-//!   files) and writing, CSV import, and the per-sensor data-quality report.
+//!   files) and writing, CSV import, the operator's train log (`trains`: the JSON
+//!   `/vib/<site>/trains` messages, replayed or on zenoh), the rolling live recorder with its
+//!   retention, and the per-sensor data-quality report.
 //! - `dsp`: windows, Welch PSD, bin→band maps with fractional edge weights, the Butterworth
 //!   filter bank, weightings (Wk, Wd, Wm, ISO 2631-1:1985 z, JGJ/T 170), levels, running RMS,
 //!   MTVV, VDV, VLz,max, JGJ/T 170 VLmax; for the daemon, the streaming filter bank
 //!   (`bank_stream`, state carried across blocks), the per-interval analyser (`interval`, the
-//!   batch numbers at a fraction of the cost) and per-thread FFT-plan caches (`plans`).
+//!   batch numbers at a fraction of the cost) and per-thread FFT-plan caches (`plans`); for
+//!   calibration, the exact band energy of a record (`band_energy`: the model's band
+//!   definition).
 //! - `criteria`: the catalogue of limit curves and single-number limits, and the assessment of a
 //!   measured spectrum (margin per band, worst band, pass/warning/fail, strictest VC class).
 //! - `detect`: the streaming pass-by detector.
@@ -76,7 +80,7 @@
 //!   is exposed for consumers that integrate over β themselves.
 //! - `calibrate` (pure; issue 6): the calibration parameters θ (priors, bounds, log transforms),
 //!   the band-wise forward model in dB built from precomputed tables (source term over speed and
-//!   damping, site irregularity, transfer per tube, analytic soil attenuation) with analytic
+//!   damping, site irregularity, an ensemble-mean transfer per tube, analytic soil attenuation) with analytic
 //!   Jacobians, the batch MAP Levenberg–Marquardt fit with identifiability diagnostics, the
 //!   recursive EKF with innovation gating, drift detection and the TOML snapshot documents. The
 //!   app side (`app::calibrate`: tables from the site and the transfer cache, recordings →

@@ -29,7 +29,7 @@ pub struct BandEnergy {
 /// 0 bins. The record's mean is removed first (a DC offset would leak into the lowest bands).
 pub fn band_mean_squares(x: &[f32], fs_hz: f64, bands: &[Band]) -> Vec<BandEnergy> {
     let n = x.len();
-    if n < 2 || !(fs_hz > 0.0) {
+    if n < 2 || fs_hz.is_nan() || fs_hz <= 0.0 {
         return bands.iter().map(|&band| BandEnergy { band, mean_square: 0.0, bins: 0 }).collect();
     }
     let mean = x.iter().map(|v| f64::from(*v)).sum::<f64>() / n as f64;
@@ -77,10 +77,12 @@ mod tests {
         let b = bands(8, 17);
         let e = band_mean_squares(&x, fs, &b);
         for be in &e {
-            let want = match be.band.nominal_hz {
-                v if v == 8.0 => 0.5,
-                v if v == 31.5 => 0.005,
-                _ => 0.0,
+            let want = if be.band.nominal_hz == 8.0 {
+                0.5
+            } else if be.band.nominal_hz == 31.5 {
+                0.005
+            } else {
+                0.0
             };
             assert!((be.mean_square - want).abs() < 1e-6, "{:?}: {}", be.band, be.mean_square);
             assert!(be.bins > 0);
