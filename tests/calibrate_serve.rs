@@ -277,10 +277,12 @@ fn serve_tracks_a_roughness_step_in_a_simulated_recording() {
 
 /// A batch fit in which the soil loss factor is identifiable: three receivers (20, 36 and
 /// 50 m; `tests/data/sim-multi/`, 6 passages, the site's irregularity and η = 0.06). Sensors
-/// x20 and x50 are added to a copy of the site (so the forward tables are built here, ≈ 45 s).
-/// The fit reports the setup identifiable, recovers η within the issue's ±20 % and 2.5σ, and
-/// the irregularity nodes scatter around the truth (0 dB) with a mean within 1.5 dB: the
-/// issue's ±1 dB per band is not met (README "Calibration": a +0.7–1 dB level bias remains).
+/// x20 and x50 are added to a copy of the site; its forward tables (24-realisation ensemble,
+/// 28.6 min to build) are the committed `tests/data/sim-multi/calibration-cache/`. The fit
+/// reports the setup identifiable, recovers η within the issue's ±20 % and 2.5σ, and the
+/// irregularity nodes scatter around the truth (0 dB) with a mean within 1.5 dB: the issue's
+/// ±1 dB per band is not met (2026-12-19: 3 of 11 nodes within 1 dB, mean +0.91 dB; README
+/// "Calibration").
 #[test]
 fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
     let root = sc::root();
