@@ -54,9 +54,14 @@ async fn close(s: Session) {
 }
 
 async fn publisher(s: &Session, key: &str, schema: &str) -> Publisher<'static> {
+    publisher_with(s, key, Encoding::APPLICATION_CDR.with_schema(schema)).await
+}
+
+/// A publisher with `encoding`, returned once a subscriber matches it.
+async fn publisher_with(s: &Session, key: &str, encoding: Encoding) -> Publisher<'static> {
     let p = s
         .declare_publisher(key.to_string())
-        .encoding(Encoding::APPLICATION_CDR.with_schema(schema))
+        .encoding(encoding)
         .congestion_control(CongestionControl::Block)
         .await
         .unwrap();
@@ -334,17 +339,7 @@ async fn train_log_messages_become_train_events() {
     let src = ZenohSource::open(&source_cfg(&[18219], &[]), SITE).await.unwrap();
     let peer = open_peer(&[], &[18219]).await;
     let key = format!("vib/{SITE}/trains");
-    let p = peer
-        .declare_publisher(key.clone())
-        .encoding(Encoding::APPLICATION_JSON)
-        .congestion_control(CongestionControl::Block)
-        .await
-        .unwrap();
-    let t0 = std::time::Instant::now();
-    while !p.matching_status().await.unwrap().matching() {
-        assert!(t0.elapsed() < WAIT, "no trains subscriber matched {key}");
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
+    let p = publisher_with(&peer, &key, Encoding::APPLICATION_JSON).await;
     p.put(r#"{"time_ns": 1700000000000000000, "tube": 1, "speed_m_s": 14.2}"#).await.unwrap();
     p.put(r#"{"time_ns": 1700000000000000000, "tube": 1}"#).await.unwrap();
     match next_event(&src).await {
