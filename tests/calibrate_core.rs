@@ -412,3 +412,144 @@ fn snapshot_round_trip_gives_an_identical_prediction() {
     assert!(Snapshot::from_toml(&text.replace(SNAPSHOT_SCHEMA, "metrovib.calibration-snapshot/0"))
         .is_err());
 }
+
+/// Bands near the background (the bias found on the simulated recordings, README
+/// "Calibration"): the measured mean square is the train's plus the background's, and the
+/// background is known only from a noisy stretch before the event. With the background in the
+/// forward model (`BackgroundMode::Model`) the fit recovers the irregularity; subtracting it and
+/// dropping the bands less than 6 dB above it (`Subtract`) keeps the passages that happened to
+/// be loud in those bands and reads high.
+#[test]
+fn background_in_the_model_is_unbiased_where_subtraction_reads_high() {
+    use metrovib::app::calibrate::ingest::{observations, select_bands, BackgroundMode};
+    use rand::SeedableRng;
+    let speeds = [12.0, 15.0, 18.0];
+    let m = c::model(&[5.0, 25.0, 45.0], c::band_params(&speeds, false, false, false));
+    let truth = c::truth(&m, c::ETA0, c::C_FST0, c::C_R0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let c_t = 4.0;
+    // (measured, background) per passage and receiver
+    let mut raw = Vec::new();
+    for i in 0..60 {
+        let v = speeds[i % 3];
+        let tube = (i / 3) % 2;
+        let spec = m.spectrum(&truth, v, tube, None).expect("spectrum");
+        let o = 1.5 * c::normal(&mut rng);
+        let mut per_receiver = Vec::new();
+        for row in &spec {
+            let mut measured = Vec::new();
+            let mut background = Vec::new();
+            for (b, l) in row.iter().enumerate() {
+                // signal-to-background ratios from −3 to +12 dB across the bands
+                let snr = -3.0 + 3.0 * (b % 6) as f64;
+                let bg = l + c_t - snr;
+                let train = l + c_t + o + 2.0 * c::normal(&mut rng);
+                let bg_event = bg + c::normal(&mut rng);
+                let total = 10.0 * (10f64.powf(train / 10.0) + 10f64.powf(bg_event / 10.0)).log10();
+                let nominal = m.tables.bands[b].nominal_hz;
+                measured.push((nominal, total, true));
+                background.push((nominal, bg + c::normal(&mut rng)));
+            }
+            per_receiver.push((measured, background));
+        }
+        raw.push((i, v, tube, per_receiver));
+    }
+    let data = |mode: BackgroundMode| -> Vec<PassageObs> {
+        raw.iter()
+            .map(|(i, v, tube, per_receiver)| PassageObs {
+                id: format!("p{i}"),
+                time_ns: *i as i64 * 600_000_000_000,
+                speed_m_s: *v,
+                speed_source: SpeedSource::TrainsTopic,
+                tube: *tube,
+                event_correction_db: c_t,
+                obs: per_receiver
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(j, (measured, background))| {
+                        let readings = select_bands(measured, Some(background), 6.0, mode);
+                        observations(&readings, &m.tables.bands, j, 0.0)
+                    })
+                    .collect(),
+            })
+            .collect()
+    };
+    let noise = NoiseModel::uniform(m.tables.bands.len(), 2.0, 1.5);
+    let mean_error = |fit: &FitResult| {
+        let e: Vec<f64> = fit.u.iter().zip(&truth).map(|(a, b)| a - b).collect();
+        (e.iter().sum::<f64>() / e.len() as f64, e)
+    };
+    let model_data = data(BackgroundMode::Model);
+    let fit = fit_batch(&m, &model_data, &noise, None, &FitOptions::default()).expect("fit");
+    let (bias_model, errors) = mean_error(&fit);
+    let sub_data = data(BackgroundMode::Subtract);
+    let kept: usize = sub_data.iter().map(|p| p.obs.len()).sum();
+    let all: usize = model_data.iter().map(|p| p.obs.len()).sum();
+    let fit_sub = fit_batch(&m, &sub_data, &noise, None, &FitOptions::default()).expect("fit");
+    let (bias_sub, _) = mean_error(&fit_sub);
+    eprintln!(
+        "mean node error: background in the model {bias_model:+.2} dB ({all} bands), \
+         subtracted with a 6 dB margin {bias_sub:+.2} dB ({kept} bands kept)"
+    );
+    assert!(bias_model.abs() < 0.3, "model: mean error {bias_model:+.2} dB");
+    for (k, e) in errors.iter().enumerate() {
+        let s = fit.diagnostics.std_internal[k];
+        assert!(e.abs() < 3.5 * s, "{}: {e:+.2} dB (σ {s:.2})", m.params.params[k].name);
+    }
+    assert!(bias_sub > bias_model + 0.5, "subtraction {bias_sub:+.2} vs model {bias_model:+.2} dB");
+}
+
+/// The observation Jacobian with the background in the model (each row scaled by the train's
+/// share of the mean square) against finite differences of `predict`.
+#[test]
+fn predict_jacobian_with_a_background_matches_finite_differences() {
+    let speeds = [11.0, 17.0];
+    let m = c::model(&[5.0, 25.0, 45.0], c::band_params(&speeds, true, true, true));
+    let u = c::truth(&m, 0.08, 3.7e4, 9.0e4);
+    let spec = m.spectrum(&u, 17.0, 1, None).expect("spectrum");
+    let mut obs = Vec::new();
+    for (j, row) in spec.iter().enumerate() {
+        for (b, l) in row.iter().enumerate() {
+            // backgrounds from 8 dB below to 4 dB above the train, and none
+            let background_db = (b % 4 != 3).then(|| l + 4.0 - 4.0 * (b % 4) as f64);
+            obs.push(Obs { receiver: j, band: b, level_db: *l, background_db });
+        }
+    }
+    let p = PassageObs {
+        id: "p".into(),
+        time_ns: 0,
+        speed_m_s: 17.0,
+        speed_source: SpeedSource::TrainsTopic,
+        tube: 1,
+        event_correction_db: 4.0,
+        obs,
+    };
+    let n = m.n_params();
+    let mut jac = Vec::new();
+    let base = m.predict(&u, &p, Some(&mut jac)).expect("predict");
+    for (i, o) in p.obs.iter().enumerate() {
+        // the prediction is never below the background, and the loading is the train's share
+        if let Some(b) = o.background_db {
+            assert!(base[i] >= b);
+            let a = o.offset_loading(base[i]);
+            assert!(a > 0.0 && a < 1.0, "loading {a}");
+        }
+    }
+    for k in 0..n {
+        let h = 1e-6;
+        let (mut up, mut dn) = (u.clone(), u.clone());
+        up[k] += h;
+        dn[k] -= h;
+        let a = m.predict(&up, &p, None).expect("up");
+        let b = m.predict(&dn, &p, None).expect("dn");
+        for i in 0..base.len() {
+            let fd = (a[i] - b[i]) / (2.0 * h);
+            let an = jac[i * n + k];
+            assert!(
+                (fd - an).abs() < 1e-5 * (1.0 + an.abs()),
+                "{} obs {i}: analytic {an} vs FD {fd}",
+                m.params.params[k].name
+            );
+        }
+    }
+}

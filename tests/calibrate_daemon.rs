@@ -7,6 +7,7 @@
 mod calibrate_common;
 use calibrate_common as c;
 use metrovib::alert::{AlertEngine, EngineState, HealthRules, LevelRules};
+use metrovib::app::calibrate::ingest::{BackgroundMode, BandReading};
 use metrovib::app::calibrate::snapshots;
 use metrovib::app::serve::calibration::{
     observe_drift, CalibrationStatus, EventMsg, Worker, WorkerSettings,
@@ -25,6 +26,7 @@ fn settings(dir: &std::path::Path, nb: usize) -> WorkerSettings {
         receiver_of: vec![("s0".into(), 0), ("s1".into(), 1), ("s2".into(), 2)],
         site_speed_m_s: 15.0,
         record_s: 32.0,
+        background: BackgroundMode::Model,
         margin_db: 6.0,
         noise: NoiseModel::uniform(nb, 2.0, 1.5),
         kalman: KalmanOptions::default(),
@@ -55,11 +57,13 @@ fn events(m: &ForwardModel, p: &PassageObs) -> Vec<EventMsg> {
                 .enumerate()
                 .map(|(b, band)| {
                     let o = p.obs.iter().find(|o| o.receiver == r && o.band == b).expect("obs");
-                    (
-                        band.nominal_hz,
-                        o.level_db - p.event_correction_db + 10.0 * (32.0f64 / 8.0).log10(),
-                        true,
-                    )
+                    BandReading {
+                        nominal_hz: band.nominal_hz,
+                        level_db: o.level_db - p.event_correction_db
+                            + 10.0 * (32.0f64 / 8.0).log10(),
+                        background_db: None,
+                        usable: true,
+                    }
                 })
                 .collect(),
         })

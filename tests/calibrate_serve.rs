@@ -182,10 +182,27 @@ fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
     let alarms: Vec<&(String, String, f64, i64)> =
         raised.iter().filter(|r| r.1 == "alarm").collect();
     assert!(!alarms.is_empty(), "no drift alarm; raised: {raised:?}");
+    // An alarm is stamped with its passage's event start, a few seconds before the logged
+    // pass time: it belongs to the passage nearest in time.
     let first = alarms.iter().map(|r| r.3).min().unwrap();
-    assert!(first >= crossing, "alarm at {first} ns before the truth crossed at {crossing} ns");
-    let lag = passages.iter().filter(|p| p.0 > crossing && p.0 <= first).count();
-    eprintln!("first drift alarm {lag} passage(s) after the truth crossed {threshold} dB");
+    let passage_of = |t: i64| {
+        passages.iter().enumerate().min_by_key(|(_, p)| (p.0 - t).abs()).map(|(k, _)| k).unwrap()
+    };
+    let crossing_k = passage_of(crossing);
+    let first_k = passage_of(first);
+    assert!(
+        first_k >= crossing_k,
+        "alarm with passage {} before the truth crossed {threshold} dB at passage {}",
+        first_k + 1,
+        crossing_k + 1
+    );
+    eprintln!(
+        "first drift alarm with passage {} ({} passage(s) after the truth crossed {threshold} dB \
+         at passage {})",
+        first_k + 1,
+        first_k - crossing_k,
+        crossing_k + 1
+    );
 }
 
 /// The batch path of `metrovib calibrate` on the same recording (the committed forward tables,
@@ -281,7 +298,8 @@ fn serve_tracks_a_roughness_step_in_a_simulated_recording() {
 /// 28.6 min to build) are the committed `tests/data/sim-multi/calibration-cache/`. The fit
 /// reports the setup identifiable, recovers η within the issue's ±20 % and 2.5σ, and the
 /// irregularity nodes scatter around the truth (0 dB) with a mean within 1.5 dB: the issue's
-/// ±1 dB per band is not met (2026-12-19: 3 of 11 nodes within 1 dB, mean +0.91 dB; README
+/// ±1 dB per band is not met (2026-12-20, background in the model: 6 of 11 nodes within 1 dB,
+/// mean +0.20 dB; with the background subtracted 3 of 11, mean +0.91 dB; README
 /// "Calibration").
 #[test]
 fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {

@@ -74,7 +74,9 @@ pub struct CalibrateOptions {
     pub sigma_db: f64,
     /// Per-passage offset σ_o, dB.
     pub sigma_offset_db: f64,
-    /// Band selection margin over the background, dB.
+    /// How the background before each pass-by enters (`ingest::BackgroundMode`).
+    pub background: ingest::BackgroundMode,
+    /// `subtract` mode: band selection margin over the background, dB.
     pub margin_db: f64,
     /// Band range of the fit (None: the transfer cache's).
     pub band_lo_hz: Option<f64>,
@@ -329,6 +331,7 @@ pub fn read_passages(
     sm: &SiteModel,
     recordings: &[PathBuf],
     bands: &[crate::calibrate::BandInfo],
+    background: ingest::BackgroundMode,
     margin_db: f64,
     notes: &mut Vec<String>,
 ) -> Result<Vec<PassageObs>> {
@@ -346,6 +349,7 @@ pub fn read_passages(
             &|id| sm.receiver_of(id),
             &trains,
             &ingest::IngestOptions {
+                background,
                 margin_db,
                 record_s: 32.0,
                 match_s: ingest::TRAIN_MATCH_S,
@@ -408,7 +412,8 @@ pub fn run(
         .iter()
         .map(|b| crate::calibrate::BandInfo { nominal_hz: b.nominal_hz, center_hz: b.center_hz })
         .collect();
-    let passages = read_passages(&sm, &o.recordings, &bands, o.margin_db, &mut notes)?;
+    let passages =
+        read_passages(&sm, &o.recordings, &bands, o.background, o.margin_db, &mut notes)?;
     if passages.is_empty() {
         return Err(anyhow!(
             "no passages with usable band levels in {} recording(s); notes: {}",

@@ -18,6 +18,15 @@
 //! * o_p: the per-passage nuisance offset (axle load, speed effects), N(0, σ_o²), not a state:
 //!   the estimators integrate it out (`normal`).
 //!
+//! **Background in the model.** An observation that carries the background level L_bg of its
+//! band (the quiet stretch before the event, same window length) is predicted as
+//! 10·lg(10^{L_pred/10} + 10^{L_bg/10}): the measured mean square is the train's plus the
+//! background's. Its Jacobian row and its offset loading are then scaled by the train's share
+//! w = 10^{L_pred/10} / (10^{L_pred/10} + 10^{L_bg/10}) ([`Obs::offset_loading`]). This
+//! replaces subtracting the background and dropping the bands below a margin, which keeps
+//! only the bands whose passage happened to be loud and so biased the recovered irregularity
+//! high where the signal is near the background (README "Calibration").
+//!
 //! Jacobians are analytic: ∂/∂ΔL_R node = its interpolation weight; ∂/∂ln η = −27.29·f·η·r/c;
 //! ∂/∂ln c = the table's slope along that axis. Pure.
 
@@ -58,8 +67,33 @@ pub enum SpeedSource {
 pub struct Obs {
     pub receiver: usize,
     pub band: usize,
-    /// Event-window acceleration level, dB re 1 µm/s².
+    /// Event-window acceleration level, dB re 1 µm/s² (with the background in it when
+    /// `background_db` is given; background-subtracted otherwise).
     pub level_db: f64,
+    /// The band's background level over an equally long quiet stretch before the event, in
+    /// the same convention as `level_db`, dB re 1 µm/s² (None: the level is the train's own).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub background_db: Option<f64>,
+}
+
+impl Obs {
+    /// ∂(predicted level)/∂(train level) at the predicted level `predicted_db` (which includes
+    /// the background): the train's share of the mean square, 1 without a background.
+    pub fn offset_loading(&self, predicted_db: f64) -> f64 {
+        match self.background_db {
+            Some(b) => (1.0 - 10f64.powf((b - predicted_db) / 10.0)).clamp(0.0, 1.0),
+            None => 1.0,
+        }
+    }
+}
+
+/// 10·lg(10^{a/10} + 10^{b/10}) and the share of the first term, without overflow.
+fn power_sum_db(a: f64, b: f64) -> (f64, f64) {
+    let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
+    let r = 10f64.powf((lo - hi) / 10.0);
+    let total = hi + 10.0 * (1.0 + r).log10();
+    let share_a = if a >= b { 1.0 / (1.0 + r) } else { r / (1.0 + r) };
+    (total, share_a)
 }
 
 /// A measured passage: what the estimators consume.
@@ -316,8 +350,9 @@ impl ForwardModel {
         Ok(out)
     }
 
-    /// Predicted levels of the passage's observations (event window, without o_p), and if
-    /// `jac` is given the Jacobian rows (obs × params, row-major).
+    /// Predicted levels of the passage's observations (event window, without o_p, with the
+    /// observation's background when it carries one), and if `jac` is given the Jacobian rows
+    /// (obs × params, row-major).
     pub fn predict(
         &self,
         u: &[f64],
@@ -338,10 +373,15 @@ impl ForwardModel {
                     format!("receiver {} band {} outside the model", o.receiver, o.band),
                 )
             })?;
-            pred.push(level + p.event_correction_db);
+            let train = level + p.event_correction_db;
+            let (total, share) = match o.background_db {
+                Some(b) => power_sum_db(train, b),
+                None => (train, 1.0),
+            };
+            pred.push(total);
             if want {
                 let k = o.receiver * nb + o.band;
-                rows.extend_from_slice(&full[k * n..(k + 1) * n]);
+                rows.extend(full[k * n..(k + 1) * n].iter().map(|x| x * share));
             }
         }
         if let Some(j) = jac {

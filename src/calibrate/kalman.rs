@@ -205,7 +205,9 @@ impl Kalman {
         let mut h = Vec::new();
         let pred = model.predict(&self.u, p, Some(&mut h))?;
         let nu: Vec<f64> = p.obs.iter().zip(&pred).map(|(o, y)| o.level_db - y).collect();
-        let r = passage_covariance(p, noise);
+        let loading: Vec<f64> =
+            p.obs.iter().zip(&pred).map(|(o, y)| o.offset_loading(*y)).collect();
+        let r = passage_covariance(p, noise, &loading);
         // S = H P Hᵀ + R
         let hp = super::linalg::matmul(&h, &pp, m, n, n);
         let mut s = r.clone();

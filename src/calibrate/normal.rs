@@ -1,12 +1,14 @@
 //! The measurement noise model and the Gauss–Newton normal equations over passages, with the
 //! per-passage nuisance offset o_p integrated out.
 //!
-//! Model of a passage's observations: y = h(θ) + o_p·1 + e, e ~ N(0, D), D = diag(σ_b²),
-//! o_p ~ N(0, σ_o²). Integrating o_p out gives the covariance R = D + σ_o²·11ᵀ, whose inverse
-//! (Sherman–Morrison) is W = D⁻¹ − D⁻¹11ᵀD⁻¹ / (σ_o⁻² + 1ᵀD⁻¹1). This is exact for a linear
-//! nuisance, costs O(m) per passage instead of one parameter per passage, and the posterior
-//! offset is recovered as ô_p = 1ᵀD⁻¹(y − h) / (σ_o⁻² + 1ᵀD⁻¹1). The misfit reported is the RMS
-//! of y − h − ô_p over all observations, dB.
+//! Model of a passage's observations: y = h(θ) + o_p·a + e, e ~ N(0, D), D = diag(σ_b²),
+//! o_p ~ N(0, σ_o²), a the offset loadings (1 for a background-free level; the train's share
+//! of the mean square where the background is in the model, `Obs::offset_loading`, taken at
+//! the linearisation point). Integrating o_p out gives the covariance R = D + σ_o²·aaᵀ, whose
+//! inverse (Sherman–Morrison) is W = D⁻¹ − D⁻¹aaᵀD⁻¹ / (σ_o⁻² + aᵀD⁻¹a). This is exact for a
+//! linear nuisance, costs O(m) per passage instead of one parameter per passage, and the
+//! posterior offset is recovered as ô_p = aᵀD⁻¹(y − h) / (σ_o⁻² + aᵀD⁻¹a). The misfit reported
+//! is the RMS of y − h − ô_p·a over all observations, dB.
 
 use super::forward::{ForwardModel, PassageObs};
 use super::{invalid, CalibError};
@@ -84,12 +86,15 @@ impl Normal {
             d.push(1.0 / (s * s));
         }
         let res: Vec<f64> = p.obs.iter().zip(&pred).map(|(o, h)| o.level_db - h).collect();
-        let sd: f64 = d.iter().sum();
+        let a: Vec<f64> = p.obs.iter().zip(&pred).map(|(o, h)| o.offset_loading(*h)).collect();
+        // d_i·a_i: the Sherman–Morrison vector D⁻¹a
+        let da: Vec<f64> = d.iter().zip(&a).map(|(di, ai)| di * ai).collect();
+        let sd: f64 = da.iter().zip(&a).map(|(x, ai)| x * ai).sum();
         let denom = 1.0 / (noise.sigma_offset_db * noise.sigma_offset_db).max(1e-300) + sd;
-        let sdr: f64 = d.iter().zip(&res).map(|(a, r)| a * r).sum();
+        let sdr: f64 = da.iter().zip(&res).map(|(x, r)| x * r).sum();
         let offset = sdr / denom;
-        let chi2 = d.iter().zip(&res).map(|(a, r)| a * r * r).sum::<f64>() - sdr * sdr / denom;
-        let ss: f64 = res.iter().map(|r| (r - offset) * (r - offset)).sum();
+        let chi2 = d.iter().zip(&res).map(|(x, r)| x * r * r).sum::<f64>() - sdr * sdr / denom;
+        let ss: f64 = res.iter().zip(&a).map(|(r, ai)| (r - ai * offset).powi(2)).sum();
         self.chi2 += chi2;
         self.sum_sq += ss;
         self.n_obs += res.len();
@@ -99,7 +104,7 @@ impl Normal {
             for (i, &di) in d.iter().enumerate() {
                 let row = &jac[i * n..(i + 1) * n];
                 for k in 0..n {
-                    jd[k] += row[k] * di;
+                    jd[k] += row[k] * da[i];
                     self.g[k] += row[k] * di * (-res[i]);
                 }
                 for (a, &ja) in row.iter().enumerate() {
@@ -126,11 +131,19 @@ impl Normal {
     }
 }
 
-/// The full-rank covariance R = D + σ_o²·11ᵀ of one passage's observations (row-major m×m).
-pub fn passage_covariance(p: &PassageObs, noise: &NoiseModel) -> Vec<f64> {
+/// The full-rank covariance R = D + σ_o²·aaᵀ of one passage's observations (row-major m×m),
+/// `loading` = a (one per observation; `Obs::offset_loading` at the predicted levels).
+pub fn passage_covariance(p: &PassageObs, noise: &NoiseModel, loading: &[f64]) -> Vec<f64> {
     let m = p.obs.len();
     let so2 = noise.sigma_offset_db * noise.sigma_offset_db;
-    let mut r = vec![so2; m * m];
+    let mut r = vec![0.0; m * m];
+    for i in 0..m {
+        for j in 0..m {
+            let (ai, aj) =
+                (loading.get(i).copied().unwrap_or(1.0), loading.get(j).copied().unwrap_or(1.0));
+            r[i * m + j] = so2 * ai * aj;
+        }
+    }
     for (i, o) in p.obs.iter().enumerate() {
         let s = noise.sigma_db.get(o.band).copied().unwrap_or(3.0);
         r[i * m + i] += s * s;

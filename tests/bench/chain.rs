@@ -4,7 +4,11 @@
 //! the coupling to one receiver (`predict_with_passage`: k_y → Δy synthesis for every support
 //! at every solve frequency, the coherent sum per bin, inverse FFTs, band levels), measured by
 //! criterion. The cache load time is printed.
-//! Run: `cargo bench --bench chain`.
+//! Run: `cargo bench --bench chain`. Under `cargo test --all-targets` (test mode, unoptimised)
+//! a reduced passage runs once instead: the 8–12.5 Hz bands, one line per band, a ±10 m
+//! window (the full passage takes ≈ 50 s per variant there and measures nothing).
+
+mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use metrovib::app::transfer_cache;
@@ -30,8 +34,11 @@ fn bench(c: &mut Criterion) {
         table.bands.len()
     );
     let ri = table.receiver_index(36.0).expect("36 m receiver");
-    let opts =
-        PassageOptions { band_hi_hz: TABLE_HI_HZ, lines_per_band: 2, ..PassageOptions::default() };
+    let opts = common::passage_options(PassageOptions {
+        band_hi_hz: TABLE_HI_HZ,
+        lines_per_band: 2,
+        ..PassageOptions::default()
+    });
     let mut g = c.benchmark_group("chain");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     for v in [TrackVariant::Ordinary, TrackVariant::Fst("cfst")] {

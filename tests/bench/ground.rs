@@ -2,7 +2,11 @@
 //! assembly + symbolic LU at f_max = 100 Hz, one numeric factorisation + solve (4 support
 //! loads, 12 default receivers), and a scaling table over f_max (DOFs, nnz, build and solve
 //! times, peak RSS) with the extrapolated cost of a full 1–100 Hz × k_y transfer grid.
-//! Run: `cargo bench --bench ground`.
+//! Run: `cargo bench --bench ground`. Under `cargo test --all-targets` (test mode,
+//! unoptimised) the same code runs once on small meshes (f_max 12.5 and 25 Hz), to check it
+//! without the ≈ 40 s of the 100 Hz solves.
+
+mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use metrovib::config::Site;
@@ -46,7 +50,7 @@ fn scaling_table(site: &Site) {
         "solver  f_max_hz  nodes  elements  dofs  nnz  build_s  pair_s  pair_s_2par  peak_rss_mb"
     );
     let mut fits = Vec::new();
-    let runs = [
+    let full = [
         (SparseSolver::Lu, 25.0),
         (SparseSolver::Lu, 50.0),
         (SparseSolver::SymmetricLblt, 12.5),
@@ -54,7 +58,13 @@ fn scaling_table(site: &Site) {
         (SparseSolver::SymmetricLblt, 50.0),
         (SparseSolver::SymmetricLblt, 100.0),
     ];
-    for (solver, f) in runs {
+    let quick = [
+        (SparseSolver::Lu, 12.5),
+        (SparseSolver::SymmetricLblt, 12.5),
+        (SparseSolver::SymmetricLblt, 25.0),
+    ];
+    let runs: &[(SparseSolver, f64)] = if common::bench_mode() { &full } else { &quick };
+    for &(solver, f) in runs {
         let t0 = Instant::now();
         let opts = GroundOptions { solver, ..GroundOptions::for_site(site, f) };
         let m = GroundModel::new(site, &opts).expect("model");
@@ -115,7 +125,9 @@ fn scaling_table(site: &Site) {
 fn bench(c: &mut Criterion) {
     let site = site();
     scaling_table(&site);
-    let opts = GroundOptions::for_site(&site, 100.0);
+    // the benches' f_max (100 Hz; 25 Hz in test mode)
+    let f_max = if common::bench_mode() { 100.0 } else { 25.0 };
+    let opts = GroundOptions::for_site(&site, f_max);
     let mut g = c.benchmark_group("ground");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     g.bench_function("mesh_assembly_symbolic_f100", |b| {
@@ -126,7 +138,7 @@ fn bench(c: &mut Criterion) {
     let rec = default_receivers();
     g.measurement_time(Duration::from_secs(60));
     g.bench_function("one_pair_factor_solve_f100", |b| {
-        b.iter(|| m.solve(2.0 * PI * 100.0, 1.0, &loads, &rec).expect("solve"))
+        b.iter(|| m.solve(2.0 * PI * f_max, 1.0, &loads, &rec).expect("solve"))
     });
     g.finish();
 }

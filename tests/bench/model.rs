@@ -6,6 +6,8 @@
 //! excitation line per 1/3-octave band, a ±50 m window. Under `cargo test --all-targets` (test
 //! mode, unoptimised) a reduced case runs once: the 8–12.5 Hz bands and a ±10 m window.
 
+mod common;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use metrovib::config::Site;
 use metrovib::model::passage::{simulate, PassageOptions, TrackVariant};
@@ -16,17 +18,7 @@ use std::path::Path;
 use std::time::Duration;
 
 fn options() -> PassageOptions {
-    if std::env::args().any(|a| a == "--bench") {
-        PassageOptions::default()
-    } else {
-        PassageOptions {
-            band_lo_hz: 8.0,
-            band_hi_hz: 12.5,
-            window_half_length_m: 10.0,
-            lines_per_band: 1,
-            ..PassageOptions::default()
-        }
-    }
+    common::passage_options(PassageOptions::default())
 }
 
 fn model(c: &mut Criterion) {

@@ -172,6 +172,7 @@ pub fn passages(
                         receiver: j,
                         band: b,
                         level_db: l + c_t + o + sigma * normal(&mut rng),
+                        background_db: None,
                     });
                 }
             }

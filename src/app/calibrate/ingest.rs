@@ -4,11 +4,15 @@
 //! and tube from the operator's trains log when the recording carries one (else the site's
 //! speed and tube 0, stated as `speed_source = site`).
 //!
-//! Band selection: a band is used when the method resolves it at the event window and its
-//! level exceeds the sensor's background in that band by `margin_db`; the background is the
-//! band spectrum of the equally long clean stretch just before the event (if there is none,
-//! the band is used on resolution alone and the passage says so). A used band's level is
-//! background-corrected: 10·lg(10^{L/10} − 10^{L_bg/10}), the train's own mean square.
+//! Background ([`BackgroundMode`]): the background is the band spectrum of the equally long
+//! stretch just before the event. By default (`model`) every band the reading resolves is
+//! used, with its background level attached: the forward model adds the background to the
+//! train (`calibrate::forward`), so a band near the background is neither dropped nor
+//! corrected by a noisy subtraction. With `subtract` (the earlier reading, kept as an option)
+//! a band is used only when it exceeds the background by `margin_db`, and its level is
+//! corrected to 10·lg(10^{L/10} − 10^{L_bg/10}); that selection keeps the passages that
+//! happened to be loud in a band near the background and so biases the fit high there (README
+//! "Calibration"). Without a background stretch a band is used on resolution alone.
 
 use super::super::convert;
 use super::super::segments::axis_segments;
@@ -33,8 +37,42 @@ struct SensorEvent {
     start_ns: i64,
     end_ns: i64,
     duration_s: f64,
-    /// (nominal Hz, level dB re 1 µm/s², usable)
-    bands: Vec<(f64, f64, bool)>,
+    bands: Vec<BandReading>,
+}
+
+/// How the background before an event enters the calibration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BackgroundMode {
+    /// Every resolved band is used and the forward model adds the background to the train
+    /// (unbiased near the background; the default).
+    #[default]
+    Model,
+    /// Bands less than `margin_db` above the background are dropped and the others
+    /// background-subtracted (biased high near the background).
+    Subtract,
+}
+
+impl BackgroundMode {
+    /// By name (`model`, `subtract`).
+    pub fn parse(s: &str) -> Option<BackgroundMode> {
+        match s {
+            "model" => Some(BackgroundMode::Model),
+            "subtract" => Some(BackgroundMode::Subtract),
+            _ => None,
+        }
+    }
+}
+
+/// One band of an event as the calibration reads it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BandReading {
+    pub nominal_hz: f64,
+    /// Event-window level, dB re 1 µm/s² (background-subtracted in `subtract` mode).
+    pub level_db: f64,
+    /// The background's level in the band (`model` mode, when there is a background stretch).
+    pub background_db: Option<f64>,
+    pub usable: bool,
 }
 
 /// What was read from one recording.
@@ -47,7 +85,9 @@ pub struct Ingested {
 /// Settings of the ingest.
 #[derive(Debug, Clone)]
 pub struct IngestOptions {
-    /// A band counts when it is this far above the background, dB.
+    /// How the background enters ([`BackgroundMode`]).
+    pub background: BackgroundMode,
+    /// `subtract` mode: a band counts when it is this far above the background, dB.
     pub margin_db: f64,
     /// Record length of the model tables, s (C_T = 10·lg(T_record/T_event)).
     pub record_s: f64,
@@ -76,18 +116,19 @@ pub fn event_bands(x: &[f32], fs: f64, acfg: &dsp::AnalysisConfig) -> Vec<(f64, 
         .collect()
 }
 
-/// Band selection and background correction of one event (batch and daemon): `measured` is
-/// (nominal Hz, level dB re 1 µm/s², resolved) per band of the event window, `background`
-/// (nominal Hz, level dB) of a quiet stretch before it (None: no stretch). A band is usable
-/// when resolved, finite and, with a background, more than `margin_db` above the background's
-/// band of the same nominal frequency (a band the background lacks is used on resolution
-/// alone); a usable band's level is the train's own mean square 10·lg(10^{L/10} − 10^{L_bg/10})
-/// (with the margin ≥ 6 dB at most −1.26 dB). Returns (nominal Hz, level dB, usable).
+/// Band selection of one event (batch and daemon): `measured` is (nominal Hz, level dB re
+/// 1 µm/s², resolved) per band of the event window, `background` (nominal Hz, level dB) of a
+/// quiet stretch before it (None: no stretch). `model`: a band is usable when resolved and
+/// finite, and carries the background's level of the same nominal band. `subtract`: a band is
+/// usable when resolved, finite and more than `margin_db` above the background (a band the
+/// background lacks is used on resolution alone), and its level is the train's own mean square
+/// 10·lg(10^{L/10} − 10^{L_bg/10}) (with the margin ≥ 6 dB at most −1.26 dB).
 pub fn select_bands(
     measured: &[(f64, f64, bool)],
     background: Option<&[(f64, f64)]>,
     margin_db: f64,
-) -> Vec<(f64, f64, bool)> {
+    mode: BackgroundMode,
+) -> Vec<BandReading> {
     measured
         .iter()
         .map(|&(nominal, level, resolved)| {
@@ -95,15 +136,24 @@ pub fn select_bands(
                 g.iter()
                     .find(|(n, _)| (n - nominal).abs() < 1e-6 * nominal.max(1.0))
                     .map(|(_, l)| *l)
+                    .filter(|l| l.is_finite())
             });
-            match bg {
-                Some(g) if level > g + margin_db => {
+            let ok = resolved && level.is_finite();
+            let reading = |level_db: f64, background_db: Option<f64>, usable: bool| BandReading {
+                nominal_hz: nominal,
+                level_db,
+                background_db,
+                usable,
+            };
+            match (mode, bg) {
+                (BackgroundMode::Model, g) => reading(level, g, ok),
+                (BackgroundMode::Subtract, Some(g)) if level > g + margin_db => {
                     let e = 10f64.powf(level / 10.0) - 10f64.powf(g / 10.0);
                     let l = 10.0 * e.log10();
-                    (nominal, l, resolved && l.is_finite())
+                    reading(l, None, ok && l.is_finite())
                 }
-                Some(_) => (nominal, level, false),
-                None => (nominal, level, resolved && level.is_finite()),
+                (BackgroundMode::Subtract, Some(_)) => reading(level, None, false),
+                (BackgroundMode::Subtract, None) => reading(level, None, ok),
             }
         })
         .collect()
@@ -146,7 +196,8 @@ pub fn passages_of(
                         .map(|(n, l, _)| (n, l))
                         .collect()
                 });
-                let bands_out = select_bands(&measured, bg_lv.as_deref(), o.margin_db);
+                let bands_out =
+                    select_bands(&measured, bg_lv.as_deref(), o.margin_db, o.background);
                 let start = seg.t0.add_seconds(ws as f64 / seg.fs);
                 let end = seg.t0.add_seconds(we as f64 / seg.fs);
                 events.push(SensorEvent {
@@ -193,17 +244,7 @@ pub fn passages_of(
         for (r, d) in &used {
             let Some(e) = c.iter().find(|e| e.receiver == *r) else { continue };
             let adjust = ct(*d) - ct(t_event);
-            for (nominal, level, ok) in &e.bands {
-                if !ok {
-                    continue;
-                }
-                if let Some(b) = bands
-                    .iter()
-                    .position(|b| (b.nominal_hz - nominal).abs() < 1e-6 * nominal.max(1.0))
-                {
-                    obs.push(Obs { receiver: *r, band: b, level_db: level - adjust });
-                }
-            }
+            obs.extend(observations(&e.bands, bands, *r, adjust));
         }
         out.passages.push(PassageObs {
             id: format!("{}#{}", rec.file, k + 1),
@@ -222,6 +263,32 @@ pub fn passages_of(
         ));
     }
     out
+}
+
+/// The observations of one receiver's event: its usable bands that the model has, levels and
+/// background shifted by −`adjust` dB (C_T,j − C_T, batch and daemon).
+pub fn observations(
+    readings: &[BandReading],
+    bands: &[BandInfo],
+    receiver: usize,
+    adjust: f64,
+) -> Vec<Obs> {
+    readings
+        .iter()
+        .filter(|r| r.usable && r.level_db.is_finite())
+        .filter_map(|r| {
+            let nominal = r.nominal_hz;
+            let b = bands
+                .iter()
+                .position(|b| (b.nominal_hz - nominal).abs() < 1e-6 * nominal.max(1.0))?;
+            Some(Obs {
+                receiver,
+                band: b,
+                level_db: r.level_db - adjust,
+                background_db: r.background_db.map(|g| g - adjust),
+            })
+        })
+        .collect()
 }
 
 /// The train log of a recording (`source::trains`), its problems appended to `notes`.

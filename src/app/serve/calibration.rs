@@ -15,9 +15,11 @@
 //!   topic, or zenoh `vib/<site>/trains`), matched as the batch does
 //!   (`source::trains::match_passage`, [`TRAIN_MATCH_S`]); without an entry, the site's speed
 //!   and tube 0 (`speed_source = site`). The worker keeps the last [`TRAIN_LOG_KEEP`] entries.
-//! * **Bands.** As in the batch ingest (`app::calibrate::ingest::select_bands`): a band is used
-//!   when the event analysis resolves it and it is `margin_db` above the equally long stretch
-//!   before the event window, and its level is background-corrected.
+//! * **Bands.** As in the batch ingest (`app::calibrate::ingest::select_bands`): by default
+//!   (`background = "model"`) every band the event reading resolves is used with the level of
+//!   the equally long stretch before the event window attached, which the forward model adds
+//!   to the train; with `background = "subtract"` a band must be `margin_db` above that
+//!   stretch and is background-corrected.
 //! * **Time limit.** Each update is timed; one that takes longer than `time_limit_ms` is
 //!   discarded (the state before it is kept) and counted as an overrun, so a pathological
 //!   passage cannot make the state depend on machine speed.
@@ -29,9 +31,10 @@
 //!   they reach every sink through the outbox like any other alert.
 
 pub use super::calibration_config::CalibrationConfig;
+use crate::app::calibrate::ingest::{observations, select_bands, BackgroundMode, BandReading};
 use crate::calibrate::{
     BandInfo, DataWindow, DriftAlert, DriftDetector, DriftKind, DriftOptions, ForwardModel, Kalman,
-    KalmanOptions, NoiseModel, Obs, PassageObs, Snapshot, SpeedSource, UpdateOutcome,
+    KalmanOptions, NoiseModel, PassageObs, Snapshot, SpeedSource, UpdateOutcome,
 };
 use crate::units::TimestampNs;
 use std::path::PathBuf;
@@ -50,8 +53,8 @@ pub struct EventMsg {
     pub sensor: String,
     pub start_ns: i64,
     pub end_ns: i64,
-    /// (nominal Hz, level dB re 1 µm/s², usable) per band of the event spectrum.
-    pub bands: Vec<(f64, f64, bool)>,
+    /// The calibration reading of each band of the event (`ingest::select_bands`).
+    pub bands: Vec<BandReading>,
 }
 
 /// Worker settings (from `[calibration]`).
@@ -66,7 +69,9 @@ pub struct WorkerSettings {
     pub receiver_of: Vec<(String, usize)>,
     pub site_speed_m_s: f64,
     pub record_s: f64,
-    /// A band is used when this far above the background before the event, dB.
+    /// How the background before the event enters ([`BackgroundMode`]).
+    pub background: BackgroundMode,
+    /// `subtract` mode: a band is used when this far above the background, dB.
     pub margin_db: f64,
     pub noise: NoiseModel,
     pub kalman: KalmanOptions,
@@ -209,20 +214,7 @@ impl Worker {
             else {
                 continue;
             };
-            for (nominal, level, ok) in &e.bands {
-                if let (true, Some(b)) = (
-                    *ok && level.is_finite(),
-                    bands
-                        .iter()
-                        .position(|b| (b.nominal_hz - nominal).abs() < 1e-6 * nominal.max(1.0)),
-                ) {
-                    obs.push(Obs {
-                        receiver: *r,
-                        band: b,
-                        level_db: level - (ct(*d) - ct(t_event)),
-                    });
-                }
-            }
+            obs.extend(observations(&e.bands, bands, *r, ct(*d) - ct(t_event)));
         }
         let end = self.pending.iter().map(|e| e.end_ns).max().unwrap_or(start);
         let (speed_m_s, speed_source, tube) =
@@ -363,6 +355,7 @@ pub struct Calibrator {
     pub status: Arc<Mutex<CalibrationStatus>>,
     join: Option<std::thread::JoinHandle<()>>,
     margin_db: f64,
+    background: BackgroundMode,
 }
 
 impl Calibrator {
@@ -371,7 +364,7 @@ impl Calibrator {
         let (tx, rx) = sync_channel::<ToWorker>(worker.s.queue.max(1));
         let (dtx, drx) = sync_channel::<Vec<DriftAlert>>(64);
         let status = worker.status.clone();
-        let w_margin = worker.s.margin_db;
+        let (w_margin, w_background) = (worker.s.margin_db, worker.s.background);
         let join = std::thread::Builder::new().name("calibration".into()).spawn(move || {
             let mut w = worker;
             let send = |d: Vec<DriftAlert>| {
@@ -391,8 +384,14 @@ impl Calibrator {
             let misfit = lock(&w.status).misfit_db;
             w.snapshot(misfit);
         })?;
-        let margin_db = w_margin;
-        Ok(Calibrator { tx: Some(tx), drift: drx, status, join: Some(join), margin_db })
+        Ok(Calibrator {
+            tx: Some(tx),
+            drift: drx,
+            status,
+            join: Some(join),
+            margin_db: w_margin,
+            background: w_background,
+        })
     }
 
     /// Offers an event; drops it (counted) when the queue is full.
@@ -413,9 +412,14 @@ impl Calibrator {
         }
     }
 
-    /// The band-selection margin over the background, dB.
+    /// The band-selection margin over the background (`subtract` mode), dB.
     pub fn margin_db(&self) -> f64 {
         self.margin_db
+    }
+
+    /// How the background enters the calibration.
+    pub fn background(&self) -> BackgroundMode {
+        self.background
     }
 
     /// Completes the pending passage (end of a replay).
@@ -516,6 +520,7 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
         receiver_of,
         site_speed_m_s: site.model.train.speed_m_s(),
         record_s: 32.0,
+        background: cfg.background,
         margin_db: cfg.margin_db,
         noise: NoiseModel::uniform(nb, cfg.sigma_db, cfg.sigma_offset_db),
         kalman: cfg.kalman(),
@@ -537,12 +542,13 @@ pub fn event_msg(
     bands: &[(f64, f64, bool)],
     background: Option<&[(f64, f64)]>,
     margin_db: f64,
+    mode: BackgroundMode,
 ) -> EventMsg {
     EventMsg {
         sensor: sensor.to_string(),
         start_ns: start.0,
         end_ns: end.0,
-        bands: crate::app::calibrate::ingest::select_bands(bands, background, margin_db),
+        bands: select_bands(bands, background, margin_db, mode),
     }
 }
 

@@ -1,6 +1,7 @@
 //! `[calibration]` of the serve configuration (continuous calibration, issue 6): the keys, their
 //! defaults and their checks; `app::serve::calibration` runs it.
 
+use crate::app::calibrate::ingest::BackgroundMode;
 use crate::calibrate::{DriftOptions, KalmanOptions};
 
 /// `[calibration]` of the serve configuration: continuous calibration (issue 6). Off unless
@@ -36,9 +37,14 @@ pub struct CalibrationConfig {
     pub recent_passages: usize,
     /// Warning when a drift comes within this many dB of its threshold (alarm beyond it).
     pub warning_margin_db: f64,
-    /// A band of a pass-by is used when it is this far above the background stretch before
-    /// the event, dB (the batch `calibrate --margin`; 6 dB keeps the background correction
-    /// ≤ 1.26 dB).
+    /// How the background stretch before each event enters: `model` (the forward model adds
+    /// it to the train; every resolved band is used; the default, unbiased near the
+    /// background) or `subtract` (bands `margin_db` above it, background-subtracted; biased
+    /// high where the signal is near the background). The batch `calibrate --background`.
+    pub background: BackgroundMode,
+    /// `subtract` mode: a band of a pass-by is used when it is this far above the background
+    /// stretch before the event, dB (the batch `calibrate --margin`; 6 dB keeps the background
+    /// correction ≤ 1.26 dB).
     pub margin_db: f64,
 }
 
@@ -64,6 +70,7 @@ impl Default for CalibrationConfig {
             baseline_passages: d.baseline_passages,
             recent_passages: d.recent_passages,
             warning_margin_db: 1.0,
+            background: BackgroundMode::Model,
             margin_db: 6.0,
         }
     }

@@ -566,6 +566,7 @@ impl Pipeline {
                 bands,
                 ev.background_bands.as_deref(),
                 c.margin_db(),
+                c.background(),
             ));
         }
         let worst = ev

@@ -1,8 +1,12 @@
 //! What the benches share: the signal length rule and the seeded test signal (criterion
-//! benches), wall-clock stamps and process CPU time from `/proc` (the live-load harnesses).
+//! benches), wall-clock stamps and process CPU time from `/proc` (the live-load harnesses),
+//! and bench mode against test mode: `cargo bench` passes `--bench` to a criterion binary;
+//! under `cargo test --all-targets` it runs without it, once and unoptimised, so the model
+//! benches there use reduced cases that check the code path without measuring anything.
 #![allow(dead_code)] // each bench uses a subset
 #![allow(clippy::unwrap_used)] // bench helpers: a panic is a failure
 
+use metrovib::model::passage::PassageOptions;
 use rand::{Rng, SeedableRng};
 
 /// Signal length in hours: `METROVIB_BENCH_HOURS`, else 1 h under `cargo bench`, 0.05 h in
@@ -63,4 +67,25 @@ pub fn cpu_s(pid: &str) -> f64 {
     let rest = &stat[stat.rfind(')').unwrap() + 2..];
     let f: Vec<&str> = rest.split_whitespace().collect();
     (f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap()) / clk_tck()
+}
+
+/// True under `cargo bench`.
+pub fn bench_mode() -> bool {
+    std::env::args().any(|a| a == "--bench")
+}
+
+/// The passage of a bench: `full` under `cargo bench`; in test mode the 8–12.5 Hz bands, one
+/// line per band and a ±10 m window.
+pub fn passage_options(full: PassageOptions) -> PassageOptions {
+    if bench_mode() {
+        full
+    } else {
+        PassageOptions {
+            band_lo_hz: 8.0,
+            band_hi_hz: 12.5,
+            window_half_length_m: 10.0,
+            lines_per_band: 1,
+            ..PassageOptions::default()
+        }
+    }
 }
