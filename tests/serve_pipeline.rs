@@ -39,6 +39,17 @@ fn blocks(spec: &Spec) -> Vec<SampleBlock> {
         .collect()
 }
 
+/// `duration_s` one-second blocks of background only (no pass-bys, gaps or clipping).
+fn quiet_blocks(duration_s: usize) -> Vec<SampleBlock> {
+    blocks(&Spec {
+        duration_s,
+        passbys_s: vec![],
+        missing_blocks: vec![],
+        clipped_blocks: vec![],
+        ..Spec::default()
+    })
+}
+
 struct Rig {
     tx: mpsc::Sender<SourceItem>,
     task: tokio::task::JoinHandle<Pipeline>,
@@ -102,14 +113,7 @@ async fn pipeline_alerts_on_pass_bys_and_gaps() {
 #[tokio::test(start_paused = true)]
 async fn silent_sensor_goes_offline_and_comes_back() {
     let rig = start("check_every_s = 1.0\n");
-    let spec = Spec {
-        duration_s: 60,
-        passbys_s: vec![],
-        missing_blocks: vec![],
-        clipped_blocks: vec![],
-        ..Spec::default()
-    };
-    let all = blocks(&spec);
+    let all = quiet_blocks(60);
     for b in &all[..20] {
         send(&rig.tx, LiveEvent::Block(b.clone())).await;
     }
@@ -134,6 +138,46 @@ async fn silent_sensor_goes_offline_and_comes_back() {
     rig.writer.join().unwrap();
     let c = rusqlite::Connection::open(&rig.db).unwrap();
     assert_eq!(statuses(&alert_rows(&c), &offline), ["raised", "cleared"]);
+}
+
+/// Offline is silence at the daemon, not a data-time difference between sensors: a sensor
+/// whose clock runs 40 s behind the others but delivers a block every second stays online,
+/// and it goes offline once it really stops.
+#[tokio::test(start_paused = true)]
+async fn a_sensor_with_a_lagging_clock_is_not_offline_while_it_delivers() {
+    let rig = start("check_every_s = 1.0\n");
+    let all = quiet_blocks(75);
+    let lagging = |b: &SampleBlock| SampleBlock {
+        sensor_id: "synth/acc2".into(),
+        channel: "/vib/synth/acc2/accel".into(),
+        t0: TimestampNs(b.t0.0 - 40_000_000_000),
+        ..b.clone()
+    };
+    let offline_b = "tianjin-line3/synth/acc2/health/offline";
+    let any_offline = |rig: &Rig| {
+        rig.shared
+            .lock()
+            .active_alerts
+            .iter()
+            .filter(|a| a.key.ends_with("/health/offline"))
+            .map(|a| a.key.clone())
+            .collect::<Vec<_>>()
+    };
+    for b in &all[..40] {
+        send(&rig.tx, LiveEvent::Block(b.clone())).await;
+        send(&rig.tx, LiveEvent::Block(lagging(b))).await;
+        tokio::time::sleep(Duration::from_millis(1000)).await;
+        assert!(any_offline(&rig).is_empty(), "offline while delivering: {:?}", any_offline(&rig));
+    }
+    // the lagging sensor stops; the other goes on
+    for b in &all[40..] {
+        send(&rig.tx, LiveEvent::Block(b.clone())).await;
+        tokio::time::sleep(Duration::from_millis(1000)).await;
+    }
+    assert_eq!(any_offline(&rig), [offline_b.to_string()]);
+    drop(rig.tx);
+    drop(rig.task.await.unwrap());
+    rig.writer.join().unwrap();
 }
 
 #[tokio::test(start_paused = true)]

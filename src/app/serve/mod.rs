@@ -35,6 +35,7 @@ pub mod calibration;
 pub mod calibration_config;
 pub mod config;
 pub mod health;
+pub mod health_rows;
 pub mod http;
 pub mod live_source;
 pub mod metrics;

@@ -107,6 +107,12 @@ pub struct Pipeline {
     /// Per sensor: end of its last block (data time) and when it arrived.
     last_data: BTreeMap<String, (TimestampNs, Instant)>,
     presence: BTreeMap<String, (bool, TimestampNs)>,
+    /// Per sensor, the daemon's data-time "now" when its last block arrived: the offline rule
+    /// measures silence from it, so a sensor whose clock runs behind the others (but keeps
+    /// delivering) is not taken for silent.
+    seen_at: BTreeMap<String, TimestampNs>,
+    /// Coalesces the per-block health findings into history rows.
+    health_log: super::health_rows::HealthLog,
     latest: Option<(TimestampNs, Instant)>,
     malformed_since_check: u64,
     dropped_since_check: u64,
@@ -149,6 +155,8 @@ impl Pipeline {
             batch_since: None,
             last_data: BTreeMap::new(),
             presence: BTreeMap::new(),
+            seen_at: BTreeMap::new(),
+            health_log: super::health_rows::HealthLog::new(super::health_rows::HEALTH_ROW_EVERY_S),
             latest: None,
             malformed_since_check: 0,
             dropped_since_check: 0,
@@ -385,6 +393,8 @@ impl Pipeline {
         if self.latest.is_none_or(|(t, _)| end > t) {
             self.latest = Some((end, now));
         }
+        let seen = self.now_data(now).unwrap_or(end);
+        self.seen_at.insert(sensor.clone(), seen);
         if let Some(out) = analysed {
             self.absorb(&sensor, out);
         }
@@ -416,15 +426,18 @@ impl Pipeline {
         let site = self.site_id();
         let mut notes = Vec::new();
         for h in &out.health {
-            if h.active {
-                self.batch.health.push(HealthRow {
-                    sensor: h.sensor.clone(),
-                    condition: h.condition.to_string(),
-                    at_ns: h.at.0,
-                    count: h.count,
-                    detail: h.detail.clone(),
-                });
+            if let Some(row) = self.health_log.finding(
+                &h.sensor,
+                h.condition,
+                h.active,
+                h.at.0,
+                h.count,
+                &h.detail,
+            ) {
+                self.batch.health.push(row);
                 self.mark();
+            }
+            if h.active {
                 let mut st = self.shared.lock();
                 if h.condition == "gap" {
                     st.counters.gaps += 1;
@@ -661,7 +674,7 @@ impl Pipeline {
         sensors.sort();
         sensors.dedup();
         for s in &sensors {
-            let last = self.last_data.get(s).map(|d| d.0);
+            let last = self.seen_at.get(s).copied();
             let p = self.presence.get(s);
             let (off, silent_s) =
                 rules::offline(last, p.map(|p| p.0), p.map(|p| p.1), t, rules.offline_s);
