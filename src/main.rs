@@ -350,6 +350,10 @@ struct CalibrateArgs {
     /// Irregularity correction: per wavelength band, or level + short-wave slope.
     #[arg(long, value_parser = ["bands", "parametric"], default_value = "bands")]
     roughness: String,
+    /// With --roughness bands: wavelength nodes per octave (3: one-third-octave bands; 1:
+    /// octave bands, for fewer passages).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=6))]
+    nodes_per_octave: u32,
     /// Keep the soil loss factor at its nominal value.
     #[arg(long)]
     fixed_soil: bool,
@@ -897,7 +901,7 @@ fn run(cli: Cli) -> Result<()> {
                     roughness: if a.roughness == "parametric" {
                         RoughnessChoice::Parametric
                     } else {
-                        RoughnessChoice::Bands
+                        RoughnessChoice::Bands { per_octave: a.nodes_per_octave }
                     },
                     free_eta: !a.fixed_soil,
                     free_fst: !a.fixed_fst,

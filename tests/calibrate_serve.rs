@@ -293,14 +293,15 @@ fn serve_tracks_a_roughness_step_in_a_simulated_recording() {
 }
 
 /// A batch fit in which the soil loss factor is identifiable: three receivers (20, 36 and
-/// 50 m; `tests/data/sim-multi/`, 6 passages, the site's irregularity and η = 0.06). Sensors
-/// x20 and x50 are added to a copy of the site; its forward tables (24-realisation ensemble,
-/// 28.6 min to build) are the committed `tests/data/sim-multi/calibration-cache/`. The fit
-/// reports the setup identifiable, recovers η within the issue's ±20 % and 2.5σ, and the
-/// irregularity nodes scatter around the truth (0 dB) with a mean within 1.5 dB: the issue's
-/// ±1 dB per band is not met (2026-12-20, background in the model: 6 of 11 nodes within 1 dB,
-/// mean +0.20 dB; with the background subtracted 3 of 11, mean +0.91 dB; README
-/// "Calibration").
+/// 50 m; `tests/data/sim-multi/`, 16 passages, three irregularity lines per band, the site's
+/// irregularity and η = 0.06). Sensors x20 and x50 are added to a copy of the site; its
+/// forward tables (24-realisation ensemble, 30 min to build) are the committed
+/// `tests/data/sim-multi/calibration-cache/`. The fit reports the setup identifiable and
+/// recovers η within the issue's ±20 % and 2.5σ. Irregularity, truth 0 dB everywhere: in
+/// one-third-octave wavelength bands every node is within 2.5σ of its posterior and within
+/// 1.5 dB, the mean within 0.3 dB (2026-12-20: 8 of 11 within 1 dB, the worst −1.19 ± 0.73);
+/// in octave bands (`--nodes-per-octave 1`, three times the data per node) every node is
+/// within the issue's ±1 dB and 2.5σ (README "Calibration").
 #[test]
 fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
     let root = sc::root();
@@ -329,24 +330,49 @@ fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
             );
     }
     std::fs::write(site.join("site.toml"), format!("{}{extra}{}", &text[..b], &text[b..])).unwrap();
-    let doc = calibrate_json(
-        dir.path(),
-        &["--site", site.to_str().unwrap(), "--variant", "ordinary"],
-        &recording,
-    );
-    assert_eq!(doc["identifiable"], true, "{}", doc["warnings"]);
-    assert_eq!(doc["passages"].as_array().unwrap().len(), 6);
-    let params = doc["parameters"].as_array().unwrap();
-    let eta = params.iter().find(|p| p["name"] == "soil_loss_factor").unwrap();
-    let (e, sd) = (eta["value"].as_f64().unwrap(), eta["std"].as_f64().unwrap());
-    let nodes: Vec<f64> = params
-        .iter()
-        .filter(|p| p["name"].as_str().unwrap().starts_with("roughness["))
-        .map(|p| p["value"].as_f64().unwrap())
-        .collect();
-    let mean = nodes.iter().sum::<f64>() / nodes.len() as f64;
-    eprintln!("η = {e:.4} ± {sd:.4} (truth 0.06); nodes {nodes:.2?}, mean {mean:+.2} dB");
-    assert!((e / 0.06 - 1.0).abs() < 0.2, "η = {e}");
-    assert!((e - 0.06).abs() < 2.5 * sd, "η = {e} ± {sd}");
-    assert!(mean.abs() < 1.5, "mean irregularity correction {mean} dB");
+    let fit = |extra: &[&str]| {
+        let mut args = vec!["--site", site.to_str().unwrap(), "--variant", "ordinary"];
+        args.extend_from_slice(extra);
+        let doc = calibrate_json(dir.path(), &args, &recording);
+        assert_eq!(doc["identifiable"], true, "{}", doc["warnings"]);
+        assert_eq!(doc["passages"].as_array().unwrap().len(), 16);
+        let params = doc["parameters"].as_array().unwrap().clone();
+        let eta = params.iter().find(|p| p["name"] == "soil_loss_factor").unwrap();
+        let (e, sd) = (eta["value"].as_f64().unwrap(), eta["std"].as_f64().unwrap());
+        assert!((e / 0.06 - 1.0).abs() < 0.2, "η = {e}");
+        assert!((e - 0.06).abs() < 2.5 * sd, "η = {e} ± {sd}");
+        let nodes: Vec<(String, f64, f64)> = params
+            .iter()
+            .filter(|p| p["name"].as_str().unwrap().starts_with("roughness["))
+            .map(|p| {
+                let name = p["name"].as_str().unwrap().to_string();
+                (name, p["value"].as_f64().unwrap(), p["std"].as_f64().unwrap())
+            })
+            .collect();
+        let mean = nodes.iter().map(|n| n.1).sum::<f64>() / nodes.len() as f64;
+        let within = nodes.iter().filter(|n| n.1.abs() < 1.0).count();
+        eprintln!(
+            "{extra:?}: η = {e:.4} ± {sd:.4} (truth 0.06); nodes {:?}; mean {mean:+.2} dB, \
+             {within} of {} within 1 dB",
+            nodes.iter().map(|n| format!("{} {:+.2}±{:.2}", n.0, n.1, n.2)).collect::<Vec<_>>(),
+            nodes.len()
+        );
+        for (name, v, s) in &nodes {
+            assert!(v.abs() < 2.5 * s, "{name}: {v:+.2} dB against its posterior σ {s:.2}");
+        }
+        (nodes, mean)
+    };
+    // one-third-octave wavelength bands (the default)
+    let (nodes, mean) = fit(&[]);
+    assert_eq!(nodes.len(), 11);
+    assert!(mean.abs() < 0.3, "mean irregularity correction {mean:+.2} dB");
+    for (name, v, _) in &nodes {
+        assert!(v.abs() < 1.5, "{name}: {v:+.2} dB");
+    }
+    // octave wavelength bands: the issue's ±1 dB per band
+    let (nodes, _) = fit(&["--nodes-per-octave", "1"]);
+    assert_eq!(nodes.len(), 4);
+    for (name, v, _) in &nodes {
+        assert!(v.abs() < 1.0, "{name}: {v:+.2} dB (issue: ±1 dB)");
+    }
 }

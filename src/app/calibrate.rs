@@ -53,8 +53,10 @@ pub const CALIBRATE_SCHEMA: &str = "metrovib.calibrate/1";
 /// How the irregularity correction is parametrised on the CLI.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RoughnessChoice {
-    /// One offset per 1/3-octave wavelength band.
-    Bands,
+    /// One offset per 1/`per_octave`-octave wavelength band: 3 gives the one-third-octave
+    /// bands of roughness practice (EN 15610), 1 octave bands, each with three times the data
+    /// of a third-octave node (the per-band scatter of a fit falls as 1/√data).
+    Bands { per_octave: u32 },
     /// Level + short-wave slope.
     Parametric,
 }
@@ -363,7 +365,7 @@ pub fn read_passages(
 }
 
 /// The parameter set for passages at these speeds (irregularity nodes cover their λ range at
-/// three per octave, prior 0 ± 10 dB).
+/// the choice's nodes per octave, prior 0 ± 10 dB).
 pub fn params_with(
     model_bands: &[crate::calibrate::BandInfo],
     nominal: &Nominal,
@@ -376,9 +378,12 @@ pub fn params_with(
     let f_lo = model_bands.first().map(|b| b.center_hz).ok_or_else(|| anyhow!("no bands"))?;
     let f_hi = model_bands.last().map(|b| b.center_hz).unwrap_or(f_lo);
     let spec = match roughness {
-        RoughnessChoice::Bands => {
-            RoughnessSpec::bands_covering(speeds.0 / f_hi, speeds.1 / f_lo, 3.0, 10.0)?
-        }
+        RoughnessChoice::Bands { per_octave } => RoughnessSpec::bands_covering(
+            speeds.0 / f_hi,
+            speeds.1 / f_lo,
+            per_octave as f64,
+            10.0,
+        )?,
         RoughnessChoice::Parametric => RoughnessSpec::Parametric {
             switch_wavelength_m: 1.0,
             prior_std_db: 10.0,

@@ -105,7 +105,11 @@ pub enum RoughnessSpec {
 
 impl RoughnessSpec {
     /// Per-band nodes on a 1/`per_octave`-octave wavelength grid covering [λ_min, λ_max]
-    /// (anchored at λ_max, so data at one speed sit on the nodes).
+    /// (anchored at λ_max, so data at one speed sit on the nodes). A shortest node more than
+    /// half a step below λ_min is left out, since the correction is constant beyond the end
+    /// nodes: a node that far outside the data would be informed by the few observations next
+    /// to it only (with octave nodes it could lie almost an octave below the shortest measured
+    /// wavelength).
     pub fn bands_covering(
         lambda_min_m: f64,
         lambda_max_m: f64,
@@ -121,6 +125,9 @@ impl RoughnessSpec {
         let step = 2f64.powf(1.0 / per_octave);
         let n = ((lambda_max_m / lambda_min_m).ln() / step.ln() - 1e-9).ceil().max(0.0) as i32;
         let mut nodes: Vec<f64> = (0..=n).map(|k| lambda_max_m / step.powi(k)).collect();
+        if n > 0 && nodes.last().is_some_and(|l| *l < lambda_min_m / step.sqrt()) {
+            nodes.pop();
+        }
         nodes.reverse();
         Ok(RoughnessSpec::Bands { nodes_m: nodes, prior_std_db })
     }
@@ -264,5 +271,34 @@ impl ParamSet {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn nodes(lo: f64, hi: f64, per_octave: f64) -> Vec<f64> {
+        match RoughnessSpec::bands_covering(lo, hi, per_octave, 10.0) {
+            Ok(RoughnessSpec::Bands { nodes_m, .. }) => nodes_m,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn node_grids_are_anchored_at_the_longest_wavelength_and_end_near_the_shortest() {
+        // one-third octaves from 2.554 m: the shortest node, 0.253 m, is 0.11 octave below
+        // λ_min = 0.273 m (less than half a step) and stays
+        let n3 = nodes(0.2732, 2.554, 3.0);
+        assert_eq!(n3.len(), 11);
+        assert!((n3[0] - 2.554 / 2f64.powf(10.0 / 3.0)).abs() < 1e-9, "{n3:?}");
+        assert!((n3[10] - 2.554).abs() < 1e-12);
+        // octaves: 0.160 m would be 0.77 octave below λ_min; it is left out (the correction
+        // is constant below 0.319 m)
+        let n1 = nodes(0.2732, 2.554, 1.0);
+        assert_eq!(n1.len(), 4, "{n1:?}");
+        assert!((n1[0] - 2.554 / 8.0).abs() < 1e-12, "{n1:?}");
+        // strictly increasing in both
+        assert!(n1.windows(2).all(|w| w[0] < w[1]) && n3.windows(2).all(|w| w[0] < w[1]));
     }
 }

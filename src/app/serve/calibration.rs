@@ -492,7 +492,8 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
         &t.bands,
         &nominal,
         (v0 / 0.97, v1 / 1.03),
-        crate::app::calibrate::RoughnessChoice::Bands,
+        // the daemon tracks one-third-octave bands (the drift alerts are per band)
+        crate::app::calibrate::RoughnessChoice::Bands { per_octave: 3 },
         cached.free_eta,
         cached.free_fst,
         cached.free_fastener,
