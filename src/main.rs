@@ -372,8 +372,8 @@ struct CalibrateArgs {
     /// How the background before each pass-by enters: `model` (added to the prediction; every
     /// resolved band is used) or `subtract` (bands --margin above it, background-subtracted;
     /// biased high near the background).
-    #[arg(long, value_parser = ["model", "subtract"], default_value = "model")]
-    background: String,
+    #[arg(long, value_enum, default_value = "model")]
+    background: metrovib::app::calibrate::ingest::BackgroundMode,
     /// With --background subtract: a band is used when this far above the background, dB.
     #[arg(long, default_value_t = 6.0)]
     margin: f64,
@@ -908,8 +908,7 @@ fn run(cli: Cli) -> Result<()> {
                     free_fastener: a.free_fastener,
                     sigma_db: a.sigma,
                     sigma_offset_db: a.sigma_offset,
-                    background: cal::ingest::BackgroundMode::parse(&a.background)
-                        .unwrap_or_default(),
+                    background: a.background,
                     margin_db: a.margin,
                     band_lo_hz: a.band_lo,
                     band_hi_hz: a.band_hi,

@@ -41,7 +41,17 @@ struct SensorEvent {
 }
 
 /// How the background before an event enters the calibration.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum BackgroundMode {
     /// Every resolved band is used and the forward model adds the background to the train
@@ -51,17 +61,6 @@ pub enum BackgroundMode {
     /// Bands less than `margin_db` above the background are dropped and the others
     /// background-subtracted (biased high near the background).
     Subtract,
-}
-
-impl BackgroundMode {
-    /// By name (`model`, `subtract`).
-    pub fn parse(s: &str) -> Option<BackgroundMode> {
-        match s {
-            "model" => Some(BackgroundMode::Model),
-            "subtract" => Some(BackgroundMode::Subtract),
-            _ => None,
-        }
-    }
 }
 
 /// One band of an event as the calibration reads it.

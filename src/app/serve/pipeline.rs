@@ -104,8 +104,6 @@ pub struct Pipeline {
     resume: BTreeMap<String, i64>,
     batch: Batch,
     batch_since: Option<Instant>,
-    /// Per sensor: end of its last block (data time) and when it arrived.
-    last_data: BTreeMap<String, (TimestampNs, Instant)>,
     presence: BTreeMap<String, (bool, TimestampNs)>,
     /// Per sensor, the daemon's data-time "now" when its last block arrived: the offline rule
     /// measures silence from it, so a sensor whose clock runs behind the others (but keeps
@@ -153,7 +151,6 @@ impl Pipeline {
             resume,
             batch: Batch::default(),
             batch_since: None,
-            last_data: BTreeMap::new(),
             presence: BTreeMap::new(),
             seen_at: BTreeMap::new(),
             health_log: super::health_rows::HealthLog::new(super::health_rows::HEALTH_ROW_EVERY_S),
@@ -389,7 +386,6 @@ impl Pipeline {
                 st.counters.blocks_resumed_skip += 1;
             }
         }
-        self.last_data.insert(sensor.clone(), (end, now));
         if self.latest.is_none_or(|(t, _)| end > t) {
             self.latest = Some((end, now));
         }
@@ -667,7 +663,7 @@ impl Pipeline {
         // Once every (replay) source has ended, silence is expected: no offline alerts.
         let sources_done = self.shared.lock().sources_done;
         let mut sensors: Vec<String> =
-            if sources_done { Vec::new() } else { self.last_data.keys().cloned().collect() };
+            if sources_done { Vec::new() } else { self.seen_at.keys().cloned().collect() };
         if !sources_done {
             sensors.extend(self.presence.keys().cloned());
         }
