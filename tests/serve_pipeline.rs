@@ -15,7 +15,6 @@ use metrovib::sink::sqlite::Store;
 use metrovib::source::live::LiveEvent;
 use metrovib::units::TimestampNs;
 use serve_common::*;
-use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::{mpsc, watch};
@@ -74,7 +73,8 @@ fn start(extra: &str) -> Rig {
     let stats = Arc::new(WriterStats::default());
     let writer = writer::spawn(store, vec![], wrx, Box::new(|| {}), stats.clone()).unwrap();
     let shared = Arc::new(Shared::new(db.clone(), site.id.clone(), stats));
-    let p = Pipeline::new(site, &cfg, EngineState::default(), BTreeMap::new(), shared.clone(), wtx);
+    let p =
+        Pipeline::new(site, &cfg, EngineState::default(), Default::default(), shared.clone(), wtx);
     let (tx, rx) = mpsc::channel(16);
     let (_rtx, rrx) = watch::channel(Arc::new(cfg));
     let task = tokio::spawn(pipeline::run(p, rx, rrx, CancellationToken::new()));

@@ -131,6 +131,44 @@ fn run(o: &SimulateOptions) -> (Vec<u8>, metrovib::app::simulate::SimulateOutcom
 }
 
 #[test]
+fn axes_option_writes_only_the_vertical_axis_and_rejects_unknown_axes() {
+    let mut o = opts(2);
+    o.receivers = Some(vec!["p36".into(), "x=20".into()]);
+    let (full, _) = run(&o);
+    o.axes = Some(vec!["z".into()]);
+    let (zonly, _) = run(&o);
+    let (rec_full, e1) = read_recording_bytes(&full, "full.mcap");
+    let (rec_z, e2) = read_recording_bytes(&zonly, "z.mcap");
+    assert!(e1.is_empty() && e2.is_empty(), "{e1:?} {e2:?}");
+    for (a, b) in rec_full.sensors.iter().zip(&rec_z.sensors) {
+        assert_eq!(a.sensor_id, b.sensor_id);
+        assert_eq!(a.blocks.len(), b.blocks.len());
+        for (ba, bb) in a.blocks.iter().zip(&b.blocks) {
+            assert!(!ba.x.is_empty(), "{}: the default writes x", a.sensor_id);
+            assert!(bb.x.is_empty(), "{}: --axes z writes no x", b.sensor_id);
+            // the vertical samples are the same realisation
+            assert_eq!(ba.z, bb.z);
+        }
+    }
+    let ch = rec_z.channels.iter().find(|c| c.topic == "/vib/tianjin-line3/x20/accel").unwrap();
+    assert_eq!(ch.metadata.get("axes").map(String::as_str), Some("z"));
+    // the vertical-only file is markedly smaller
+    assert!((zonly.len() as f64) < 0.7 * full.len() as f64, "{} vs {}", zonly.len(), full.len());
+    let err = |axes: &[&str]| {
+        let o =
+            SimulateOptions { axes: Some(axes.iter().map(|a| a.to_string()).collect()), ..opts(1) };
+        let ctx = ctx();
+        let m = Burst { amplitude_m_s2: 0.01 };
+        simulate_with_model(&o, &site(), &m, &ctx, Cursor::new(Vec::new())).unwrap_err().to_string()
+    };
+    for (bad, want) in [(&["y"][..], "not an axis"), (&[""], "not an axis"), (&["z", "z"], "twice")]
+    {
+        let e = err(bad);
+        assert!(e.contains("--axes") && e.contains(want), "{e}");
+    }
+}
+
+#[test]
 fn recording_reads_back_with_truth_and_trains() {
     let mut o = opts(4);
     o.receivers = Some(vec!["p36".into(), "x=20".into()]);

@@ -131,6 +131,7 @@ impl Detector {
         let tick = ((fs / 100.0).round() as u64).max(1);
         // Warm-up: 5 level time constants (level within e^-5 of steady state), and at least 1 s.
         let warm = ((5.0 * cfg.level_tau_s).max(1.0) * fs) as u64;
+        // (the same expression as `warm_up_samples`)
         Detector {
             cfg,
             fs,
@@ -160,6 +161,21 @@ impl Detector {
     /// Current background estimate, dB re 1e-6 m/s² (NaN before the first tick).
     pub fn background_db(&self) -> f64 {
         self.bg_db
+    }
+
+    /// The trigger sample of an event that is being tracked but not yet emitted (active, or
+    /// waiting out its post-roll); None when idle, warming up or saturated.
+    pub fn pending_trigger(&self) -> Option<u64> {
+        match self.state {
+            State::Active { trigger, .. } | State::PostRoll { trigger, .. } => Some(trigger),
+            State::WarmUp { .. } | State::Idle | State::Saturated => None,
+        }
+    }
+
+    /// The warm-up length, samples: a detector started this long before an event finds it as
+    /// one that has run all along (level within e^-5 of steady state).
+    pub fn warm_up_samples(&self) -> u64 {
+        ((5.0 * self.cfg.level_tau_s).max(1.0) * self.fs) as u64
     }
 
     fn s2n(&self, s: f64) -> u64 {
@@ -386,6 +402,41 @@ mod tests {
         let long = &ev[1];
         assert!(((long.release - long.trigger) as f64 / FS - 20.0).abs() < 0.05);
         assert_eq!(ev[2].window_end, x.len() as u64);
+    }
+
+    #[test]
+    fn pending_trigger_and_a_late_start_find_the_same_event() {
+        // The restart rule of the daemon: a detector started a warm-up (plus the pre-roll)
+        // before an event's window finds that event as the detector that ran all along does.
+        let x = signal(120.0, 1e-3, &[(70.0, 8.0, 0.045)], 6);
+        let cfg = DetectorConfig::default();
+        let full = run(cfg.clone(), &x, 256);
+        assert_eq!(full.len(), 1, "{full:?}");
+        let e = &full[0];
+        // pending while the burst runs, not before it or after the emission
+        let mut d = Detector::new(cfg.clone(), FS);
+        d.push(&x[..(60.0 * FS) as usize]);
+        assert_eq!(d.pending_trigger(), None);
+        d.push(&x[(60.0 * FS) as usize..(74.0 * FS) as usize]);
+        assert_eq!(d.pending_trigger(), Some(e.trigger));
+        let rest = d.push(&x[(74.0 * FS) as usize..]);
+        assert_eq!(rest.len(), 1);
+        assert_eq!(d.pending_trigger(), None);
+        // a late start, warm-up + pre-roll before the window
+        let warm = d.warm_up_samples();
+        assert_eq!(warm, (5.0 * FS) as u64);
+        let from = e.window_start - warm;
+        let late = run(cfg, &x[from as usize..], 256);
+        assert_eq!(late.len(), 1, "{late:?}");
+        let l = &late[0];
+        let tick = (FS / 100.0).round() as u64;
+        assert!((l.trigger + from).abs_diff(e.trigger) <= tick, "{l:?} vs {e:?}");
+        // the release depends on the background estimate, which a 5 s warm-up knows to
+        // ≈ 0.4 dB (measured 0.35 dB, 0.09 s later)
+        assert!((l.release + from).abs_diff(e.release) <= 20 * tick, "{l:?} vs {e:?}");
+        assert!((l.background_db - e.background_db).abs() < 1.0);
+        assert!((l.max_level_db - e.max_level_db).abs() < 0.05);
+        assert_eq!(l.class, e.class);
     }
 
     #[test]

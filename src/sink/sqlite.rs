@@ -11,7 +11,9 @@
 //! Tables: `schema_version`, `intervals`, `events`, `alerts` (the alert history, one row per
 //! notification, `seq` unique), `health`, `alert_state` (one row, JSON), `outbox` (one row per
 //! notification × sink, deleted when that sink delivered it), `progress` (resume point per
-//! sensor). Retention deletes rows older than a configured age (data time). Read-side queries
+//! sensor: the end of its last committed interval), `restart` (where a restarted replay
+//! re-analyses from: earlier than the resume point while a pass-by was being tracked; a
+//! database without it restarts at the resume point). Retention deletes rows older than a configured age (data time). Read-side queries
 //! for the HTTP API and the dispatcher live in [`query`]; they open their own connections
 //! (WAL readers never block the writer).
 
@@ -55,6 +57,7 @@ CREATE TABLE IF NOT EXISTS alert_state (id INTEGER PRIMARY KEY CHECK (id = 1), j
 CREATE TABLE IF NOT EXISTS outbox (
     sink TEXT NOT NULL, seq INTEGER NOT NULL, json TEXT NOT NULL, PRIMARY KEY (sink, seq));
 CREATE TABLE IF NOT EXISTS progress (sensor TEXT PRIMARY KEY, t_ns INTEGER NOT NULL);
+CREATE TABLE IF NOT EXISTS restart (sensor TEXT PRIMARY KEY, t_ns INTEGER NOT NULL);
 ";
 
 /// Errors of the store, naming the database file.
@@ -121,6 +124,8 @@ pub struct Batch {
     pub engine_state_json: Option<String>,
     /// New resume points (sensor, data time ns).
     pub progress: Vec<(String, i64)>,
+    /// New restart points (sensor, data time ns), each ≤ the sensor's resume point.
+    pub restart: Vec<(String, i64)>,
 }
 
 impl Batch {
@@ -131,6 +136,7 @@ impl Batch {
             && self.notifications.is_empty()
             && self.engine_state_json.is_none()
             && self.progress.is_empty()
+            && self.restart.is_empty()
     }
 }
 
@@ -190,6 +196,21 @@ impl Store {
     /// Resume points per sensor.
     pub fn progress(&self) -> Result<std::collections::BTreeMap<String, i64>, StoreError> {
         query::progress(&self.conn, &self.path)
+    }
+
+    /// Restart points per sensor (see the `restart` table).
+    pub fn restart_points(&self) -> Result<std::collections::BTreeMap<String, i64>, StoreError> {
+        query::sensor_times(&self.conn, &self.path, "SELECT sensor, t_ns FROM restart")
+    }
+
+    /// Per sensor, the end of its latest stored event, ns: a re-analysed pass-by that triggers
+    /// before it was already stored.
+    pub fn event_ends(&self) -> Result<std::collections::BTreeMap<String, i64>, StoreError> {
+        query::sensor_times(
+            &self.conn,
+            &self.path,
+            "SELECT sensor, MAX(end_ns) FROM events GROUP BY sensor",
+        )
     }
 
     /// Commits one batch in one transaction; each notification is queued in the outbox for
@@ -299,6 +320,12 @@ impl Store {
                 .map_err(sq(&path, "preparing the progress update"))?;
             for (s, t) in &b.progress {
                 pr.execute(params![s, t]).map_err(sq(&path, "saving progress"))?;
+            }
+            let mut rs = tx
+                .prepare_cached("INSERT OR REPLACE INTO restart (sensor, t_ns) VALUES (?1, ?2)")
+                .map_err(sq(&path, "preparing the restart update"))?;
+            for (s, t) in &b.restart {
+                rs.execute(params![s, t]).map_err(sq(&path, "saving restart points"))?;
             }
         }
         tx.commit().map_err(sq(&path, "committing"))

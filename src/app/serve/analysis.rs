@@ -46,6 +46,12 @@ pub struct IntervalValue {
     pub spectrum: BandSpectrum,
     /// One per criterion of the sensor, in the profile's order.
     pub assessments: Vec<Assessment>,
+    /// Where a restarted replay must begin re-analysing so that nothing pending at `end` is
+    /// cut: `end` itself when no pass-by is being tracked, else the latest interval boundary
+    /// of this segment at least a detector warm-up (plus, with calibration on, a background
+    /// stretch) before the pending event's window. Always ≤ `end` and an interval boundary, so
+    /// the re-analysed intervals fall on the same grid.
+    pub restart_from: TimestampNs,
 }
 
 /// One detected and analysed pass-by.
@@ -106,6 +112,9 @@ struct Segment {
     blocks: VecDeque<SampleBlock>,
     /// Start of the open interval (the first block pushed into it).
     interval_t0: Option<TimestampNs>,
+    /// The segment's interval boundaries (its start, then every interval end), oldest first;
+    /// the candidates for [`IntervalValue::restart_from`]. Bounded by the sample ring's span.
+    boundaries: VecDeque<TimestampNs>,
 }
 
 /// The analysis state of one sensor.
@@ -134,6 +143,29 @@ pub struct SensorAnalyzer {
     /// The interval analyser, built for the rate of the first segment and rebuilt only when the
     /// rate changes; restarted at every new segment.
     interval: Option<IntervalAnalyzer>,
+}
+
+/// The restart point for an interval of `seg` ending at `end` (see
+/// [`IntervalValue::restart_from`]); `calibration`: events carry a background stretch.
+fn restart_point(
+    d: &DetectorConfig,
+    calibration: bool,
+    seg: &Segment,
+    end: TimestampNs,
+) -> TimestampNs {
+    let Some(trigger) = seg.detector.pending_trigger() else { return end };
+    let mut lookback_s = d.pre_roll_s + seg.detector.warm_up_samples() as f64 / seg.fs;
+    if calibration {
+        // the background stretch is as long as the event window, at most this long
+        lookback_s += d.pre_roll_s + d.max_duration_s + d.post_roll_s;
+    }
+    let need = seg.t0.add_seconds(trigger as f64 / seg.fs - lookback_s);
+    seg.boundaries
+        .iter()
+        .rev()
+        .find(|b| **b <= need)
+        .or(seg.boundaries.front())
+        .map_or(end, |b| (*b).min(end))
 }
 
 fn pick_axis(profile_axes: &[SiteAxis], present: &[Axis]) -> Option<Axis> {
@@ -294,6 +326,7 @@ impl SensorAnalyzer {
             ring_start: 0,
             blocks: VecDeque::new(),
             interval_t0: None,
+            boundaries: VecDeque::from([block.t0]),
         });
         seg.ring.extend(x.iter().copied());
         seg.blocks.push_back(block.clone());
@@ -326,7 +359,13 @@ impl SensorAnalyzer {
         if ia.buffered() >= need {
             seg.interval_t0 = None;
             let end = block.t0.add_seconds(block.duration_s());
-            match ia.close().map(|a| self.interval_value(a, start, end)) {
+            let restart_from = restart_point(&self.dcfg, self.calibration_spectra, &seg, end);
+            seg.boundaries.push_back(end);
+            let keep = (self.ring_s / self.interval_s).ceil() as usize + 2;
+            while seg.boundaries.len() > keep {
+                seg.boundaries.pop_front();
+            }
+            match ia.close().map(|a| self.interval_value(a, start, end, restart_from)) {
                 Ok(v) => out.intervals.push(v),
                 Err(e) => out.errors.push(format!(
                     "sensor {}: interval at {} not analysed: {e}",
@@ -438,6 +477,7 @@ impl SensorAnalyzer {
         a: IntervalResult,
         start: TimestampNs,
         end: TimestampNs,
+        restart_from: TimestampNs,
     ) -> IntervalValue {
         let measured = Measured {
             spectrum: &a.spectrum,
@@ -458,6 +498,7 @@ impl SensorAnalyzer {
             vlz_db: a.vlz_db,
             spectrum: a.spectrum,
             assessments,
+            restart_from,
         }
     }
 }

@@ -97,6 +97,11 @@ pub fn render(shared: &Shared) -> String {
             c.blocks_resumed_skip,
         );
         r.counter(
+            "metrovib_blocks_reanalysed_total",
+            "Blocks analysed again after a restart so that a pass-by tracked at the stop is found whole.",
+            c.blocks_reanalysed,
+        );
+        r.counter(
             "metrovib_dropped_samples_total",
             "Samples dropped before analysis (data loss).",
             c.dropped,

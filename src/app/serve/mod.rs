@@ -214,10 +214,25 @@ pub async fn serve(opts: ServeOptions) -> Result<()> {
             .with_context(|| format!("decoding the alert state in {}", db.display()))?,
         None => EngineState::default(),
     };
-    let resume = store.progress()?;
+    let resume = pipeline::ResumePoints {
+        resume: store.progress()?,
+        restart: store.restart_points()?,
+        event_ends: store.event_ends()?,
+    };
+    // the sensors whose replay re-analyses a stretch before its resume point (a pass-by was
+    // being tracked when the previous run stopped)
+    let rewound: Vec<String> = resume
+        .restart
+        .iter()
+        .filter(|(s, t)| resume.resume.get(*s).is_some_and(|r| **t < *r))
+        .map(|(s, t)| {
+            let back = resume.resume.get(s).map_or(0, |r| r - t) as f64 / 1e9;
+            format!("{s} ({back:.0} s)")
+        })
+        .collect();
     tracing::info!(db = %db.display(), next_seq = engine_state.next_seq,
         raised = engine_state.keys.values().filter(|k| k.active).count(),
-        resumed_sensors = resume.len(), "state restored");
+        resumed_sensors = resume.resume.len(), rewound = rewound.join(", "), "state restored");
 
     let zenoh = ZenohParts::open(&cfg, &site.id).await?;
     let sink_session = zenoh.sink_session(&cfg);

@@ -8,8 +8,13 @@
 //! much (less than one interval). Every batch carries the engine state and the per-sensor resume
 //! points, so the engine, the outbox and the resume points are always consistent.
 //!
-//! On restart, blocks older than a sensor's resume point (end of its last committed interval)
-//! are skipped: a resumed replay does not analyse (or alert on) the same data twice.
+//! On restart, blocks older than a sensor's restart point are skipped. The restart point is the
+//! end of its last committed interval (the resume point), or, when a pass-by was being tracked
+//! at that interval's end, an earlier interval boundary a detector warm-up before that pass-by's
+//! window ([`super::analysis::IntervalValue::restart_from`]). Blocks between the two are
+//! re-analysed so that the pass-by is found whole, but what the previous run already stored is
+//! not stored or alerted again: intervals ending at or before the resume point, the health
+//! findings of those blocks, and events triggering before the end of the last stored event.
 
 use super::analysis::{BlockOutput, EventValue, IntervalValue, SensorAnalyzer};
 use super::config::ServeConfig;
@@ -93,6 +98,44 @@ enum Pending {
     Other(LiveEvent),
 }
 
+/// What a restarted daemon knows of the previous run, per sensor (read from the store).
+#[derive(Debug, Clone, Default)]
+pub struct ResumePoints {
+    /// End of the last committed interval, ns.
+    pub resume: BTreeMap<String, i64>,
+    /// Where analysis restarts, ns (≤ the resume point; absent: the resume point).
+    pub restart: BTreeMap<String, i64>,
+    /// End of the latest stored event, ns.
+    pub event_ends: BTreeMap<String, i64>,
+}
+
+impl ResumePoints {
+    /// Whether a block starting at `t0` was analysed before and is not needed again.
+    fn skip(&self, sensor: &str, t0: TimestampNs) -> bool {
+        let r = self.restart.get(sensor).or(self.resume.get(sensor));
+        r.is_some_and(|r| t0.0 < *r)
+    }
+
+    /// Whether a block starting at `t0` is re-analysed (after the restart point, before the
+    /// resume point): its outputs are filtered by [`ResumePoints::filter`].
+    fn reanalysing(&self, sensor: &str, t0: TimestampNs) -> bool {
+        self.resume.get(sensor).is_some_and(|r| t0.0 < *r) && !self.skip(sensor, t0)
+    }
+
+    /// Drops from `out` what the previous run already stored.
+    fn filter(&self, sensor: &str, t0: TimestampNs, out: &mut BlockOutput) {
+        if self.reanalysing(sensor, t0) {
+            out.health.clear();
+        }
+        if let Some(r) = self.resume.get(sensor) {
+            out.intervals.retain(|iv| iv.end.0 > *r);
+        }
+        if let Some(e) = self.event_ends.get(sensor) {
+            out.events.retain(|ev| ev.trigger.0 >= *e);
+        }
+    }
+}
+
 /// The pipeline state.
 pub struct Pipeline {
     site: Arc<Site>,
@@ -101,7 +144,7 @@ pub struct Pipeline {
     engine: AlertEngine,
     shared: Arc<Shared>,
     writer: mpsc::Sender<WriterCmd>,
-    resume: BTreeMap<String, i64>,
+    resume: ResumePoints,
     batch: Batch,
     batch_since: Option<Instant>,
     presence: BTreeMap<String, (bool, TimestampNs)>,
@@ -127,7 +170,7 @@ impl Pipeline {
         site: Arc<Site>,
         cfg: &ServeConfig,
         engine_state: EngineState,
-        resume: BTreeMap<String, i64>,
+        resume: ResumePoints,
         shared: Arc<Shared>,
         writer: mpsc::Sender<WriterCmd>,
     ) -> Pipeline {
@@ -214,9 +257,9 @@ impl Pipeline {
         self.maybe_commit().await;
     }
 
-    /// Whether the resume point says the block was already analysed before a restart.
+    /// Whether the restart point says the block was already analysed before a restart.
     fn resumed_skip(&self, sensor: &str, t0: TimestampNs) -> bool {
-        self.resume.get(sensor).is_some_and(|r| t0.0 < *r)
+        self.resume.skip(sensor, t0)
     }
 
     /// Runs the analysers on `blocks` (item index, block), creating analysers on first sight;
@@ -366,6 +409,7 @@ impl Pipeline {
         let sensor = an.sensor.clone();
         let (topic, end, n) = (m.channel.clone(), m.end, m.n);
         let skip = self.resumed_skip(&sensor, m.t0);
+        let reanalysed = self.resume.reanalysing(&sensor, m.t0);
         {
             let mut st = self.shared.lock();
             st.counters.blocks += 1;
@@ -385,13 +429,17 @@ impl Pipeline {
             if skip {
                 st.counters.blocks_resumed_skip += 1;
             }
+            if reanalysed {
+                st.counters.blocks_reanalysed += 1;
+            }
         }
         if self.latest.is_none_or(|(t, _)| end > t) {
             self.latest = Some((end, now));
         }
         let seen = self.now_data(now).unwrap_or(end);
         self.seen_at.insert(sensor.clone(), seen);
-        if let Some(out) = analysed {
+        if let Some(mut out) = analysed {
+            self.resume.filter(&sensor, m.t0, &mut out);
             self.absorb(&sensor, out);
         }
     }
@@ -553,7 +601,8 @@ impl Pipeline {
             bands_json,
         });
         self.batch.progress.push((iv.sensor.clone(), iv.end.0));
-        self.resume.insert(iv.sensor.clone(), iv.end.0);
+        self.batch.restart.push((iv.sensor.clone(), iv.restart_from.0));
+        self.resume.resume.insert(iv.sensor.clone(), iv.end.0);
         self.mark();
         let mut st = self.shared.lock();
         st.counters.intervals += 1;

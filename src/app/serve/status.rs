@@ -21,6 +21,10 @@ pub struct Counters {
     pub blocks_excluded: u64,
     /// Blocks skipped because a previous run already committed them (resume after restart).
     pub blocks_resumed_skip: u64,
+    /// Blocks analysed again after a restart (between a sensor's restart and resume points),
+    /// so that a pass-by tracked at the crash is found whole; what they yield that the previous
+    /// run stored is dropped.
+    pub blocks_reanalysed: u64,
     /// Samples dropped before analysis (live ring buffers), as reported by the sources.
     pub dropped: u64,
     /// Gaps, overlaps, time jumps and rate changes.

@@ -72,6 +72,10 @@ pub struct SimulateArgs {
     /// separated (default: the site's [[sensors]]).
     #[arg(long, value_delimiter = ',')]
     pub receivers: Option<Vec<String>>,
+    /// Axes written for every receiver, comma separated (`z`, `x`; default: each sensor's
+    /// configured axes, `z,x` for an `x=` receiver). `--axes z` halves the file.
+    #[arg(long, value_delimiter = ',')]
+    pub axes: Option<Vec<String>>,
     /// Lowest model band, Hz (default: the cache's).
     #[arg(long)]
     pub band_lo: Option<f64>,
@@ -141,6 +145,7 @@ impl SimulateArgs {
                 sensor_noise_m_s2_rt_hz: self.sensor_noise,
             }),
             receivers: self.receivers.clone(),
+            axes: self.axes.clone(),
             band_lo_hz: self.band_lo,
             band_hi_hz: self.band_hi,
             lines_per_band: self.lines_per_band,

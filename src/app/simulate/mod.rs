@@ -66,6 +66,9 @@ pub struct SimulateOptions {
     /// None: the site's `[[sensors]]`. Entries: a sensor id, or `x=<metres>` for a cache
     /// receiver.
     pub receivers: Option<Vec<String>>,
+    /// None: each receiver's axes (a site sensor's configured axes, `z,x` for an `x=` receiver).
+    /// Some: these axes (`z` and/or `x`) for every receiver; `z` alone halves the file.
+    pub axes: Option<Vec<String>>,
     /// None: the transfer cache's range.
     pub band_lo_hz: Option<f64>,
     pub band_hi_hz: Option<f64>,
@@ -97,6 +100,7 @@ impl Default for SimulateOptions {
             step_db: 0.0,
             ambient: Some(AmbientSpec::default()),
             receivers: None,
+            axes: None,
             band_lo_hz: None,
             band_hi_hz: None,
             lines_per_band: 2,
@@ -122,8 +126,31 @@ pub struct SimulateOutcome {
 pub fn resolve_receivers(
     site: &Site,
     wanted: Option<&[String]>,
+    axes_override: Option<&[String]>,
     model_x_m: &[f64],
 ) -> Result<Vec<ReceiverPlan>> {
+    let axes_override: Option<Vec<String>> = match axes_override {
+        Some(list) => {
+            let mut v: Vec<String> = Vec::new();
+            for a in list {
+                let a = a.trim().to_ascii_lowercase();
+                if a != "z" && a != "x" {
+                    return Err(anyhow!(
+                        "--axes: {a:?} is not an axis the ground model computes (z or x)"
+                    ));
+                }
+                if v.contains(&a) {
+                    return Err(anyhow!("--axes: {a:?} is listed twice"));
+                }
+                v.push(a);
+            }
+            if v.is_empty() {
+                return Err(anyhow!("--axes: give at least one of z, x"));
+            }
+            Some(v)
+        }
+        None => None,
+    };
     let find = |x: f64| model_x_m.iter().position(|m| (m - x).abs() < 1e-3);
     let listing = || model_x_m.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
     let names: Vec<String> = match wanted {
@@ -183,6 +210,7 @@ pub fn resolve_receivers(
                 listing()
             )
         })?;
+        let axes = axes_override.clone().unwrap_or(axes);
         if out.iter().any(|r| r.truth.sensor == sensor) {
             return Err(anyhow!("--receivers: {sensor:?} is listed twice"));
         }
@@ -282,7 +310,7 @@ pub fn simulate_with_model<W: std::io::Write + std::io::Seek>(
     if !(o.taper_s.is_finite() && o.taper_s >= 0.0 && o.taper_s < model.record_s() / 4.0) {
         return Err(anyhow!("--taper: {} s must be in [0, record/4)", o.taper_s));
     }
-    let receivers = resolve_receivers(site, o.receivers.as_deref(), model_x_m)?;
+    let receivers = resolve_receivers(site, o.receivers.as_deref(), o.axes.as_deref(), model_x_m)?;
     let start = parse_start(&o.start_utc)?;
     let spec = timetable_spec(o, start, nominal_speed_m_s, model.record_s(), n_tubes)?;
     let planned: Vec<PlannedPassage> = plan(&spec)?;

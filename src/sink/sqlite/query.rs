@@ -53,12 +53,21 @@ pub(crate) fn engine_state_json(c: &Connection, p: &Path) -> Result<Option<Strin
 }
 
 pub(crate) fn progress(c: &Connection, p: &Path) -> Result<BTreeMap<String, i64>, StoreError> {
-    let mut st =
-        c.prepare("SELECT sensor, t_ns FROM progress").map_err(sq(p, "reading progress"))?;
+    sensor_times(c, p, "SELECT sensor, t_ns FROM progress")
+}
+
+/// A (sensor, time ns) query as a map.
+pub(crate) fn sensor_times(
+    c: &Connection,
+    p: &Path,
+    sql: &str,
+) -> Result<BTreeMap<String, i64>, StoreError> {
+    let what = format!("reading `{sql}`");
+    let mut st = c.prepare(sql).map_err(sq(p, &what))?;
     let rows = st
         .query_map([], |r| Ok((r.get::<_, String>(0)?, r.get::<_, i64>(1)?)))
-        .map_err(sq(p, "reading progress"))?;
-    rows.collect::<Result<BTreeMap<_, _>, _>>().map_err(sq(p, "reading progress"))
+        .map_err(sq(p, &what))?;
+    rows.collect::<Result<BTreeMap<_, _>, _>>().map_err(sq(p, &what))
 }
 
 /// The most recent events (newest first).
