@@ -337,3 +337,69 @@ fn time_window_indexed_and_linear() {
         assert!(blocks.iter().all(|b| b.t0.0 as u64 >= t(5) && (b.t0.0 as u64) < t(12)));
     }
 }
+
+/// Resident bytes of this process's mapping of `path` (`/proc/self/smaps`).
+fn mapped_rss(path: &Path) -> u64 {
+    let smaps = std::fs::read_to_string("/proc/self/smaps").unwrap();
+    let name = path.to_str().unwrap();
+    let mut inside = false;
+    let mut kb = 0;
+    for line in smaps.lines() {
+        let mut f = line.split_whitespace();
+        let (first, second) = (f.next().unwrap_or(""), f.next().unwrap_or(""));
+        if first.contains('-') && second.len() == 4 {
+            // a mapping header: address range, permissions, offset, device, inode [path]
+            inside = line.ends_with(name);
+        } else if inside && first == "Rss:" {
+            kb += second.parse::<u64>().unwrap();
+        }
+    }
+    kb * 1024
+}
+
+#[test]
+fn released_pages_leave_the_resident_set_and_the_blocks_are_unchanged() {
+    use metrovib::source::mcap_read::RELEASE_EVERY_BYTES;
+    // ≈ 24 MB uncompressed: 1 500 blocks × 2 sensors × 1 000 samples × 2 axes × 4 B
+    let mut w = RecordingWriter::new(
+        Cursor::new(Vec::new()),
+        "big.mcap",
+        &WriterOptions { compression: CompressionChoice::None, ..Default::default() },
+    )
+    .unwrap();
+    let a = w.add_sensor("site1", "a", &SensorConstants::default()).unwrap();
+    let b = w.add_sensor("site1", "b", &SensorConstants::default()).unwrap();
+    for i in 0..1500 {
+        w.write_sample_block(a, &block(i, 1000)).unwrap();
+        w.write_sample_block(b, &block(i, 1000)).unwrap();
+    }
+    let (cur, _) = w.finish_into_inner().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("big.mcap");
+    std::fs::write(&p, cur.into_inner()).unwrap();
+    let len = std::fs::metadata(&p).unwrap().len();
+    assert!(len > 20 << 20, "{len}");
+    let read = |release: bool| {
+        let mut s = BlockStream::open(&p).unwrap();
+        let mut blocks = Vec::new();
+        let mut released = 0;
+        while let Some(b) = s.next() {
+            blocks.push(b.unwrap());
+            if release {
+                released += s.release_read_pages();
+            }
+        }
+        let rss = mapped_rss(&p);
+        (blocks, released, rss)
+    };
+    let (plain, none, rss_plain) = read(false);
+    let (freed, released, rss_freed) = read(true);
+    assert_eq!(none, 0);
+    assert_eq!(plain.len(), 3000);
+    assert_eq!(plain, freed, "releasing pages changes no sample");
+    assert!(released + 2 * RELEASE_EVERY_BYTES >= len, "{released} of {len} released");
+    // the whole file stays resident without the releases; at most the unreleased tail (and
+    // the summary, read at the end) with them
+    assert!(rss_plain > len * 9 / 10, "{rss_plain} of {len}");
+    assert!(rss_freed < 2 * RELEASE_EVERY_BYTES, "{rss_freed} resident of {len}");
+}

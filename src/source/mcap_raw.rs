@@ -338,6 +338,11 @@ impl<B: AsRef<[u8]>> RawReader<B> {
         }
     }
     /// File length in bytes.
+    /// The buffer being read (the mapped file).
+    pub fn buffer(&self) -> &B {
+        &self.buf
+    }
+
     pub fn file_len(&self) -> u64 {
         self.buf.as_ref().len() as u64
     }

@@ -110,7 +110,13 @@ pub struct BlockStream<B: AsRef<[u8]>> {
     raw_done: bool,
     timing: BTreeMap<String, TimingStats>,
     name_hint: String,
+    /// File pages before this offset were given back ([`BlockStream::release_read_pages`]).
+    released_upto: u64,
 }
+
+/// [`BlockStream::release_read_pages`] acts once this many bytes were read past the last
+/// release: 4 MiB, a few chunks, so the `madvise` calls cost nothing against the decoding.
+pub const RELEASE_EVERY_BYTES: u64 = 4 << 20;
 
 /// Maps a file read-only.
 pub fn map_file(path: &Path) -> Result<memmap2::Mmap, SourceError> {
@@ -137,6 +143,46 @@ impl BlockStream<memmap2::Mmap> {
         let map = map_file(path)?;
         BlockStream::from_buffer(map, &path.display().to_string())
     }
+
+    /// Gives the mapped pages before the read position back to the kernel (`MADV_DONTNEED`),
+    /// once [`RELEASE_EVERY_BYTES`] were read since the last release, so that a long replay's
+    /// resident set does not grow to the size of the file (the pages are clean page cache,
+    /// but they count in the process's RSS). Returns the bytes released by this call. A page
+    /// touched again (an indexed read going back to an earlier chunk, the summary) is read
+    /// from the file again: the contents are the same, only the cost of a page fault differs.
+    pub fn release_read_pages(&mut self) -> u64 {
+        const PAGE: u64 = 4096;
+        let upto = (self.raw.byte_position().min(self.raw.file_len()) / PAGE) * PAGE;
+        if upto < self.released_upto + RELEASE_EVERY_BYTES {
+            return 0;
+        }
+        let (from, len) = (self.released_upto, upto - self.released_upto);
+        // SAFETY: the range is page-aligned and inside the map (upto ≤ the file length, which
+        // is the map's length). The map is a private read-only file mapping; MADV_DONTNEED
+        // only drops this process's copies of pages it never wrote, and a later access
+        // re-reads them from the file. Any slice into the map stays valid and sees the same
+        // bytes, under the precondition of `map_file` (the file is not rewritten while mapped).
+        #[allow(unsafe_code)]
+        let r = unsafe {
+            self.raw.buffer().unchecked_advise_range(
+                memmap2::UncheckedAdvice::DontNeed,
+                from as usize,
+                len as usize,
+            )
+        };
+        match r {
+            Ok(()) => {
+                self.released_upto = upto;
+                len
+            }
+            Err(e) => {
+                // not fatal: the pages simply stay resident; do not try again on every block
+                tracing::debug!(file = self.name_hint, error = %e, "madvise(DONTNEED) failed");
+                self.released_upto = upto;
+                0
+            }
+        }
+    }
 }
 
 impl<B: AsRef<[u8]>> BlockStream<B> {
@@ -154,6 +200,7 @@ impl<B: AsRef<[u8]>> BlockStream<B> {
             raw_done: false,
             timing: BTreeMap::new(),
             name_hint: name.to_string(),
+            released_upto: 0,
         })
     }
 

@@ -38,6 +38,7 @@ pub mod health;
 pub mod health_rows;
 pub mod http;
 pub mod live_source;
+pub mod malloc;
 pub mod metrics;
 pub mod notify;
 pub mod observe;
@@ -105,6 +106,10 @@ pub fn check_config(path: &std::path::Path) -> Result<String> {
 
 /// Runs the daemon on a multi-thread tokio runtime until it is told to stop.
 pub fn run(opts: ServeOptions) -> Result<()> {
+    let tuned = malloc::tune();
+    if !tuned.is_empty() {
+        tracing::debug!(settings = tuned.join(", "), "malloc tuned");
+    }
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .thread_name("metrovib")

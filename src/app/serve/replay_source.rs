@@ -85,7 +85,7 @@ pub async fn run_replay(
         let mut last_end: Option<i64> = None;
         let mut idx_span: BTreeMap<String, (u64, u64)> = BTreeMap::new();
         for file in &files {
-            let stream = match BlockStream::open(file) {
+            let mut stream = match BlockStream::open(file) {
                 Ok(s) => s,
                 Err(e) => {
                     stats.errors += 1;
@@ -119,7 +119,10 @@ pub async fn run_replay(
                     return Ok(stats);
                 }
             }
-            for item in stream {
+            while let Some(item) = stream.next() {
+                // the file pages already decoded leave the resident set (a replay of a long
+                // file would otherwise end with the whole file resident)
+                stream.release_read_pages();
                 let ev = match item {
                     Ok(mut b) => {
                         let span = idx_span

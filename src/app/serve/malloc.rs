@@ -1,0 +1,55 @@
+//! glibc malloc settings for the long-running daemon, applied before the runtime starts.
+//!
+//! Why: with glibc's defaults the daemon's resident memory grew by ≈ 9 MB over a one-hour
+//! replay (anonymous 36 / 43 / 45 MB at 10 / 50 / 90 %) while its live heap stayed flat
+//! (heaptrack: 29–31 MB). Two defaults cause it: (1) one malloc arena per thread that ever
+//! allocates (up to 8 × cores), each keeping the freed pages of its own high-water mark; tokio's
+//! blocking threads come and go, so arenas accumulate; (2) the dynamic mmap threshold: freeing a
+//! large mmapped buffer raises the threshold, so later large buffers (the 1–2 MB analysis rings,
+//! event windows) come from the arenas and fragment them instead of going back to the kernel
+//! on free. Measured (release, `SECONDS=3600 cargo test --release --test serve_perf -- --ignored
+//! --nocapture`, 2026-12-20, anonymous RSS at 10 / 50 / 90 %): defaults 36 / 43 / 45 MB;
+//! `M_MMAP_THRESHOLD` = 128 KiB 35 / 40 / 41; `M_ARENA_MAX` = 1 33 / 35 / 36; both (threshold
+//! 128 KiB, 2 arenas) 31 / 35 / 34. Both are set, with 2 arenas (one per core). A variable of
+//! glibc's own in the environment (`MALLOC_ARENA_MAX`, `MALLOC_MMAP_THRESHOLD_`, or
+//! `GLIBC_TUNABLES`) wins: the setting is then left as the user made it.
+//!
+//! Only on Linux with glibc; elsewhere [`tune`] does nothing.
+
+/// Arenas for the whole process: one per core of the reference 2-core machine.
+pub const ARENA_MAX: i32 = 2;
+/// Allocations at least this large are mmapped and returned to the kernel when freed, bytes.
+/// 128 KiB is glibc's initial value; fixing it stops the dynamic raise.
+pub const MMAP_THRESHOLD_BYTES: i32 = 128 * 1024;
+
+/// Applies the settings (call before any thread is started). Returns what was set, for the
+/// start-up log line; empty when the environment decides or the platform is not glibc.
+pub fn tune() -> Vec<String> {
+    let mut set = Vec::new();
+    if std::env::var_os("GLIBC_TUNABLES").is_some() {
+        return set;
+    }
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        let mut apply = |env: &str, param: libc::c_int, value: libc::c_int, name: &str| {
+            if std::env::var_os(env).is_some() {
+                return;
+            }
+            // SAFETY: mallopt takes two integers, has no memory-safety preconditions and is
+            // documented thread-safe; it is called here before the runtime's threads exist.
+            #[allow(unsafe_code)]
+            let ok = unsafe { libc::mallopt(param, value) } == 1;
+            if ok {
+                set.push(format!("{name}={value}"));
+            }
+        };
+        apply("MALLOC_ARENA_MAX", libc::M_ARENA_MAX, ARENA_MAX, "arena_max");
+        apply(
+            "MALLOC_MMAP_THRESHOLD_",
+            libc::M_MMAP_THRESHOLD,
+            MMAP_THRESHOLD_BYTES,
+            "mmap_threshold",
+        );
+    }
+    set
+}
