@@ -14,6 +14,13 @@
 //! glibc's own in the environment (`MALLOC_ARENA_MAX`, `MALLOC_MMAP_THRESHOLD_`, or
 //! `GLIBC_TUNABLES`) wins: the setting is then left as the user made it.
 //!
+//! The cost is CPU in an accelerated replay: the one-hour 16-sensor replay used 7.3–8.0 CPU-s
+//! with these settings against 5.7–6.3 with glibc's defaults (650–715× against 830–940× real
+//! time, measured alternately on the same machine; the fixed mmap threshold is most of it: every
+//! large buffer is a fresh mapping). Live, the daemon uses a few % of a core, where this does not
+//! matter; for a fast archive replay, start it with `GLIBC_TUNABLES=` (empty) to keep glibc's
+//! defaults. Memory for a daemon that runs for months was chosen over replay speed.
+//!
 //! Only on Linux with glibc; elsewhere [`tune`] does nothing.
 
 /// Arenas for the whole process: one per core of the reference 2-core machine.
