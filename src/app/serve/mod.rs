@@ -8,7 +8,8 @@
 //! * `analysis` (per sensor) + `observe` + `pipeline` (the task): interval values, pass-by
 //!   events, health findings, alerting, storage batches;
 //! * `status` (shared state), `http`, `metrics`, `page`: the HTTP interface;
-//! * `health` (statvfs, RSS), `notify` (sd-notify, watchdog).
+//! * `health` (statvfs, RSS), `notify` (sd-notify, watchdog);
+//! * `malloc`: glibc malloc settings applied before the runtime starts (flat memory).
 //!
 //! Tasks and channels (all bounded):
 //!
@@ -19,7 +20,7 @@
 //! ```
 //!
 //! Life cycle: load and validate the config and site, open the database (restoring the alert
-//! state and resume points), start the writer and the dispatcher (which first delivers what the
+//! state, resume and restart points), start the writer and the dispatcher (which first delivers what the
 //! last run left in the outbox; the zenoh source is opened before it because the zenoh alert sink
 //! publishes through its session), bind HTTP, start the sources and the pipeline, then `READY=1`.
 //! SIGHUP re-reads the config file; a valid one is swapped in through a `watch` channel (alert,
