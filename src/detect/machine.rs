@@ -123,15 +123,18 @@ fn db_of_ms(ms: f64) -> f64 {
     10.0 * (ms.max(1e-30) / (A0 * A0)).log10()
 }
 
+/// Warm-up: 5 level time constants (level within e^-5 of steady state), and at least 1 s.
+fn warm_up_len(cfg: &DetectorConfig, fs: f64) -> u64 {
+    ((5.0 * cfg.level_tau_s).max(1.0) * fs) as u64
+}
+
 impl Detector {
     /// A detector for a stream sampled at `fs` Hz (must be finite and > 0).
     pub fn new(cfg: DetectorConfig, fs: f64) -> Detector {
         let a_level = (-1.0 / (fs * cfg.level_tau_s)).exp();
         let hp_r = (-2.0 * std::f64::consts::PI * cfg.highpass_hz / fs).exp();
         let tick = ((fs / 100.0).round() as u64).max(1);
-        // Warm-up: 5 level time constants (level within e^-5 of steady state), and at least 1 s.
-        let warm = ((5.0 * cfg.level_tau_s).max(1.0) * fs) as u64;
-        // (the same expression as `warm_up_samples`)
+        let warm = warm_up_len(&cfg, fs);
         Detector {
             cfg,
             fs,
@@ -175,7 +178,7 @@ impl Detector {
     /// The warm-up length, samples: a detector started this long before an event finds it as
     /// one that has run all along (level within e^-5 of steady state).
     pub fn warm_up_samples(&self) -> u64 {
-        ((5.0 * self.cfg.level_tau_s).max(1.0) * self.fs) as u64
+        warm_up_len(&self.cfg, self.fs)
     }
 
     fn s2n(&self, s: f64) -> u64 {

@@ -13,9 +13,9 @@
 //! notification × sink, deleted when that sink delivered it), `progress` (resume point per
 //! sensor: the end of its last committed interval), `restart` (where a restarted replay
 //! re-analyses from: earlier than the resume point while a pass-by was being tracked; a
-//! database without it restarts at the resume point). Retention deletes rows older than a configured age (data time). Read-side queries
-//! for the HTTP API and the dispatcher live in [`query`]; they open their own connections
-//! (WAL readers never block the writer).
+//! database without it restarts at the resume point). Retention deletes rows older than a
+//! configured age (data time). Read-side queries for the HTTP API and the dispatcher live in
+//! [`query`]; they open their own connections (WAL readers never block the writer).
 
 pub mod query;
 pub mod writer;

@@ -337,12 +337,12 @@ impl<B: AsRef<[u8]>> RawReader<B> {
             None => self.linear.pos as u64,
         }
     }
-    /// File length in bytes.
     /// The buffer being read (the mapped file).
     pub fn buffer(&self) -> &B {
         &self.buf
     }
 
+    /// File length in bytes.
     pub fn file_len(&self) -> u64 {
         self.buf.as_ref().len() as u64
     }

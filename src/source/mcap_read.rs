@@ -170,15 +170,13 @@ impl BlockStream<memmap2::Mmap> {
                 len as usize,
             )
         };
+        // on failure too: not fatal (the pages simply stay resident), and not retried on
+        // every block
+        self.released_upto = upto;
         match r {
-            Ok(()) => {
-                self.released_upto = upto;
-                len
-            }
+            Ok(()) => len,
             Err(e) => {
-                // not fatal: the pages simply stay resident; do not try again on every block
                 tracing::debug!(file = self.name_hint, error = %e, "madvise(DONTNEED) failed");
-                self.released_upto = upto;
                 0
             }
         }

@@ -20,9 +20,9 @@
 //! ```
 //!
 //! Life cycle: load and validate the config and site, open the database (restoring the alert
-//! state, resume and restart points), start the writer and the dispatcher (which first delivers what the
-//! last run left in the outbox; the zenoh source is opened before it because the zenoh alert sink
-//! publishes through its session), bind HTTP, start the sources and the pipeline, then `READY=1`.
+//! state, resume and restart points), start the writer and the dispatcher (which first delivers
+//! what the last run left in the outbox; the zenoh source is opened before it because the zenoh
+//! alert sink publishes through its session), bind HTTP, start the sources and the pipeline, then `READY=1`.
 //! SIGHUP re-reads the config file; a valid one is swapped in through a `watch` channel (alert,
 //! health and retention settings; the state is kept), an invalid one is logged and ignored.
 //! SIGTERM/SIGINT (or the end of every replay with `--exit-at-end`): `STOPPING=1`, stop the
@@ -225,17 +225,8 @@ pub async fn serve(opts: ServeOptions) -> Result<()> {
         restart: store.restart_points()?,
         event_ends: store.event_ends()?,
     };
-    // the sensors whose replay re-analyses a stretch before its resume point (a pass-by was
-    // being tracked when the previous run stopped)
-    let rewound: Vec<String> = resume
-        .restart
-        .iter()
-        .filter(|(s, t)| resume.resume.get(*s).is_some_and(|r| **t < *r))
-        .map(|(s, t)| {
-            let back = resume.resume.get(s).map_or(0, |r| r - t) as f64 / 1e9;
-            format!("{s} ({back:.0} s)")
-        })
-        .collect();
+    let rewound: Vec<String> =
+        resume.rewound().iter().map(|(s, back)| format!("{s} ({back:.0} s)")).collect();
     tracing::info!(db = %db.display(), next_seq = engine_state.next_seq,
         raised = engine_state.keys.values().filter(|k| k.active).count(),
         resumed_sensors = resume.resume.len(), rewound = rewound.join(", "), "state restored");

@@ -110,6 +110,18 @@ pub struct ResumePoints {
 }
 
 impl ResumePoints {
+    /// The sensors whose replay re-analyses a stretch before its resume point (a pass-by was
+    /// being tracked when the previous run stopped), with the stretch, s.
+    pub fn rewound(&self) -> Vec<(&str, f64)> {
+        self.restart
+            .iter()
+            .filter_map(|(s, t)| {
+                let r = self.resume.get(s)?;
+                (t < r).then(|| (s.as_str(), (r - t) as f64 / 1e9))
+            })
+            .collect()
+    }
+
     /// Whether a block starting at `t0` was analysed before and is not needed again.
     fn skip(&self, sensor: &str, t0: TimestampNs) -> bool {
         let r = self.restart.get(sensor).or(self.resume.get(sensor));
@@ -257,11 +269,6 @@ impl Pipeline {
         self.maybe_commit().await;
     }
 
-    /// Whether the restart point says the block was already analysed before a restart.
-    fn resumed_skip(&self, sensor: &str, t0: TimestampNs) -> bool {
-        self.resume.skip(sensor, t0)
-    }
-
     /// Runs the analysers on `blocks` (item index, block), creating analysers on first sight;
     /// one output per item index (of `n_items`), `None` for non-blocks and skipped blocks.
     fn analyse_blocks(
@@ -282,7 +289,7 @@ impl Pipeline {
                 a
             });
             let sensor = an.sensor.clone();
-            if !self.resumed_skip(&sensor, b.t0) {
+            if !self.resume.skip(&sensor, b.t0) {
                 jobs.entry(b.channel.clone()).or_default().push((i, b));
             }
         }
@@ -408,7 +415,7 @@ impl Pipeline {
         };
         let sensor = an.sensor.clone();
         let (topic, end, n) = (m.channel.clone(), m.end, m.n);
-        let skip = self.resumed_skip(&sensor, m.t0);
+        let skip = self.resume.skip(&sensor, m.t0);
         let reanalysed = self.resume.reanalysing(&sensor, m.t0);
         {
             let mut st = self.shared.lock();
