@@ -26,6 +26,8 @@
 //!    (bounded: replay blocks,          detector, event analysis) ──▶ alert engine (pure)
 //!     live drops oldest, counted)        │ one SQLite transaction per batch (rows, notifications
 //!                                        ▼ → outbox, engine state, resume points)
+//!                                  event-recorder thread (the batch's MCAP event files first)
+//!                                        ▼
 //!                                  sqlite writer thread ──doorbell──▶ one thread per AlertSink
 //!  HTTP (axum): /healthz /metrics /api/* status page ◀── shared status + read-only SQLite
 //! ```
@@ -95,7 +97,9 @@
 //! - `app` (binary-side wiring, `anyhow` allowed): `replay`, `analyze`, `import`, `predict`
 //!   (`predict track`, `predict ground` with its pile scenarios and `--snapshot`),
 //!   `transfer_cache`, `simulate`, `calibrate`, and `serve`
-//!   (the daemon: config, replay source and pacing, pipeline, HTTP, metrics, status page,
+//!   (the daemon: config, replay source and pacing, pipeline, the event-recording stage
+//!   (`recorder`: event MCAP files written off the pipeline's thread, each batch forwarded to the
+//!   SQLite writer only after its files exist), HTTP, metrics, status page,
 //!   sd-notify/watchdog, SIGHUP reload, shutdown).
 //!
 //! # Invariants

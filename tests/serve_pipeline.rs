@@ -74,7 +74,8 @@ fn start(extra: &str) -> Rig {
     let writer = writer::spawn(store, vec![], wrx, Box::new(|| {}), stats.clone()).unwrap();
     let shared = Arc::new(Shared::new(db.clone(), site.id.clone(), stats));
     let p =
-        Pipeline::new(site, &cfg, EngineState::default(), Default::default(), shared.clone(), wtx);
+        Pipeline::new(site, &cfg, EngineState::default(), Default::default(), shared.clone(), wtx)
+            .unwrap();
     let (tx, rx) = mpsc::channel(16);
     let (_rtx, rrx) = watch::channel(Arc::new(cfg));
     let task = tokio::spawn(pipeline::run(p, rx, rrx, CancellationToken::new()));

@@ -103,7 +103,7 @@ fn write_file(opts: &WriterOptions, blocks: u64) -> Vec<u8> {
 #[test]
 fn round_trip_all_compressions() {
     for compression in [CompressionChoice::Zstd, CompressionChoice::Lz4, CompressionChoice::None] {
-        let opts = WriterOptions { compression, chunk_size: 16 * 1024 };
+        let opts = WriterOptions { compression, chunk_size: 16 * 1024, level: 0 };
         let bytes = write_file(&opts, 20);
         let (rec, errors) = read_recording_bytes(&bytes, "mem.mcap");
         assert!(errors.is_empty(), "{compression:?}: {errors:?}");
@@ -154,7 +154,8 @@ fn streaming_reports_progress() {
 
 #[test]
 fn truncated_files_keep_readable_blocks_and_name_the_offset() {
-    let opts = WriterOptions { compression: CompressionChoice::Zstd, chunk_size: 4 * 1024 };
+    let opts =
+        WriterOptions { compression: CompressionChoice::Zstd, chunk_size: 4 * 1024, level: 0 };
     let bytes = write_file(&opts, 40);
     let full = 80;
     for cut in [bytes.len() / 2, bytes.len() - 10, bytes.len() / 3 + 7] {
@@ -183,7 +184,8 @@ fn truncated_files_keep_readable_blocks_and_name_the_offset() {
 
 #[test]
 fn corrupt_chunk_is_skipped_with_its_offset() {
-    let opts = WriterOptions { compression: CompressionChoice::None, chunk_size: 4 * 1024 };
+    let opts =
+        WriterOptions { compression: CompressionChoice::None, chunk_size: 4 * 1024, level: 0 };
     let mut bytes = write_file(&opts, 40);
     // Flip bytes in the middle of the file: inside some chunk's data (CRC then fails).
     let mid = bytes.len() / 2;

@@ -55,6 +55,38 @@ pub struct EventRecording<'a> {
     pub alerts: &'a [Notification],
 }
 
+/// An [`EventRecording`] that owns its parts, for writing on another thread.
+#[derive(Debug, Clone)]
+pub struct EventFile {
+    pub site: String,
+    pub sensor: String,
+    pub start_ns: i64,
+    pub blocks: Vec<SampleBlock>,
+    pub bands: Vec<BandLevel>,
+    pub stats: EventStats,
+    pub alerts: Vec<Notification>,
+}
+
+impl EventFile {
+    /// The borrowed view that [`write_event`] takes.
+    pub fn as_recording(&self) -> EventRecording<'_> {
+        EventRecording {
+            site: &self.site,
+            sensor: &self.sensor,
+            start_ns: self.start_ns,
+            blocks: &self.blocks,
+            bands: self.bands.clone(),
+            stats: self.stats.clone(),
+            alerts: &self.alerts,
+        }
+    }
+
+    /// The file name [`write_event`] gives it.
+    pub fn file_name(&self) -> String {
+        file_name(&self.sensor, self.start_ns)
+    }
+}
+
 const BANDS_SCHEMA: &str = r#"{"type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"bands":{"type":"array","items":{"type":"object","properties":{"nominal_hz":{"type":"number"},"center_hz":{"type":"number"},"velocity_um_s":{"type":"number"},"accel_db":{"type":"number"}}}}}}"#;
 const STATS_SCHEMA: &str = r#"{"type":"object","properties":{"timestamp":{"type":"object"},"rms":{"type":"number"},"peak":{"type":"number"},"vlz_db":{"type":["number","null"]},"max_level_db":{"type":"number"},"worst_margin_db":{"type":["number","null"]},"class":{"type":"string"}}}"#;
 const ALERT_SCHEMA: &str = r#"{"type":"object","properties":{"seq":{"type":"integer"},"key":{"type":"string"},"severity":{"type":"string"},"status":{"type":"string"},"value":{"type":"number"},"limit":{"type":"number"},"summary":{"type":"string"}}}"#;
@@ -72,6 +104,13 @@ fn stamp(ns: i64) -> Stamp {
 fn json_err(path: &Path, e: serde_json::Error) -> SourceError {
     SourceError::WriterInput { path: path.display().to_string(), reason: e.to_string() }
 }
+
+/// zstd level of event recordings. Level 1, not the default 3: a new writer allocates and clears
+/// a fresh zstd context, and there is one file per pass-by and sensor. Measured on the one-hour
+/// 16-sensor replay (480 files): the context is 3.66 MB at level 3 and 1.37 MB at level 1
+/// (strace), setting it up was ≈ 3 % of the replay's CPU at level 3 (perf), and the 480 files
+/// grew by 0.4 % (12.51 → 12.55 MB).
+pub const EVENT_ZSTD_LEVEL: u32 = 1;
 
 /// The file name of an event recording.
 pub fn file_name(sensor: &str, start_ns: i64) -> String {
@@ -92,7 +131,10 @@ pub fn write_event(dir: &Path, ev: &EventRecording<'_>) -> Result<String, Source
     let name = file_name(ev.sensor, ev.start_ns);
     let final_path = dir.join(&name);
     let part: PathBuf = dir.join(format!("{name}.part"));
-    let mut w = RecordingWriter::create(&part, &WriterOptions::default())?;
+    let mut w = RecordingWriter::create(
+        &part,
+        &WriterOptions { level: EVENT_ZSTD_LEVEL, ..WriterOptions::default() },
+    )?;
     let sensor_topic_part = ev.sensor.replace('/', "_");
     let ch = w.add_sensor(ev.site, &sensor_topic_part, &SensorConstants::default())?;
     for b in ev.blocks {

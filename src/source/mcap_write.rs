@@ -59,11 +59,15 @@ pub struct WriterOptions {
     /// truncated file (power loss, copy cut short) loses at most its last chunk — about 5 s of
     /// 1 kHz triaxial data — while indexes stay small. The crate's default is 1 MiB.
     pub chunk_size: u64,
+    /// Codec level; 0 is the codec's default (zstd 3). Level 1 is what the daemon's event
+    /// recordings use: zstd's level-3 context is 3.5 MB, allocated and cleared for every file,
+    /// which for one short file per pass-by and sensor cost more than compressing the data.
+    pub level: u32,
 }
 
 impl Default for WriterOptions {
     fn default() -> Self {
-        WriterOptions { compression: CompressionChoice::Zstd, chunk_size: 64 * 1024 }
+        WriterOptions { compression: CompressionChoice::Zstd, chunk_size: 64 * 1024, level: 0 }
     }
 }
 
@@ -152,6 +156,7 @@ impl<W: Write + Seek> RecordingWriter<W> {
             .chunk_size(Some(opts.chunk_size))
             .profile("ros2")
             .compression_threads(0)
+            .compression_level(opts.level)
             .create(sink)
             .map_err(werr("creating the writer"))?;
         let schema_id = w

@@ -315,6 +315,7 @@ impl RollingRecorder {
         let opts = WriterOptions {
             compression: self.cfg.compression.choice(),
             chunk_size: self.cfg.chunk_size_bytes,
+            level: 0,
         };
         let writer = RecordingWriter::create(&path, &opts)?;
         tracing::info!(path = %path.display(), "rolling recorder: new file");

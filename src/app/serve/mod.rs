@@ -7,6 +7,7 @@
 //!   mapped, optional rolling recording, live counters for `/metrics`);
 //! * `analysis` (per sensor) + `observe` + `pipeline` (the task): interval values, pass-by
 //!   events, health findings, alerting, storage batches;
+//! * `recorder`: the event-recording stage between the pipeline and the SQLite writer;
 //! * `status` (shared state), `http`, `metrics`, `page`: the HTTP interface;
 //! * `health` (statvfs, RSS), `notify` (sd-notify, watchdog);
 //! * `malloc`: glibc malloc settings applied before the runtime starts (flat memory).
@@ -15,7 +16,8 @@
 //!
 //! ```text
 //!  replay/live sources ──SourceItem (256; replay blocks, live drops oldest upstream)──▶ pipeline
-//!  pipeline ──WriterCmd (64; the pipeline waits)──▶ sqlite writer thread ──doorbell──▶ sink threads
+//!  pipeline ──StageCmd (16; the pipeline waits)──▶ event-recorder thread (writes the batch's
+//!      event MCAP files) ──WriterCmd (64; the stage waits)──▶ sqlite writer thread ──doorbell──▶ sink threads
 //!  sink threads ──read outbox (own connection)──▶ AlertSink::deliver ──Delivered──▶ writer
 //! ```
 //!
@@ -46,6 +48,7 @@ pub mod observe;
 pub mod pacing;
 pub mod page;
 pub mod pipeline;
+pub mod recorder;
 pub mod replay_source;
 pub mod status;
 
@@ -314,7 +317,8 @@ pub async fn serve(opts: ServeOptions) -> Result<()> {
         resume,
         shared.clone(),
         wtx.clone(),
-    );
+    )
+    .context("starting the event-recording stage")?;
     let pipe = tokio::spawn(pipeline::run(pipeline, srx, reload_rx, pipe_cancel.clone()));
     shared.lock().sources_up = true;
     shared.lock().last_progress = Some(Instant::now());

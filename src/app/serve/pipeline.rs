@@ -19,13 +19,14 @@
 use super::analysis::{BlockOutput, EventValue, IntervalValue, SensorAnalyzer};
 use super::config::ServeConfig;
 use super::observe;
+use super::recorder::{PendingFile, StageCmd};
 use super::replay_source::SourceItem;
 use super::status::{BandValue, MarginValue, Shared};
 use crate::alert::{rules, AlertEngine, EngineState, HealthObservation};
 use crate::app::convert;
 use crate::config::Site;
 use crate::sample::SampleBlock;
-use crate::sink::mcap_events::{self, BandLevel, EventRecording, EventStats};
+use crate::sink::mcap_events::{BandLevel, EventFile, EventStats};
 use crate::sink::sqlite::writer::WriterCmd;
 use crate::sink::sqlite::{Batch, EventRow, HealthRow, IntervalRow, Retention};
 use crate::sink::Notification;
@@ -155,7 +156,10 @@ pub struct Pipeline {
     analyzers: BTreeMap<String, SensorAnalyzer>,
     engine: AlertEngine,
     shared: Arc<Shared>,
-    writer: mpsc::Sender<WriterCmd>,
+    /// Event files are written, and batches forwarded to the SQLite writer, by this stage.
+    stage: super::recorder::Recorder,
+    /// Event files of the current batch (written before the batch is committed).
+    pending_files: Vec<super::recorder::PendingFile>,
     resume: ResumePoints,
     batch: Batch,
     batch_since: Option<Instant>,
@@ -177,7 +181,8 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
-    /// A pipeline resuming from the persisted engine state and resume points.
+    /// A pipeline resuming from the persisted engine state and resume points. Errors only if
+    /// the event-recording stage's thread cannot be started.
     pub fn new(
         site: Arc<Site>,
         cfg: &ServeConfig,
@@ -185,7 +190,8 @@ impl Pipeline {
         resume: ResumePoints,
         shared: Arc<Shared>,
         writer: mpsc::Sender<WriterCmd>,
-    ) -> Pipeline {
+    ) -> std::io::Result<Pipeline> {
+        let stage = super::recorder::Recorder::spawn(writer, shared.clone())?;
         let engine = AlertEngine::new(engine_state, cfg.level_rules(), cfg.health_rules());
         let site_ref = site.clone();
         let calibration = super::calibration::start_for(&site_ref, &cfg.calibration);
@@ -196,13 +202,14 @@ impl Pipeline {
             let mut st = shared.lock();
             st.active_alerts = engine.active().into_iter().cloned().collect();
         }
-        Pipeline {
+        Ok(Pipeline {
             site,
             settings: PipelineSettings::from_config(cfg),
             analyzers: BTreeMap::new(),
             engine,
             shared,
-            writer,
+            stage,
+            pending_files: Vec::new(),
             resume,
             batch: Batch::default(),
             batch_since: None,
@@ -216,7 +223,7 @@ impl Pipeline {
             checks: 0,
             calibration,
             calibration_warning_db: cfg.calibration.warning_margin_db,
-        }
+        })
     }
 
     /// Applies a reloaded configuration: alert and health thresholds, retention, checks. The
@@ -622,7 +629,7 @@ impl Pipeline {
         s.margins = margins;
     }
 
-    fn event(&mut self, ev: EventValue, alerts: &[Notification]) {
+    fn event(&mut self, mut ev: EventValue, alerts: &[Notification]) {
         if let (Some(c), Some(bands)) = (&self.calibration, &ev.calibration_bands) {
             c.offer(super::calibration::event_msg(
                 &ev.sensor,
@@ -642,12 +649,12 @@ impl Pipeline {
             .min_by(|a, b| a.0.total_cmp(&b.0));
         let mut mcap_file = None;
         if let Some(dir) = &self.settings.events_dir {
-            let (site_part, sensor_part) = topic_parts(&ev.blocks, &self.site.id, &ev.sensor);
-            let rec = EventRecording {
-                site: &site_part,
-                sensor: &sensor_part,
+            let (site, sensor) = topic_parts(&ev.blocks, &self.site.id, &ev.sensor);
+            let file = EventFile {
+                site,
+                sensor,
                 start_ns: ev.start.0,
-                blocks: &ev.blocks,
+                blocks: std::mem::take(&mut ev.blocks),
                 bands: ev
                     .spectrum
                     .as_ref()
@@ -671,18 +678,12 @@ impl Pipeline {
                     worst_margin_db: worst.as_ref().map(|w| w.0),
                     class: ev.doc.class.clone(),
                 },
-                alerts,
+                alerts: alerts.to_vec(),
             };
-            match mcap_events::write_event(dir, &rec) {
-                Ok(name) => {
-                    mcap_file = Some(name);
-                    self.shared.lock().counters.event_recordings += 1;
-                }
-                Err(e) => {
-                    self.shared.lock().counters.event_recording_errors += 1;
-                    tracing::error!(sensor = %ev.sensor, error = %e, "event recording failed");
-                }
-            }
+            // written by the stage before this batch reaches SQLite (see `recorder`)
+            mcap_file = Some(file.file_name());
+            let row = self.batch.events.len();
+            self.pending_files.push(PendingFile { dir: dir.clone(), row, file });
         }
         self.batch.events.push(EventRow {
             sensor: ev.sensor.clone(),
@@ -795,10 +796,8 @@ impl Pipeline {
         }
         self.push_notifications(notes);
         if self.checks % 600 == 1 {
-            let _ = self
-                .writer
-                .send(WriterCmd::Retention { now_ns: t.0, retention: self.settings.retention })
-                .await;
+            let then = WriterCmd::Retention { now_ns: t.0, retention: self.settings.retention };
+            let _ = self.stage.send(StageCmd { files: Vec::new(), then }).await;
         }
         self.shared.lock().last_progress = Some(std::time::Instant::now());
         self.maybe_commit().await;
@@ -820,7 +819,8 @@ impl Pipeline {
         let mut b = std::mem::take(&mut self.batch);
         self.batch_since = None;
         b.engine_state_json = serde_json::to_string(self.engine.state()).ok();
-        if self.writer.send(WriterCmd::Batch(Box::new(b))).await.is_err() {
+        let files = std::mem::take(&mut self.pending_files);
+        if self.stage.send(StageCmd { files, then: WriterCmd::Batch(Box::new(b)) }).await.is_err() {
             tracing::error!("sqlite writer is gone; batch lost");
         }
     }
@@ -843,6 +843,8 @@ impl Pipeline {
             self.calibration_drift(rest);
         }
         self.commit().await;
+        // everything queued is written and handed to the SQLite writer before this returns
+        self.stage.finish().await;
     }
 
     /// The engine's state (tests).
