@@ -388,6 +388,11 @@ struct CalibrateArgs {
     /// table cached under the site's calibration-cache/ is reused).
     #[arg(long, default_value_t = metrovib::app::calibrate::tables::DEFAULT_ENSEMBLE_SEEDS)]
     ensemble_seeds: usize,
+    /// Excitation lines per 1/3-octave band of the forward tables' passages (1: the historical
+    /// tables; match the recordings' `simulate --lines-per-band` to average over the band the
+    /// same way).
+    #[arg(long, default_value_t = 1)]
+    table_lines_per_band: usize,
     /// Fail (naming the file) instead of building forward tables that are not cached.
     #[arg(long)]
     cached_tables_only: bool,
@@ -915,6 +920,7 @@ fn run(cli: Cli) -> Result<()> {
                     write_snapshot: !a.no_snapshot,
                     progress: true,
                     ensemble_seeds: a.ensemble_seeds,
+                    table_lines_per_band: a.table_lines_per_band,
                     cached_tables_only: a.cached_tables_only,
                 };
                 let out = cal::run(&o, site, transfer)?;

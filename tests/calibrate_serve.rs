@@ -295,14 +295,14 @@ fn serve_tracks_a_roughness_step_in_a_simulated_recording() {
 /// A batch fit in which the soil loss factor is identifiable: three receivers (20, 36 and
 /// 50 m; `tests/data/sim-multi/`, 48 passages, three irregularity lines per band, the site's
 /// irregularity and η = 0.06). Sensors x20 and x50 are added to a copy of the site; its
-/// forward tables (24-realisation ensemble, 15 min to build in release) are the committed
+/// forward tables (`--ensemble-seeds 8 --table-lines-per-band 3`: three lines per band like
+/// the recording; 13.8 min to build in release) are the committed
 /// `tests/data/sim-multi/calibration-cache/`. The fit reports the setup identifiable and
-/// recovers η within the issue's ±20 % and 2.5σ (2026-12-20: 0.0631 ± 0.0014). Irregularity,
-/// truth 0 dB everywhere: in one-third-octave wavelength bands 10 of 11 nodes are within the
-/// issue's ±1 dB and all within 1.1 dB (worst −1.02 ± 0.32 at 2.05 m), the mean within 0.3 dB
-/// (+0.12); two nodes are at 3.2–3.4σ of their posterior, so the test bound is 3.5σ. In
-/// octave bands (`--nodes-per-octave 1`) every node is within ±1 dB, the worst at 2.8σ
-/// (README "Calibration").
+/// recovers η within the issue's ±20 % and 2.5σ (2026-12-20: 0.0599 ± 0.0013). Irregularity,
+/// truth 0 dB everywhere: in one-third-octave wavelength bands every node is within the issue's
+/// ±1 dB (worst −0.86 ± 0.29 at 1.63 m, 3.0σ; the next 2.3σ), the mean −0.27 dB; in octave
+/// bands (`--nodes-per-octave 1`) every node is within ±1 dB and 2.3σ. The one-line tables
+/// (every table before) left nodes at −1.02 and +0.96 dB, 3.2–3.4σ (README "Calibration").
 #[test]
 fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
     let root = sc::root();
@@ -332,7 +332,16 @@ fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
     }
     std::fs::write(site.join("site.toml"), format!("{}{extra}{}", &text[..b], &text[b..])).unwrap();
     let fit = |extra: &[&str]| {
-        let mut args = vec!["--site", site.to_str().unwrap(), "--variant", "ordinary"];
+        let mut args = vec![
+            "--site",
+            site.to_str().unwrap(),
+            "--variant",
+            "ordinary",
+            "--ensemble-seeds",
+            "8",
+            "--table-lines-per-band",
+            "3",
+        ];
         args.extend_from_slice(extra);
         let doc = calibrate_json(dir.path(), &args, &recording);
         assert_eq!(doc["identifiable"], true, "{}", doc["warnings"]);
@@ -358,11 +367,12 @@ fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
             nodes.iter().map(|n| format!("{} {:+.2}±{:.2}", n.0, n.1, n.2)).collect::<Vec<_>>(),
             nodes.len()
         );
-        // two one-third-octave nodes are at 3.2–3.4σ and one octave node at 2.8σ: a systematic
-        // part of ≈ 1 dB that the posterior does not carry (README "Calibration")
+        // one one-third-octave node is at 3.0σ, every other node of both fits within 2.3σ
         for (name, v, s) in &nodes {
-            assert!(v.abs() < 3.5 * s, "{name}: {v:+.2} dB against its posterior σ {s:.2}");
+            assert!(v.abs() < 3.2 * s, "{name}: {v:+.2} dB against its posterior σ {s:.2}");
         }
+        let beyond = nodes.iter().filter(|n| n.1.abs() > 2.5 * n.2).count();
+        assert!(beyond <= 1, "{beyond} nodes beyond 2.5σ");
         (nodes, mean)
     };
     // one-third-octave wavelength bands (the default)
@@ -370,15 +380,13 @@ fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
     assert_eq!(nodes.len(), 11);
     assert!(mean.abs() < 0.3, "mean irregularity correction {mean:+.2} dB");
     for (name, v, _) in &nodes {
-        assert!(v.abs() < 1.1, "{name}: {v:+.2} dB");
+        assert!(v.abs() < 1.0, "{name}: {v:+.2} dB (issue: ±1 dB)");
     }
-    let within = nodes.iter().filter(|n| n.1.abs() < 1.0).count();
-    assert!(within >= 10, "{within} of 11 one-third-octave nodes within the issue's ±1 dB");
     // octave wavelength bands: the issue's ±1 dB per band
     let (nodes, _) = fit(&["--nodes-per-octave", "1"]);
     assert_eq!(nodes.len(), 4);
     for (name, v, s) in &nodes {
         assert!(v.abs() < 1.0, "{name}: {v:+.2} dB (issue: ±1 dB)");
-        assert!(v.abs() < 3.5 * s, "{name}: {v:+.2} dB against its posterior σ {s:.2}");
+        assert!(v.abs() < 2.5 * s, "{name}: {v:+.2} dB against its posterior σ {s:.2}");
     }
 }

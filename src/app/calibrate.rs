@@ -89,6 +89,8 @@ pub struct CalibrateOptions {
     /// Irregularity realisations of the forward tables' ensemble
     /// (`tables::DEFAULT_ENSEMBLE_SEEDS`).
     pub ensemble_seeds: usize,
+    /// Excitation lines per band of the forward tables' passages (`TableRequest::lines_per_band`).
+    pub table_lines_per_band: usize,
     /// Fail instead of building forward tables that are not cached.
     pub cached_tables_only: bool,
 }
@@ -439,6 +441,7 @@ pub fn run(
         receivers_x_m: sm.transfer.receivers_x_m(),
         tube_x_m: sm.transfer.tube_x_m(),
         ensemble_seeds: o.ensemble_seeds,
+        lines_per_band: o.table_lines_per_band,
     };
     let (t, inputs_hash) = sm.tables(&req, o.free_eta, o.progress, o.cached_tables_only)?;
     let nominal = Nominal {

@@ -41,6 +41,16 @@ pub struct TableRequest {
     /// Irregularity realisations averaged (in energy) for the receiver level per unit
     /// irregularity ([`DEFAULT_ENSEMBLE_SEEDS`]; 1 = the site's seed alone).
     pub ensemble_seeds: usize,
+    /// Excitation lines per 1/3-octave band of the tables' passages. 1 is what every table so far
+    /// was built with (and is left out of the cache key, so those tables stay valid); the
+    /// simulator's passages can have more, and a table with as many lines averages the source
+    /// and transfer over the band the way such data does.
+    #[serde(skip_serializing_if = "is_one")]
+    pub lines_per_band: usize,
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
 }
 
 /// Realisations of the forward tables' ensemble. One realisation of a passage (random phases
@@ -122,7 +132,7 @@ pub fn build(
         speed_m_s: Some(v),
         band_lo_hz: req.band_lo_hz,
         band_hi_hz: req.band_hi_hz,
-        lines_per_band: 1,
+        lines_per_band: req.lines_per_band.max(1),
         include_static_loads: false,
         ..PassageOptions::default()
     };
@@ -245,4 +255,35 @@ pub fn build(
         base_roughness,
         transfer: tables,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn req(lines_per_band: usize) -> TableRequest {
+        TableRequest {
+            variant: "ordinary".into(),
+            band_lo_hz: 1.0,
+            band_hi_hz: 50.0,
+            speed_min_m_s: 14.0,
+            speed_max_m_s: 16.0,
+            free_fst: false,
+            free_fastener: false,
+            receivers_x_m: vec![36.0],
+            tube_x_m: vec![0.0],
+            ensemble_seeds: DEFAULT_ENSEMBLE_SEEDS,
+            lines_per_band,
+        }
+    }
+
+    #[test]
+    fn one_line_per_band_keeps_the_cache_key_of_older_tables() {
+        // the key is the request's JSON: the field must be absent at 1, present otherwise
+        let one = serde_json::to_string(&req(1)).unwrap_or_default();
+        assert!(!one.contains("lines_per_band"), "{one}");
+        assert!(one.ends_with("\"ensemble_seeds\":24}"), "{one}");
+        let three = serde_json::to_string(&req(3)).unwrap_or_default();
+        assert!(three.contains("\"lines_per_band\":3"), "{three}");
+    }
 }
