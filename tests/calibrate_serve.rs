@@ -295,14 +295,15 @@ fn serve_tracks_a_roughness_step_in_a_simulated_recording() {
 /// A batch fit in which the soil loss factor is identifiable: three receivers (20, 36 and
 /// 50 m; `tests/data/sim-multi/`, 48 passages, three irregularity lines per band, the site's
 /// irregularity and η = 0.06). Sensors x20 and x50 are added to a copy of the site; its
-/// forward tables (`--ensemble-seeds 8 --table-lines-per-band 3`: three lines per band like
-/// the recording; 13.8 min to build in release) are the committed
+/// forward tables (`--ensemble-seeds 16 --table-lines-per-band 3`: three lines per band like
+/// the recording; 31.5 min to build in release while other work ran) are the committed
 /// `tests/data/sim-multi/calibration-cache/`. The fit reports the setup identifiable and
-/// recovers η within the issue's ±20 % and 2.5σ (2026-12-20: 0.0599 ± 0.0013). Irregularity,
+/// recovers η within the issue's ±20 % and 2.5σ (2026-12-20: 0.0602 ± 0.0013). Irregularity,
 /// truth 0 dB everywhere: in one-third-octave wavelength bands every node is within the issue's
-/// ±1 dB (worst −0.86 ± 0.29 at 1.63 m, 3.0σ; the next 2.3σ), the mean −0.27 dB; in octave
-/// bands (`--nodes-per-octave 1`) every node is within ±1 dB and 2.3σ. The one-line tables
-/// (every table before) left nodes at −1.02 and +0.96 dB, 3.2–3.4σ (README "Calibration").
+/// ±1 dB (worst −0.80 ± 0.28 at 1.63 m, 2.8σ; every other node within 2.0σ), the mean
+/// −0.26 dB; in octave bands (`--nodes-per-octave 1`) every node is within ±1 dB and 1.8σ.
+/// The one-line tables (every table before) left nodes at −1.02 and +0.96 dB, 3.2–3.4σ
+/// (README "Calibration").
 #[test]
 fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
     let root = sc::root();
@@ -338,7 +339,7 @@ fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
             "--variant",
             "ordinary",
             "--ensemble-seeds",
-            "8",
+            "16",
             "--table-lines-per-band",
             "3",
         ];
@@ -367,9 +368,9 @@ fn batch_fit_with_three_receivers_recovers_the_soil_loss_factor() {
             nodes.iter().map(|n| format!("{} {:+.2}±{:.2}", n.0, n.1, n.2)).collect::<Vec<_>>(),
             nodes.len()
         );
-        // one one-third-octave node is at 3.0σ, every other node of both fits within 2.3σ
+        // one one-third-octave node is at 2.8σ, every other node of both fits within 2σ
         for (name, v, s) in &nodes {
-            assert!(v.abs() < 3.2 * s, "{name}: {v:+.2} dB against its posterior σ {s:.2}");
+            assert!(v.abs() < 3.0 * s, "{name}: {v:+.2} dB against its posterior σ {s:.2}");
         }
         let beyond = nodes.iter().filter(|n| n.1.abs() > 2.5 * n.2).count();
         assert!(beyond <= 1, "{beyond} nodes beyond 2.5σ");
