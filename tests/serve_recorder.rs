@@ -7,7 +7,7 @@
 use metrovib::app::serve::recorder::{PendingFile, Recorder, StageCmd};
 use metrovib::app::serve::status::Shared;
 use metrovib::sample::SampleBlock;
-use metrovib::sink::mcap_events::{EventFile, EventStats};
+use metrovib::sink::mcap_events::{EventRecording, EventStats};
 use metrovib::sink::sqlite::writer::{WriterCmd, WriterStats};
 use metrovib::sink::sqlite::{Batch, EventRow, Retention};
 use metrovib::source::mcap_read::read_recording;
@@ -16,7 +16,7 @@ use std::path::Path;
 use std::sync::Arc;
 use tokio::sync::mpsc;
 
-fn file(sensor: &str, start_s: i64) -> EventFile {
+fn file(sensor: &str, start_s: i64) -> EventRecording {
     let blocks = (0..5u64)
         .map(|k| SampleBlock {
             sensor_id: format!("s/{sensor}"),
@@ -30,7 +30,7 @@ fn file(sensor: &str, start_s: i64) -> EventFile {
             flags: 0,
         })
         .collect();
-    EventFile {
+    EventRecording {
         site: "s".into(),
         sensor: sensor.into(),
         start_ns: start_s * 1_000_000_000,
@@ -48,7 +48,7 @@ fn file(sensor: &str, start_s: i64) -> EventFile {
     }
 }
 
-fn row(f: &EventFile) -> EventRow {
+fn row(f: &EventRecording) -> EventRow {
     EventRow {
         sensor: format!("s/{}", f.sensor),
         start_ns: f.start_ns,
@@ -63,7 +63,7 @@ fn row(f: &EventFile) -> EventRow {
     }
 }
 
-fn pending(dir: &Path, row: usize, f: EventFile) -> PendingFile {
+fn pending(dir: &Path, row: usize, f: EventRecording) -> PendingFile {
     PendingFile { dir: dir.to_path_buf(), row, file: f }
 }
 

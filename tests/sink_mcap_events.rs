@@ -26,10 +26,10 @@ fn event_recording_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     let blocks: Vec<SampleBlock> = (0..12).map(block).collect();
     let ev = EventRecording {
-        site: "s",
-        sensor: "acc1",
+        site: "s".into(),
+        sensor: "acc1".into(),
         start_ns: 100_000_000_000,
-        blocks: &blocks,
+        blocks: blocks.clone(),
         bands: vec![BandLevel {
             nominal_hz: 8.0,
             center_hz: 7.94,
@@ -44,7 +44,7 @@ fn event_recording_round_trip() {
             worst_margin_db: Some(-3.0),
             class: "normal".into(),
         },
-        alerts: &[],
+        alerts: vec![],
     };
     let name = write_event(dir.path(), &ev).unwrap();
     assert_eq!(name, file_name("acc1", 100_000_000_000));

@@ -42,22 +42,10 @@ pub struct EventStats {
     pub class: String,
 }
 
-/// What goes into one event file.
+/// What goes into one event file (owned: the daemon writes it on its event-recording thread).
 #[derive(Debug, Clone)]
-pub struct EventRecording<'a> {
+pub struct EventRecording {
     /// Site id and sensor name (topic parts).
-    pub site: &'a str,
-    pub sensor: &'a str,
-    pub start_ns: i64,
-    pub blocks: &'a [SampleBlock],
-    pub bands: Vec<BandLevel>,
-    pub stats: EventStats,
-    pub alerts: &'a [Notification],
-}
-
-/// An [`EventRecording`] that owns its parts, for writing on another thread.
-#[derive(Debug, Clone)]
-pub struct EventFile {
     pub site: String,
     pub sensor: String,
     pub start_ns: i64,
@@ -67,20 +55,7 @@ pub struct EventFile {
     pub alerts: Vec<Notification>,
 }
 
-impl EventFile {
-    /// The borrowed view that [`write_event`] takes.
-    pub fn as_recording(&self) -> EventRecording<'_> {
-        EventRecording {
-            site: &self.site,
-            sensor: &self.sensor,
-            start_ns: self.start_ns,
-            blocks: &self.blocks,
-            bands: self.bands.clone(),
-            stats: self.stats.clone(),
-            alerts: &self.alerts,
-        }
-    }
-
+impl EventRecording {
     /// The file name [`write_event`] gives it.
     pub fn file_name(&self) -> String {
         file_name(&self.sensor, self.start_ns)
@@ -122,13 +97,13 @@ pub fn file_name(sensor: &str, start_ns: i64) -> String {
 }
 
 /// Writes one event recording into `dir`; returns the file name (not the path).
-pub fn write_event(dir: &Path, ev: &EventRecording<'_>) -> Result<String, SourceError> {
+pub fn write_event(dir: &Path, ev: &EventRecording) -> Result<String, SourceError> {
     std::fs::create_dir_all(dir).map_err(|source| SourceError::Io {
         path: dir.to_path_buf(),
         what: "creating the events directory",
         source,
     })?;
-    let name = file_name(ev.sensor, ev.start_ns);
+    let name = ev.file_name();
     let final_path = dir.join(&name);
     let part: PathBuf = dir.join(format!("{name}.part"));
     let mut w = RecordingWriter::create(
@@ -136,8 +111,8 @@ pub fn write_event(dir: &Path, ev: &EventRecording<'_>) -> Result<String, Source
         &WriterOptions { level: EVENT_ZSTD_LEVEL, ..WriterOptions::default() },
     )?;
     let sensor_topic_part = ev.sensor.replace('/', "_");
-    let ch = w.add_sensor(ev.site, &sensor_topic_part, &SensorConstants::default())?;
-    for b in ev.blocks {
+    let ch = w.add_sensor(&ev.site, &sensor_topic_part, &SensorConstants::default())?;
+    for b in &ev.blocks {
         w.write_sample_block(ch, b)?;
     }
     let t = ev.start_ns.max(0) as u64;
@@ -155,7 +130,7 @@ pub fn write_event(dir: &Path, ev: &EventRecording<'_>) -> Result<String, Source
         o.insert("timestamp".into(), serde_json::json!(stamp(ev.start_ns)));
     }
     w.write_json(stats, t, s.to_string().as_bytes())?;
-    for n in ev.alerts {
+    for n in &ev.alerts {
         let js = serde_json::to_vec(n).map_err(|e| json_err(&part, e))?;
         w.write_json(alerts, t, &js)?;
     }

@@ -59,9 +59,8 @@ pub struct WriterOptions {
     /// truncated file (power loss, copy cut short) loses at most its last chunk — about 5 s of
     /// 1 kHz triaxial data — while indexes stay small. The crate's default is 1 MiB.
     pub chunk_size: u64,
-    /// Codec level; 0 is the codec's default (zstd 3). Level 1 is what the daemon's event
-    /// recordings use: zstd's level-3 context is 3.5 MB, allocated and cleared for every file,
-    /// which for one short file per pass-by and sensor cost more than compressing the data.
+    /// Codec level; 0 is the codec's default (zstd 3). The daemon's event recordings use 1
+    /// (`sink::mcap_events::EVENT_ZSTD_LEVEL` says why).
     pub level: u32,
 }
 

@@ -19,14 +19,14 @@
 use super::analysis::{BlockOutput, EventValue, IntervalValue, SensorAnalyzer};
 use super::config::ServeConfig;
 use super::observe;
-use super::recorder::{PendingFile, StageCmd};
+use super::recorder::{PendingFile, Recorder, StageCmd};
 use super::replay_source::SourceItem;
 use super::status::{BandValue, MarginValue, Shared};
 use crate::alert::{rules, AlertEngine, EngineState, HealthObservation};
 use crate::app::convert;
 use crate::config::Site;
 use crate::sample::SampleBlock;
-use crate::sink::mcap_events::{BandLevel, EventFile, EventStats};
+use crate::sink::mcap_events::{BandLevel, EventRecording, EventStats};
 use crate::sink::sqlite::writer::WriterCmd;
 use crate::sink::sqlite::{Batch, EventRow, HealthRow, IntervalRow, Retention};
 use crate::sink::Notification;
@@ -157,9 +157,9 @@ pub struct Pipeline {
     engine: AlertEngine,
     shared: Arc<Shared>,
     /// Event files are written, and batches forwarded to the SQLite writer, by this stage.
-    stage: super::recorder::Recorder,
+    stage: Recorder,
     /// Event files of the current batch (written before the batch is committed).
-    pending_files: Vec<super::recorder::PendingFile>,
+    pending_files: Vec<PendingFile>,
     resume: ResumePoints,
     batch: Batch,
     batch_since: Option<Instant>,
@@ -191,7 +191,7 @@ impl Pipeline {
         shared: Arc<Shared>,
         writer: mpsc::Sender<WriterCmd>,
     ) -> std::io::Result<Pipeline> {
-        let stage = super::recorder::Recorder::spawn(writer, shared.clone())?;
+        let stage = Recorder::spawn(writer, shared.clone())?;
         let engine = AlertEngine::new(engine_state, cfg.level_rules(), cfg.health_rules());
         let site_ref = site.clone();
         let calibration = super::calibration::start_for(&site_ref, &cfg.calibration);
@@ -650,7 +650,7 @@ impl Pipeline {
         let mut mcap_file = None;
         if let Some(dir) = &self.settings.events_dir {
             let (site, sensor) = topic_parts(&ev.blocks, &self.site.id, &ev.sensor);
-            let file = EventFile {
+            let file = EventRecording {
                 site,
                 sensor,
                 start_ns: ev.start.0,
@@ -821,7 +821,7 @@ impl Pipeline {
         b.engine_state_json = serde_json::to_string(self.engine.state()).ok();
         let files = std::mem::take(&mut self.pending_files);
         if self.stage.send(StageCmd { files, then: WriterCmd::Batch(Box::new(b)) }).await.is_err() {
-            tracing::error!("sqlite writer is gone; batch lost");
+            tracing::error!("event-recording stage is gone; batch lost");
         }
     }
 

@@ -18,7 +18,7 @@
 //! channel behind it.
 
 use super::status::Shared;
-use crate::sink::mcap_events::{self, EventFile};
+use crate::sink::mcap_events::{self, EventRecording};
 use crate::sink::sqlite::writer::WriterCmd;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -34,7 +34,7 @@ pub struct PendingFile {
     pub dir: PathBuf,
     /// Index into the forwarded batch's `events`.
     pub row: usize,
-    pub file: EventFile,
+    pub file: EventRecording,
 }
 
 /// What the pipeline sends: files to write first, then the writer command to forward.
@@ -101,7 +101,7 @@ impl Recorder {
 }
 
 fn write(f: &PendingFile, shared: &Shared) -> bool {
-    match mcap_events::write_event(&f.dir, &f.file.as_recording()) {
+    match mcap_events::write_event(&f.dir, &f.file) {
         Ok(_) => {
             shared.lock().counters.event_recordings += 1;
             true
