@@ -510,6 +510,10 @@ enum PredictCommand {
         /// Excitation lines per 1/3-octave band.
         #[arg(long, default_value_t = 2)]
         lines_per_band: usize,
+        /// Track solver of the passages: `reduced` (one β sweep per excitation line, ≈ 30×
+        /// faster, band levels within 0.05 dB of the reference) or `full` (the reference).
+        #[arg(long, value_enum, default_value = "reduced")]
+        solver: SolverArg,
         /// Band range of the passage and of the transfer table, nominal Hz.
         #[arg(long, default_value_t = 1.0)]
         band_lo: f64,
@@ -553,6 +557,22 @@ enum PredictCommand {
         #[arg(long)]
         report: Option<PathBuf>,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SolverArg {
+    Reduced,
+    Full,
+}
+
+impl SolverArg {
+    fn solver(self) -> metrovib::model::passage::PassageSolver {
+        use metrovib::model::passage::{PassageSolver, ReducedOptions};
+        match self {
+            SolverArg::Reduced => PassageSolver::Reduced(ReducedOptions::default()),
+            SolverArg::Full => PassageSolver::Full,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -753,6 +773,7 @@ fn run(cli: Cli) -> Result<()> {
             tube,
             speed,
             lines_per_band,
+            solver,
             band_lo,
             band_hi,
             n_omega,
@@ -783,6 +804,7 @@ fn run(cli: Cli) -> Result<()> {
                     band_lo_hz: band_lo,
                     band_hi_hz: band_hi,
                     lines_per_band,
+                    solver: solver.solver(),
                     ..PassageOptions::default()
                 },
                 spec,

@@ -10,7 +10,7 @@
 use super::irregularity::frequency_band_rms;
 use super::passage::{simulate, site_spectrum, PassageError, PassageOptions, TrackVariant};
 use crate::config::ModelSite;
-use crate::dsp::octave::{band_range, Band};
+use crate::dsp::octave::Band;
 
 /// T_b per band for one variant and speed.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,11 +30,7 @@ pub fn irregularity_levels(
     opts: &PassageOptions,
 ) -> Result<Vec<(Band, f64)>, PassageError> {
     let v = opts.speed_m_s.unwrap_or_else(|| site.train.speed_m_s());
-    let (n_lo, n_hi) =
-        band_range(opts.band_lo_hz, opts.band_hi_hz).ok_or(PassageError::Invalid {
-            key: "band range",
-            reason: format!("{}–{} Hz are not nominal bands", opts.band_lo_hz, opts.band_hi_hz),
-        })?;
+    let (n_lo, n_hi) = opts.band_indices()?;
     let spec = site_spectrum(site, opts)?;
     Ok(frequency_band_rms(&spec, v, n_lo, n_hi)?
         .into_iter()

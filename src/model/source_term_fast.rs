@@ -62,12 +62,7 @@ pub fn source_term_fast(
 ) -> Result<SourceTerm, PassageError> {
     let mut params = track_params(site, variant)?;
     let v = opts.speed_m_s.unwrap_or_else(|| site.train.speed_m_s());
-    let (n_lo, n_hi) = crate::dsp::octave::band_range(opts.band_lo_hz, opts.band_hi_hz).ok_or(
-        PassageError::Invalid {
-            key: "band range",
-            reason: format!("{}–{} Hz are not nominal bands", opts.band_lo_hz, opts.band_hi_hz),
-        },
-    )?;
+    let (n_lo, n_hi) = opts.band_indices()?;
     let grid = passage_grid(opts, v, n_hi);
     let f_top = grid.df_hz * (grid.n_time / 2) as f64;
     if fast.mode_cutoff_hz.is_nan() || fast.mode_cutoff_hz <= f_top {

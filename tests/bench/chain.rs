@@ -1,9 +1,10 @@
 //! Benchmark of the full-chain prediction from the committed transfer cache (issue 5 item 5):
-//! per passage = the train–track passage (`model::passage::simulate`, the dominant part, timed
-//! once and printed) +
-//! the coupling to one receiver (`predict_with_passage`: k_y → Δy synthesis for every support
-//! at every solve frequency, the coherent sum per bin, inverse FFTs, band levels), measured by
-//! criterion. The cache load time is printed.
+//! per passage = the train–track passage (`model::passage::simulate`) + the coupling to one
+//! receiver (`predict_with_passage`: k_y → Δy synthesis for every support at every solve
+//! frequency, the coherent sum per bin, inverse FFTs, band levels). Criterion measures
+//! `passage_reduced_*` (the whole per-passage prediction with the reduced track solver, what
+//! `predict ground` runs by default) and `coupling_only_*`; the reference passage
+//! (`PassageSolver::Full`, tens of seconds) is timed once and printed, as is the cache load.
 //! Run: `cargo bench --bench chain`. Under `cargo test --all-targets` (test mode, unoptimised)
 //! a reduced passage runs once instead: the 8–12.5 Hz bands, one line per band, a ±10 m
 //! window (the full passage takes ≈ 50 s per variant there and measures nothing).
@@ -14,7 +15,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use metrovib::app::transfer_cache;
 use metrovib::config::Site;
 use metrovib::model::chain::{predict_with_passage, TableSpec};
-use metrovib::model::passage::{simulate, PassageOptions, TrackVariant};
+use metrovib::model::passage::{
+    simulate, PassageOptions, PassageSolver, ReducedOptions, TrackVariant,
+};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -57,6 +60,16 @@ fn bench(c: &mut Criterion) {
         );
         g.bench_function(format!("coupling_only_{}", v.name()), |b| {
             b.iter(|| predict_with_passage(&table, &p, 0, &[ri]).expect("coupling"))
+        });
+        let reduced = PassageOptions {
+            solver: PassageSolver::Reduced(ReducedOptions::default()),
+            ..opts.clone()
+        };
+        g.bench_function(format!("passage_reduced_{}", v.name()), |b| {
+            b.iter(|| {
+                let p = simulate(&site.model, v, &reduced).expect("reduced passage");
+                predict_with_passage(&table, &p, 0, &[ri]).expect("coupling")
+            })
         });
     }
     g.finish();

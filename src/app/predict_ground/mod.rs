@@ -112,6 +112,8 @@ pub struct PredictGroundDoc {
     pub receiver_x_m: f64,
     pub tube: usize,
     pub lines_per_band: usize,
+    /// Track solver of the passages: "reduced" (one β sweep per line) or "full" (the reference).
+    pub solver: &'static str,
     pub window_half_length_m: f64,
     /// "record mean square over T = 1/Δf": the averaging time of band levels and RMS.
     pub record_s: f64,
@@ -332,6 +334,10 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
         receiver_x_m: table.receivers_x_m()[ri],
         tube: opts.tube,
         lines_per_band: opts.passage.lines_per_band,
+        solver: match opts.passage.solver {
+            crate::model::passage::PassageSolver::Full => "full",
+            crate::model::passage::PassageSolver::Reduced(_) => "reduced",
+        },
         window_half_length_m: opts.passage.window_half_length_m,
         record_s: 1.0 / opts.passage.df_hz,
         table: TableInfo {

@@ -23,6 +23,7 @@
 use super::cell::{Cell, CellResponse};
 use super::coupling::{RailSide, Wheel, WheelForces};
 use super::error::TrackError;
+use super::sweep::LineSweep;
 use crate::model::C64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -127,10 +128,7 @@ pub fn window_points(cell: &Cell, kind: SupportKind, window: &TrackWindow) -> Ve
     let ls = cell.period;
     let n0 = ((window.centre_m - window.half_length_m) / ls).floor() as i64;
     let n1 = ((window.centre_m + window.half_length_m) / ls).floor() as i64;
-    let (ys, x) = match kind {
-        SupportKind::Springs => (&cell.spring_y, cell.spring_x),
-        SupportKind::Fasteners => (&cell.fastener_y, cell.rail_x),
-    };
+    let (ys, x) = support_positions(cell, kind);
     let sides: &[RailSide] =
         if cell.slab.is_some() { &[RailSide::Left, RailSide::Right] } else { &[RailSide::Left] };
     let mut pts = Vec::new();
@@ -153,7 +151,8 @@ pub(crate) fn cell_forces(r: &CellResponse, kind: SupportKind) -> (&[C64], &[C64
     }
 }
 
-/// Support-force spectra and time histories over a window (Eqs. 15–17).
+/// Support-force spectra and time histories over a window (Eqs. 15–17), one cell solve per
+/// (ω_k, line): the reference.
 #[allow(clippy::too_many_arguments)]
 pub fn support_forces(
     cell: &Cell,
@@ -165,6 +164,110 @@ pub fn support_forces(
     window: &TrackWindow,
     opts: &SupportOptions,
 ) -> Result<SupportForces, TrackError> {
+    check_inputs(cell, v, wheels, static_loads_n, forces, grid, opts)?;
+    let lns = lines(forces, static_loads_n);
+    let solve = |_line: usize, om: f64, beta: f64, fl: &mut [C64], fo: &mut [C64]| {
+        let r = cell.solve_moving(om, beta)?;
+        let (l, o) = cell_forces(&r, opts.kind);
+        fl.copy_from_slice(l);
+        fo.copy_from_slice(o);
+        Ok(true)
+    };
+    assemble(cell, v, wheels, &lns, grid, window, opts, &solve)
+}
+
+/// As [`support_forces`], with the cell-0 forces interpolated from one reduced β sweep per line
+/// instead of solved per (ω_k, line): `static_sweep` is the sweep of the static line ω_F = 0
+/// (None only when every static load is 0) and `sweeps[f]` that of `forces.omega_f[f]`, all of
+/// the kind `opts.kind` and covering the β cut.
+/// The conjugate line −ω_F needs no sweep of its own: R̂(ω, β) = R̂(−ω, −β)* (sgn ω damping), and
+/// (−ω_k, −β) lies on the +ω_F line.
+#[allow(clippy::too_many_arguments)]
+pub fn support_forces_from_sweeps(
+    cell: &Cell,
+    v: f64,
+    wheels: &[Wheel],
+    static_loads_n: &[f64],
+    forces: &WheelForces,
+    static_sweep: Option<&LineSweep>,
+    sweeps: &[LineSweep],
+    grid: &FrequencyGrid,
+    window: &TrackWindow,
+    opts: &SupportOptions,
+) -> Result<SupportForces, TrackError> {
+    check_inputs(cell, v, wheels, static_loads_n, forces, grid, opts)?;
+    if sweeps.len() != forces.omega_f.len() {
+        return Err(TrackError::Dimension {
+            what: "line sweeps",
+            expected: forces.omega_f.len(),
+            got: sweeps.len(),
+        });
+    }
+    if static_sweep.is_none() && static_loads_n.iter().any(|p| *p != 0.0) {
+        return Err(TrackError::Invalid {
+            key: "static_sweep".into(),
+            reason: "static axle loads need the sweep of the ω_F = 0 line".into(),
+        });
+    }
+    let per_side = support_positions(cell, opts.kind).0.len();
+    let tagged = static_sweep.map(|s| (0.0, s)).into_iter();
+    let tagged = tagged.chain(forces.omega_f.iter().copied().zip(sweeps));
+    for (i, (want, s)) in tagged.enumerate() {
+        if (s.omega_f() - want).abs() > 1e-9 * want.abs().max(1.0) {
+            return Err(TrackError::Invalid {
+                key: "sweeps".into(),
+                reason: format!("sweep {i} is of ω_F = {} rad/s, not {want}", s.omega_f()),
+            });
+        }
+        if s.supports_per_side() != per_side || s.cell_limit() < opts.beta_cut * (1.0 - 1e-12) {
+            return Err(TrackError::Invalid {
+                key: "sweeps".into(),
+                reason: format!(
+                    "sweep {i} holds {} supports per side up to |β| = {} rad/m; the support \
+                     forces need {per_side} up to {} rad/m",
+                    s.supports_per_side(),
+                    s.cell_limit(),
+                    opts.beta_cut
+                ),
+            });
+        }
+    }
+    let lns = lines(forces, static_loads_n);
+    // lines() order: the static line, then +ω_F and −ω_F per excitation line
+    let interp = |line: usize, _om: f64, beta: f64, fl: &mut [C64], fo: &mut [C64]| {
+        let ok = match line {
+            0 => static_sweep.is_some_and(|s| s.support_forces(beta, fl, fo)),
+            l if l % 2 == 1 => sweeps[(l - 1) / 2].support_forces(beta, fl, fo),
+            l => {
+                let ok = sweeps[(l - 2) / 2].support_forces(-beta, fl, fo);
+                for z in fl.iter_mut().chain(fo.iter_mut()) {
+                    *z = z.conj();
+                }
+                ok
+            }
+        };
+        Ok(ok)
+    };
+    assemble(cell, v, wheels, &lns, grid, window, opts, &interp)
+}
+
+/// The support positions of `kind` along a cell (m) and their lateral half spacing (m).
+fn support_positions(cell: &Cell, kind: SupportKind) -> (&[f64], f64) {
+    match kind {
+        SupportKind::Springs => (&cell.spring_y, cell.spring_x),
+        SupportKind::Fasteners => (&cell.fastener_y, cell.rail_x),
+    }
+}
+
+fn check_inputs(
+    cell: &Cell,
+    v: f64,
+    wheels: &[Wheel],
+    static_loads_n: &[f64],
+    forces: &WheelForces,
+    grid: &FrequencyGrid,
+    opts: &SupportOptions,
+) -> Result<(), TrackError> {
     let nw = wheels.len();
     if static_loads_n.len() != nw {
         return Err(TrackError::Dimension {
@@ -211,11 +314,32 @@ pub fn support_forces(
             required_hz: line_hz + spread_hz,
         });
     }
+    Ok(())
+}
+
+/// Cell-0 forces of the loaded-side and other-side supports at (line index, ω, β) into the two
+/// slices; Ok(false) skips the pair.
+type CellForcesFn<'a> =
+    dyn Fn(usize, f64, f64, &mut [C64], &mut [C64]) -> Result<bool, TrackError> + Sync + 'a;
+
+/// Eqs. 15–17 over the window from per-(line, ω_k) cell-0 forces.
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    cell: &Cell,
+    v: f64,
+    wheels: &[Wheel],
+    lns: &[Line],
+    grid: &FrequencyGrid,
+    window: &TrackWindow,
+    opts: &SupportOptions,
+    cell_forces_at: &CellForcesFn,
+) -> Result<SupportForces, TrackError> {
+    let nw = wheels.len();
     let points = window_points(cell, opts.kind, window);
     let omegas = grid.omegas();
     let ls = cell.period;
-    let lns = lines(forces, static_loads_n);
     let npts = points.len();
+    let per_side = support_positions(cell, opts.kind).0.len();
     // per ω_k: spectrum value for every point
     let cols: Result<Vec<Vec<C64>>, TrackError> = omegas
         .par_iter()
@@ -224,7 +348,9 @@ pub fn support_forces(
             if nw == 0 {
                 return Ok(col);
             }
-            for ln in &lns {
+            let mut fl = vec![C64::new(0.0, 0.0); per_side];
+            let mut fo = vec![C64::new(0.0, 0.0); per_side];
+            for (l, ln) in lns.iter().enumerate() {
                 let beta = (om - ln.omega_f) / v;
                 if beta.abs() > opts.beta_cut {
                     continue;
@@ -241,8 +367,9 @@ pub fn support_forces(
                 if cl.norm() == 0.0 && cr.norm() == 0.0 {
                     continue;
                 }
-                let r = cell.solve_moving(om, beta)?;
-                let (fl, fo) = cell_forces(&r, opts.kind);
+                if !cell_forces_at(l, om, beta, &mut fl, &mut fo)? {
+                    continue;
+                }
                 for (p, pt) in points.iter().enumerate() {
                     let ph = C64::new(0.0, -beta * pt.cell as f64 * ls).exp() / v;
                     let val = match (pt.side, cell.slab.is_some()) {

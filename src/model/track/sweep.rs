@@ -66,6 +66,11 @@ pub struct LineSweep {
     ws_other: Vec<C64>,
     /// Per node of cell panels (others 0): F_tot(β)·e^{iβc}.
     total: Vec<C64>,
+    /// Per node of cell panels (others 0), 2·N_s values: the cell's loaded-side then
+    /// other-side force of support j times e^{iβy_j} (its own phase ramp removed, so the
+    /// interpolant is smooth), N_s = the supports of `kind` per side.
+    supports: Vec<C64>,
+    support_y: Vec<f64>,
     centre: f64,
     outer_limit: f64,
     cell_limit: f64,
@@ -143,10 +148,12 @@ impl LineSweep {
                 cell: w[0] >= -bc - 1e-12 && w[1] <= bc + 1e-12,
             })
             .collect();
-        let centre = match kind {
-            SupportKind::Springs => mean(&cell.spring_y),
-            SupportKind::Fasteners => mean(&cell.fastener_y),
+        let support_y = match kind {
+            SupportKind::Springs => cell.spring_y.clone(),
+            SupportKind::Fasteners => cell.fastener_y.clone(),
         };
+        let ns = support_y.len();
+        let centre = mean(&support_y);
         let nodes: Vec<(f64, f64, bool)> = panels
             .iter()
             .flat_map(|p| {
@@ -154,7 +161,9 @@ impl LineSweep {
             })
             .collect();
         use rayon::prelude::*;
-        let vals: Result<Vec<(C64, C64, C64)>, TrackError> = nodes
+        let zero = C64::new(0.0, 0.0);
+        type NodeValues = (C64, C64, C64, Vec<C64>);
+        let vals: Result<Vec<NodeValues>, TrackError> = nodes
             .par_iter()
             .map(|&(b, w, in_cell)| {
                 let om = omega_f + b * v;
@@ -162,14 +171,29 @@ impl LineSweep {
                     let r = cell.solve_moving(om, b)?;
                     let (fl, fo) = cell_forces(&r, kind);
                     let tot: C64 = fl.iter().chain(fo).sum();
-                    Ok((r.s_loaded * w, r.s_other * w, tot * C64::new(0.0, b * centre).exp()))
+                    let ramps: Vec<C64> =
+                        support_y.iter().map(|&y| C64::new(0.0, b * y).exp()).collect();
+                    let per: Vec<C64> = fl
+                        .iter()
+                        .zip(&ramps)
+                        .chain(fo.iter().zip(&ramps))
+                        .map(|(f, e)| f * e)
+                        .collect();
+                    Ok((r.s_loaded * w, r.s_other * w, tot * C64::new(0.0, b * centre).exp(), per))
                 } else {
                     let s = rigid_pad_amplitude(cell, om, b)?;
-                    Ok((s * w, C64::new(0.0, 0.0), C64::new(0.0, 0.0)))
+                    Ok((s * w, zero, zero, vec![zero; 2 * ns]))
                 }
             })
             .collect();
         let vals = vals?;
+        if let Some(bad) = vals.iter().find(|x| x.3.len() != 2 * ns) {
+            return Err(TrackError::Dimension {
+                what: "support forces per cell solve",
+                expected: 2 * ns,
+                got: bad.3.len(),
+            });
+        }
         let n = gx.len();
         let bary: Vec<f64> = (0..n)
             .map(|j| 1.0 / (0..n).filter(|&m| m != j).map(|m| gx[j] - gx[m]).product::<f64>())
@@ -183,6 +207,8 @@ impl LineSweep {
             ws_same: vals.iter().map(|x| x.0).collect(),
             ws_other: vals.iter().map(|x| x.1).collect(),
             total: vals.iter().map(|x| x.2).collect(),
+            supports: vals.iter().flat_map(|x| x.3.iter().copied()).collect(),
+            support_y,
             centre,
             outer_limit: outer.outer_limit,
             cell_limit: bc,
@@ -283,6 +309,68 @@ impl LineSweep {
             den += b / d;
         }
         Some(num / den * C64::new(0.0, -beta * self.centre).exp())
+    }
+
+    /// Cell-0 force of every support of the sweep's kind (loaded side into `loaded`, other
+    /// side into `other`, N per (N/m), as [`super::cell::CellResponse`]) for the unit moving
+    /// Floquet load on the left rail at β (rad/m, |β| ≤ B_c), interpolated per support on the
+    /// panel's Gauss nodes with its phase ramp e^{−iβy_j} restored; false outside the cell
+    /// region (the outputs are then untouched). Both slices must hold N_s values.
+    pub fn support_forces(&self, beta: f64, loaded: &mut [C64], other: &mut [C64]) -> bool {
+        let ns = self.support_y.len();
+        if beta.abs() > self.cell_limit + 1e-12 || loaded.len() != ns || other.len() != ns {
+            return false;
+        }
+        let idx = self.panels.partition_point(|p| p.centre + p.half < beta);
+        let idx = idx.min(self.panels.len().saturating_sub(1));
+        let Some(p) = self.panels.get(idx) else { return false };
+        if !p.cell {
+            return false;
+        }
+        let n = self.gx.len();
+        let xi = (beta - p.centre) / p.half;
+        // barycentric weights of the panel's Gauss nodes at ξ (exact node: weight 1)
+        let mut wts = vec![0.0; n];
+        match self.gx.iter().position(|&x| (xi - x).abs() < 1e-14) {
+            Some(j) => wts[j] = 1.0,
+            None => {
+                let mut den = 0.0;
+                for ((w, &x), &b) in wts.iter_mut().zip(&self.gx).zip(&self.bary) {
+                    *w = b / (xi - x);
+                    den += *w;
+                }
+                for w in &mut wts {
+                    *w /= den;
+                }
+            }
+        }
+        loaded.fill(C64::new(0.0, 0.0));
+        other.fill(C64::new(0.0, 0.0));
+        for (j, w) in wts.iter().enumerate() {
+            let node = &self.supports[(idx * n + j) * 2 * ns..(idx * n + j + 1) * 2 * ns];
+            for (o, z) in loaded.iter_mut().zip(&node[..ns]) {
+                *o += z * *w;
+            }
+            for (o, z) in other.iter_mut().zip(&node[ns..]) {
+                *o += z * *w;
+            }
+        }
+        for ((l, o), &y) in loaded.iter_mut().zip(other.iter_mut()).zip(&self.support_y) {
+            let e = C64::new(0.0, -beta * y).exp();
+            *l *= e;
+            *o *= e;
+        }
+        true
+    }
+
+    /// Supports per side in [`Self::support_forces`].
+    pub fn supports_per_side(&self) -> usize {
+        self.support_y.len()
+    }
+
+    /// Excitation frequency ω_F of the line, rad/s.
+    pub fn omega_f(&self) -> f64 {
+        self.omega_f
     }
 }
 

@@ -16,6 +16,10 @@ use super::irregularity::{
     Components, IrregularityError, PhaseModel, Rail, RoughnessCorrection, Spectrum, SpectrumModel,
     SynthesisBand, SynthesisSettings, Wheel as IrrWheel,
 };
+pub mod reduced;
+
+pub use reduced::ReducedOptions;
+
 use super::track::{
     FrequencyGrid, RailSide, SupportForces, SupportKind, SupportOptions, TrackError, TrackModel,
     TrackParams, TrackWindow, Wheel, WheelForces,
@@ -86,6 +90,20 @@ pub struct PassageOptions {
     /// A calibrated correction of the irregularity PSD by wavelength (None: the site's
     /// spectrum as it is).
     pub roughness_correction: Option<RoughnessCorrection>,
+    /// How the track is solved (default: the full reference).
+    pub solver: PassageSolver,
+}
+
+/// How the track solves of a passage are done.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum PassageSolver {
+    /// The reference: a cell solve at every node of the ᾱ quadrature of Eq. 14 (≈ 2 150 per
+    /// line) and one per (ω_k, line) of the support forces.
+    #[default]
+    Full,
+    /// One reduced β sweep per line serves Eq. 14 and the support forces ([`reduced`]):
+    /// ≈ 96 cell solves per line, ≈ 30× cheaper.
+    Reduced(ReducedOptions),
 }
 
 impl Default for PassageOptions {
@@ -102,7 +120,21 @@ impl Default for PassageOptions {
             include_static_loads: true,
             fra_k: None,
             roughness_correction: None,
+            solver: PassageSolver::Full,
         }
+    }
+}
+
+impl PassageOptions {
+    /// The band indices of the excitation range (`dsp::octave::Band::new(n)`), or an error
+    /// naming the range when its ends are not nominal bands.
+    pub fn band_indices(&self) -> Result<(i32, i32), PassageError> {
+        crate::dsp::octave::band_range(self.band_lo_hz, self.band_hi_hz).ok_or_else(|| {
+            PassageError::Invalid {
+                key: "band range",
+                reason: format!("{}–{} Hz are not nominal bands", self.band_lo_hz, self.band_hi_hz),
+            }
+        })
     }
 }
 
@@ -202,12 +234,7 @@ pub(crate) fn prepare(
     let spectrum = site_spectrum(site, opts)?;
     let settings = SynthesisSettings::try_from(&site.irregularity)?;
     let seed = opts.seed.unwrap_or(settings.seed);
-    let (n_lo, n_hi) = crate::dsp::octave::band_range(opts.band_lo_hz, opts.band_hi_hz).ok_or(
-        PassageError::Invalid {
-            key: "band range",
-            reason: format!("{}–{} Hz are not nominal bands", opts.band_lo_hz, opts.band_hi_hz),
-        },
-    )?;
+    let (n_lo, n_hi) = opts.band_indices()?;
     if opts.lines_per_band == 0 {
         return Err(PassageError::Invalid {
             key: "lines_per_band", reason: "must be ≥ 1".into()
@@ -232,47 +259,69 @@ pub(crate) fn passage_grid(opts: &PassageOptions, v: f64, n_hi: i32) -> Frequenc
     FrequencyGrid::covering(f_hi, opts.df_hz)
 }
 
-/// Simulates one passage.
+/// Simulates one passage with the solver of `opts`.
 pub fn simulate(
     site: &ModelSite,
     variant: TrackVariant,
     opts: &PassageOptions,
 ) -> Result<Passage, PassageError> {
-    let Prepared { v, track, wheels, omega_f, roughness, rough0, recs, loads, hertz, n_lo, n_hi } =
-        prepare(site, variant, opts, None)?;
+    if let PassageSolver::Reduced(red) = &opts.solver {
+        return reduced::simulate_reduced(site, variant, opts, red);
+    }
+    let p = prepare(site, variant, opts, None)?;
     let lookup = |w: f64| -> Mat<C64> {
-        let i = omega_f
+        let i = p
+            .omega_f
             .iter()
             .enumerate()
             .min_by(|a, b| (a.1 - w).abs().total_cmp(&(b.1 - w).abs()))
             .map_or(0, |(i, _)| i);
-        recs[i].clone()
+        p.recs[i].clone()
     };
-    let wheel_forces = track.couple(v, &wheels, &omega_f, &lookup, &hertz, &roughness)?;
-    let grid = passage_grid(opts, v, n_hi);
+    let wheel_forces =
+        p.track.couple(p.v, &p.wheels, &p.omega_f, &lookup, &p.hertz, &p.roughness)?;
+    let grid = passage_grid(opts, p.v, p.n_hi);
     let window = TrackWindow { centre_m: 0.0, half_length_m: opts.window_half_length_m };
     let kind = support_kind(variant);
     let sopts = SupportOptions { kind, beta_cut: opts.beta_cut_rad_m };
     // The moving static axle loads (the ω_F = 0 line) only when asked: the dynamic-only source
     // term must scale with the irregularity.
     let static_loads =
-        if opts.include_static_loads { loads.clone() } else { vec![0.0; loads.len()] };
-    let support =
-        track.support_forces(v, &wheels, &static_loads, &wheel_forces, &grid, &window, &sopts)?;
-    let support_force_bands = band_levels(&support, opts.df_hz, n_lo, n_hi);
+        if opts.include_static_loads { p.loads.clone() } else { vec![0.0; p.loads.len()] };
+    let support = p.track.support_forces(
+        p.v,
+        &p.wheels,
+        &static_loads,
+        &wheel_forces,
+        &grid,
+        &window,
+        &sopts,
+    )?;
+    finish(variant, opts, p, wheel_forces, support)
+}
+
+/// The band levels and the [`Passage`] from the solved forces (both solvers).
+fn finish(
+    variant: TrackVariant,
+    opts: &PassageOptions,
+    p: Prepared,
+    wheel_forces: WheelForces,
+    support: SupportForces,
+) -> Result<Passage, PassageError> {
+    let support_force_bands = band_levels(&support, opts.df_hz, p.n_lo, p.n_hi);
     let total = total_spectrum(&support);
-    let total_force_bands = band_levels_of(&[total], &support.omega, opts.df_hz, n_lo, n_hi);
+    let total_force_bands = band_levels_of(&[total], &support.omega, opts.df_hz, p.n_lo, p.n_hi);
     Ok(Passage {
         variant,
-        speed_m_s: v,
+        speed_m_s: p.v,
         natural_frequency_hz: match variant {
             TrackVariant::Ordinary => None,
-            TrackVariant::Fst(_) => track.natural_frequency_hz()?,
+            TrackVariant::Fst(_) => p.track.natural_frequency_hz()?,
         },
         total_force_bands,
-        wheels,
+        wheels: p.wheels,
         wheel_forces,
-        roughness_m: rough0,
+        roughness_m: p.rough0,
         support,
         support_force_bands,
     })
