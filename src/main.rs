@@ -513,7 +513,7 @@ enum PredictCommand {
         /// Track solver of the passages: `reduced` (one β sweep per excitation line, ≈ 30×
         /// faster, band levels within 0.05 dB of the reference) or `full` (the reference).
         #[arg(long, value_enum, default_value = "reduced")]
-        solver: SolverArg,
+        solver: metrovib::app::solver_choice::SolverChoice,
         /// Band range of the passage and of the transfer table, nominal Hz.
         #[arg(long, default_value_t = 1.0)]
         band_lo: f64,
@@ -557,22 +557,6 @@ enum PredictCommand {
         #[arg(long)]
         report: Option<PathBuf>,
     },
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum SolverArg {
-    Reduced,
-    Full,
-}
-
-impl SolverArg {
-    fn solver(self) -> metrovib::model::passage::PassageSolver {
-        use metrovib::model::passage::{PassageSolver, ReducedOptions};
-        match self {
-            SolverArg::Reduced => PassageSolver::Reduced(ReducedOptions::default()),
-            SolverArg::Full => PassageSolver::Full,
-        }
-    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]

@@ -16,4 +16,5 @@ pub mod replay;
 pub mod segments;
 pub mod serve;
 pub mod simulate;
+pub mod solver_choice;
 pub mod transfer_cache;

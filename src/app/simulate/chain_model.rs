@@ -14,7 +14,7 @@ use super::engine::{PassageModel, ReceiverRecord};
 use super::truth::{FstTruth, ModelTruth, SoilTruth};
 use crate::config::ModelSite;
 use crate::model::chain::{predict_passage, TransferTable};
-use crate::model::passage::{PassageOptions, TrackVariant};
+use crate::model::passage::{PassageOptions, PassageSolver, TrackVariant};
 use crate::model::sim::timetable::PlannedPassage;
 use crate::model::vehicle::TrainModel;
 use anyhow::{anyhow, Context, Result};
@@ -37,11 +37,13 @@ impl<'a> ChainModel<'a> {
         variant: TrackVariant,
         band: (f64, f64),
         lines_per_band: usize,
+        solver: PassageSolver,
     ) -> Result<ChainModel<'a>> {
         let base = PassageOptions {
             band_lo_hz: band.0,
             band_hi_hz: band.1,
             lines_per_band,
+            solver,
             ..PassageOptions::default()
         };
         let train = TrainModel::from_config(&site.train, &site.track).context("train")?;

@@ -82,12 +82,17 @@ pub struct SimulateArgs {
     /// Highest model band, Hz (default: the cache's); lower is faster.
     #[arg(long)]
     pub band_hi: Option<f64>,
-    /// Which transfer cache, LO-HI Hz (default: the widest present of 1-100 and 1-50).
+    /// Which transfer cache, LO-HI Hz (default: the narrowest present of 1-50 and 1-100 that
+    /// covers --band-hi; the widest present without --band-hi).
     #[arg(long)]
     pub cache_band: Option<String>,
     /// Irregularity lines per 1/3-octave band.
     #[arg(long, default_value_t = 2)]
     pub lines_per_band: usize,
+    /// Track solver of the passages: `reduced` (one β sweep per excitation line, ≈ 10×
+    /// faster) or `full` (the reference; the recordings committed before 2026-12-24).
+    #[arg(long, value_enum, default_value = "reduced")]
+    pub solver: crate::app::solver_choice::SolverChoice,
     /// Quiet time before the first passage, s.
     #[arg(long, default_value_t = 40.0)]
     pub lead_in: f64,
@@ -154,6 +159,7 @@ impl SimulateArgs {
             quantum_m_s2: (self.quantum > 0.0).then_some(self.quantum),
             taper_s: self.taper,
             progress: !self.no_progress,
+            solver: self.solver,
         };
         Ok((o, cache_band))
     }

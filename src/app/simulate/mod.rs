@@ -78,6 +78,8 @@ pub struct SimulateOptions {
     pub quantum_m_s2: Option<f64>,
     pub taper_s: f64,
     pub progress: bool,
+    /// Track solver of the passages (default: the reduced one).
+    pub solver: crate::app::solver_choice::SolverChoice,
 }
 
 impl Default for SimulateOptions {
@@ -109,6 +111,7 @@ impl Default for SimulateOptions {
             quantum_m_s2: Some(DEFAULT_QUANTUM_M_S2),
             taper_s: 1.0,
             progress: false,
+            solver: Default::default(),
         }
     }
 }
@@ -368,6 +371,7 @@ pub fn simulate_with_model<W: std::io::Write + std::io::Seek>(
         lines_per_band: o.lines_per_band,
         quantum_m_s2: o.quantum_m_s2,
         taper_s: o.taper_s,
+        solver: crate::app::solver_choice::solver_name(&o.solver.solver()).to_string(),
     };
     let truth = SimTruth {
         schema: TRUTH_SCHEMA.to_string(),

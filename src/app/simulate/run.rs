@@ -57,7 +57,12 @@ pub fn run(o: &SimulateOptions, cache_band: Option<(f64, f64)>) -> Result<Simula
     let dir = transfer_cache::site_dir(&o.site);
     let candidates = match cache_band {
         Some(b) => vec![b],
-        None => vec![(1.0, 100.0), (1.0, 50.0)],
+        // The narrowest committed cache that covers --band-hi (a 1–50 Hz recording keeps
+        // naming the 1–50 Hz cache when a 1–100 Hz one is present too), else the widest.
+        None => match o.band_hi_hz {
+            Some(h) if h <= 50.0 + 1e-9 => vec![(1.0, 50.0), (1.0, 100.0)],
+            _ => vec![(1.0, 100.0), (1.0, 50.0)],
+        },
     };
     let specs: Vec<TableSpec> = candidates.iter().map(|&(a, b)| TableSpec::new(a, b)).collect();
     let spec = specs.iter().find(|s| transfer_cache::cache_path(&dir, s).exists()).ok_or_else(|| {
@@ -84,7 +89,8 @@ pub fn run(o: &SimulateOptions, cache_band: Option<(f64, f64)>) -> Result<Simula
         ));
     }
     let variant = parse_variant(&site, o.variant.as_deref())?;
-    let model = ChainModel::new(&site.model, &table, variant, band, o.lines_per_band)?;
+    let model =
+        ChainModel::new(&site.model, &table, variant, band, o.lines_per_band, o.solver.solver())?;
     let ctx = ModelContext {
         receivers_x_m: table.receivers_x_m().to_vec(),
         n_tubes: table.tube_x_m.len(),

@@ -62,6 +62,14 @@ pub struct SimSettings {
     pub quantum_m_s2: Option<f64>,
     /// Raised-cosine taper at each end of a passage record, s.
     pub taper_s: f64,
+    /// Track solver of the passages: "reduced" or "full" (`app::solver_choice`). Records
+    /// written before the field existed were made with the full solver, hence the default.
+    #[serde(default = "full_solver")]
+    pub solver: String,
+}
+
+fn full_solver() -> String {
+    "full".to_string()
 }
 
 /// The model parameters the passages were computed with (what calibration tries to recover).
