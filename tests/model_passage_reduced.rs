@@ -44,8 +44,10 @@ fn spectral_error(r: &Passage, f: &Passage, lo: f64, hi: f64) -> f64 {
 }
 
 /// Measured (dev profile, 2-core VM, 2026-12-24): CFST wheel forces 3.2e-3, total-force bands
-/// 0.012 dB, support bands 0.039 dB, spectra 9.6e-3; ordinary 5.4e-4, 0.003, 0.001 dB, 3.7e-5.
-/// The reduced passage took 1.2 s against 12 s.
+/// 0.029 dB, support bands 0.012 dB, spectra 4.8e-3; ordinary 5.5e-4, 0.002 dB, 0.001 dB,
+/// 3.7e-5. The reduced passage took 0.9 s against 9.2 s. With the slab modes cut at 200 Hz
+/// (`mode_cutoff_hz: Some(200.0)`, half the time again) CFST was 0.035 / 0.054 dB and 3.7e-2:
+/// not the default.
 #[test]
 fn reduced_passage_matches_the_reference() {
     let site = site();

@@ -22,7 +22,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// The committed cache's band range (kept in step with `calibration/tianjin-line3/transfer/`).
-const TABLE_HI_HZ: f64 = 50.0;
+const TABLE_HI_HZ: f64 = 100.0;
 
 fn bench(c: &mut Criterion) {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("calibration/tianjin-line3");

@@ -44,7 +44,10 @@ pub fn lu_factor(
     }
     let mut row_scale = vec![1.0; n];
     for i in 0..n {
-        let m = a[i * n..(i + 1) * n].iter().map(|z| z.norm()).fold(0.0, f64::max);
+        // max(|re|, |im|) is within √2 of |z|, which is all an equilibration needs, and avoids
+        // a hypot per entry (11 % of a reduced passage's CPU, perf 2026-12-24).
+        let m =
+            a[i * n..(i + 1) * n].iter().map(|z| z.re.abs().max(z.im.abs())).fold(0.0, f64::max);
         if !m.is_finite() {
             return Err(TrackError::NonFinite { context, omega, beta });
         }
