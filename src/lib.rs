@@ -59,7 +59,9 @@
 //! - `model` (pure): `irregularity` (FRA/German/measured spectra, temporal PSD, seeded
 //!   synthesis, Eqs. 8–9, the calibrated correction ΔL_R(λ)), `vehicle` (17-DOF car, 48-wheel train receptance, Hertz), `track`
 //!   (rails, slab, Floquet cell, coupling, support forces), `passage` (the three composed into
-//!   one train passage: wheel–rail forces, support forces, band levels), `source_term` (the
+//!   one train passage: wheel–rail forces, support forces, band levels; `passage::reduced`
+//!   the same from one β sweep per excitation line, ≈ 10× cheaper, the default of
+//!   `predict ground` and `simulate`), `source_term` (the
 //!   band-wise transfer from irregularity level to support-force level; the full-passage
 //!   reference), `source_term_fast` (the same transfer in ≈ 0.4 s, the one a calibration loop
 //!   calls), `bandgap` (pile-lattice unit cell: periodic Q9 O-grid, Bloch reduction, both

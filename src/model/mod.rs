@@ -13,8 +13,9 @@
 //! * `vehicle`: the multi-body car and the six-car train as receptances at the wheels.
 //! * `track`: rails on discrete fasteners, the Kirchhoff slab on steel springs, the Floquet cell,
 //!   moving receptances, wheel–rail coupling (Eq. 14) and support forces (Eqs. 15–17).
-//! * `passage`, `source_term`, `source_term_fast`: one train passage composed of the three, and
-//!   the band-wise source term (reference and fast).
+//! * `passage`, `source_term`, `source_term_fast`: one train passage composed of the three (the
+//!   reference solver, and `passage::reduced` from one β sweep per line), and the band-wise
+//!   source term (reference and fast).
 //! * `sim`: the site simulator's pure generators (timetable, ambient noise, resampling).
 //! * `chain`: the full chain — transfer table from the ground model, coupling with the
 //!   support forces, receiver predictions (issue 5).

@@ -170,7 +170,12 @@ pub fn support_forces(
         let r = cell.solve_moving(om, beta)?;
         let (l, o) = cell_forces(&r, opts.kind);
         fl.copy_from_slice(l);
-        fo.copy_from_slice(o);
+        // A rigid base has one rail and no other side (assemble then reads `fl` only).
+        if o.len() == fo.len() {
+            fo.copy_from_slice(o);
+        } else {
+            fo.fill(C64::new(0.0, 0.0));
+        }
         Ok(true)
     };
     assemble(cell, v, wheels, &lns, grid, window, opts, &solve)

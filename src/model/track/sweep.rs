@@ -170,15 +170,24 @@ impl LineSweep {
                 if in_cell {
                     let r = cell.solve_moving(om, b)?;
                     let (fl, fo) = cell_forces(&r, kind);
+                    if fl.len() != ns || !(fo.is_empty() || fo.len() == ns) {
+                        return Err(TrackError::Dimension {
+                            what: "support forces per cell solve",
+                            expected: ns,
+                            got: fl.len().max(fo.len()),
+                        });
+                    }
                     let tot: C64 = fl.iter().chain(fo).sum();
                     let ramps: Vec<C64> =
                         support_y.iter().map(|&y| C64::new(0.0, b * y).exp()).collect();
-                    let per: Vec<C64> = fl
+                    let mut per: Vec<C64> = fl
                         .iter()
                         .zip(&ramps)
                         .chain(fo.iter().zip(&ramps))
                         .map(|(f, e)| f * e)
                         .collect();
+                    // A rigid base has no other side: its forces are 0.
+                    per.resize(2 * ns, zero);
                     Ok((r.s_loaded * w, r.s_other * w, tot * C64::new(0.0, b * centre).exp(), per))
                 } else {
                     let s = rigid_pad_amplitude(cell, om, b)?;
@@ -187,13 +196,6 @@ impl LineSweep {
             })
             .collect();
         let vals = vals?;
-        if let Some(bad) = vals.iter().find(|x| x.3.len() != 2 * ns) {
-            return Err(TrackError::Dimension {
-                what: "support forces per cell solve",
-                expected: 2 * ns,
-                got: bad.3.len(),
-            });
-        }
         let n = gx.len();
         let bary: Vec<f64> = (0..n)
             .map(|j| 1.0 / (0..n).filter(|&m| m != j).map(|m| gx[j] - gx[m]).product::<f64>())
