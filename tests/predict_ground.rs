@@ -49,6 +49,7 @@ fn predict_ground_writes_json_and_report() {
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(doc["schema"], "metrovib.predict-ground/1");
+    assert_eq!(doc["solver"], "reduced", "the default track solver");
     let sc = doc["scenarios"].as_array().unwrap();
     let names: Vec<&str> = sc.iter().map(|s| s["name"].as_str().unwrap()).collect();
     assert_eq!(names.join(","), scenarios);

@@ -235,6 +235,21 @@ fn recording_reads_back_with_truth_and_trains() {
     assert!(dur > 40.0 + 3.0 * 90.0);
 }
 
+/// The truth record names the track solver: "reduced" by default, "full" when asked, and
+/// "full" for a record written before the field existed (those files were made with it).
+#[test]
+fn truth_records_the_track_solver_and_old_records_read_as_full() {
+    use metrovib::app::solver_choice::SolverChoice;
+    let (_, out) = run(&opts(1));
+    assert_eq!(out.truth.settings.solver, "reduced");
+    let (_, full) = run(&SimulateOptions { solver: SolverChoice::Full, ..opts(1) });
+    assert_eq!(full.truth.settings.solver, "full");
+    let mut v = serde_json::to_value(&out.truth.settings).unwrap();
+    assert!(v.as_object_mut().unwrap().remove("solver").is_some());
+    let old: metrovib::app::simulate::truth::SimSettings = serde_json::from_value(v).unwrap();
+    assert_eq!(old.solver, "full");
+}
+
 #[test]
 fn same_seed_same_bytes_other_seed_other_signal() {
     let o = opts(2);
