@@ -510,8 +510,8 @@ enum PredictCommand {
         /// Excitation lines per 1/3-octave band.
         #[arg(long, default_value_t = 2)]
         lines_per_band: usize,
-        /// Track solver of the passages: `reduced` (one β sweep per excitation line, ≈ 30×
-        /// faster, band levels within 0.05 dB of the reference) or `full` (the reference).
+        /// Track solver of the passages: `reduced` (one β sweep per excitation line, ≈ 10×
+        /// faster, band levels within 0.03 dB of the reference) or `full` (the reference).
         #[arg(long, value_enum, default_value = "reduced")]
         solver: metrovib::app::solver_choice::SolverChoice,
         /// Band range of the passage and of the transfer table, nominal Hz.

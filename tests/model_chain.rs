@@ -21,6 +21,9 @@ use metrovib::model::C64;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
+mod chain_common;
+use chain_common::{levels, print_comparison};
+
 fn site_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("calibration/tianjin-line3")
 }
@@ -374,29 +377,8 @@ fn full_chain_reproduces_the_paper_comparison() {
     let cfst = scenario(&site, &t, TrackVariant::Fst("cfst"));
     assert_golden_default_site_levels_at_36_m(&cfst);
     let sfst = scenario(&site, &t, TrackVariant::Fst("sfst"));
-    let lv = |s: &metrovib::model::chain::ScenarioPrediction| -> Vec<(f64, f64, f64)> {
-        s.receivers[0]
-            .bands
-            .iter()
-            .zip(&s.total_force_bands)
-            .map(|(b, (_, f))| (b.nominal_hz, b.accel_db, *f))
-            .collect()
-    };
-    let (o, c, sf) = (lv(&ord), lv(&cfst), lv(&sfst));
-    eprintln!("band  ord  cfst  sfst  | IL_rx cfst  IL_src cfst | IL_rx sfst  IL_src sfst");
-    for i in 0..o.len() {
-        eprintln!(
-            "{:>5} {:6.1} {:6.1} {:6.1} | {:6.1} {:6.1} | {:6.1} {:6.1}",
-            o[i].0,
-            o[i].1,
-            c[i].1,
-            sf[i].1,
-            o[i].1 - c[i].1,
-            o[i].2 - c[i].2,
-            o[i].1 - sf[i].1,
-            o[i].2 - sf[i].2
-        );
-    }
+    let (o, c, sf) = (levels(&ord), levels(&cfst), levels(&sfst));
+    print_comparison(&o, &c, &sf);
     let at = |v: &[(f64, f64, f64)], f: f64| *v.iter().find(|b| b.0 == f).expect("band");
     // Amplification: the band of largest (FST − ordinary) among 5–16 Hz.
     let peak = |v: &[(f64, f64, f64)]| {

@@ -11,6 +11,9 @@ use metrovib::model::chain::{predict_passage, ScenarioPrediction, TableSpec, Tra
 use metrovib::model::passage::{PassageOptions, PassageSolver, ReducedOptions, TrackVariant};
 use std::path::PathBuf;
 
+mod chain_common;
+use chain_common::{levels, print_comparison};
+
 /// The committed cache's band range.
 const CACHE_HI_HZ: f64 = 100.0;
 
@@ -44,16 +47,6 @@ fn scenario_on(
     predict_passage(model, t, v, 0, &o, &[ri]).expect("prediction")
 }
 
-/// (nominal Hz, receiver level dB, total support force dB) per band.
-fn levels(s: &ScenarioPrediction) -> Vec<(f64, f64, f64)> {
-    s.receivers[0]
-        .bands
-        .iter()
-        .zip(&s.total_force_bands)
-        .map(|(b, (_, f))| (b.nominal_hz, b.accel_db, *f))
-        .collect()
-}
-
 #[test]
 fn full_chain_to_100_hz_reduces_most_in_the_top_bands() {
     let (site, t) = committed();
@@ -62,20 +55,7 @@ fn full_chain_to_100_hz_reduces_most_in_the_top_bands() {
     let c = levels(&cfst);
     let s = levels(&scenario(&site, &t, TrackVariant::Fst("sfst")));
     assert_eq!(o.len(), 21);
-    eprintln!("band  ord  cfst  sfst  | IL_rx cfst  IL_src cfst | IL_rx sfst  IL_src sfst");
-    for i in 0..o.len() {
-        eprintln!(
-            "{:>5} {:6.1} {:6.1} {:6.1} | {:6.1} {:6.1} | {:6.1} {:6.1}",
-            o[i].0,
-            o[i].1,
-            c[i].1,
-            s[i].1,
-            o[i].1 - c[i].1,
-            o[i].2 - c[i].2,
-            o[i].1 - s[i].1,
-            o[i].2 - s[i].2
-        );
-    }
+    print_comparison(&o, &c, &s);
     let got: Vec<f64> = c.iter().map(|b| (b.1 * 100.0).round() / 100.0).collect();
     eprintln!("golden cfst 36 m, 1–100 Hz: {got:?}");
     for (i, (g, w)) in c.iter().map(|b| b.1).zip(GOLDEN_CFST_36M_100).enumerate() {

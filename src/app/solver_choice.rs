@@ -1,6 +1,5 @@
 //! The `--solver reduced|full` choice of the commands that simulate train passages
-//! (`predict ground`, `simulate`): which `model::passage::PassageSolver` they run, and its
-//! name in their outputs.
+//! (`predict ground`, `simulate`): which `model::passage::PassageSolver` they run.
 
 use crate::model::passage::{PassageSolver, ReducedOptions};
 
@@ -21,13 +20,5 @@ impl SolverChoice {
             SolverChoice::Reduced => PassageSolver::Reduced(ReducedOptions::default()),
             SolverChoice::Full => PassageSolver::Full,
         }
-    }
-}
-
-/// The name of a solver in JSON documents and truth records: "reduced" or "full".
-pub fn solver_name(s: &PassageSolver) -> &'static str {
-    match s {
-        PassageSolver::Full => "full",
-        PassageSolver::Reduced(_) => "reduced",
     }
 }

@@ -24,14 +24,14 @@
 //! Pure (no IO, no clock). Deterministic.
 
 use super::passage::{
-    band_levels_of, passage_grid, prepare, support_kind, track_params, PassageError,
-    PassageOptions, TrackVariant,
+    band_levels_of, check_cell_limit, cut_slab_modes, passage_grid, prepare, support_kind,
+    track_params, PassageError, PassageOptions, TrackVariant,
 };
 use super::source_term::{irregularity_levels, SourceTerm};
 use super::track::coupling::{rail_matrix_from, solve_line, wheel_offsets};
 use super::track::support::window_points;
 use super::track::sweep::{LineSweep, SweepSettings};
-use super::track::{Support, TrackModel, TrackWindow};
+use super::track::{TrackModel, TrackWindow};
 use super::C64;
 use crate::config::ModelSite;
 use crate::dsp::octave::Band;
@@ -64,28 +64,8 @@ pub fn source_term_fast(
     let v = opts.speed_m_s.unwrap_or_else(|| site.train.speed_m_s());
     let (n_lo, n_hi) = opts.band_indices()?;
     let grid = passage_grid(opts, v, n_hi);
-    let f_top = grid.df_hz * (grid.n_time / 2) as f64;
-    if fast.mode_cutoff_hz.is_nan() || fast.mode_cutoff_hz <= f_top {
-        return Err(PassageError::Invalid {
-            key: "fast.mode_cutoff_hz",
-            reason: format!(
-                "{} Hz does not exceed the top of the support-force grid {f_top:.1} Hz",
-                fast.mode_cutoff_hz
-            ),
-        });
-    }
-    if fast.sweep.cell_limit < opts.beta_cut_rad_m {
-        return Err(PassageError::Invalid {
-            key: "fast.sweep.cell_limit",
-            reason: format!(
-                "{} rad/m is below the support β cut {} rad/m",
-                fast.sweep.cell_limit, opts.beta_cut_rad_m
-            ),
-        });
-    }
-    if let Support::FloatingSlab(s) = &mut params.support {
-        s.mode_cutoff_hz = fast.mode_cutoff_hz;
-    }
+    cut_slab_modes(&mut params, opts, v, fast.mode_cutoff_hz, "fast.mode_cutoff_hz")?;
+    check_cell_limit(fast.sweep.cell_limit, opts, "fast.sweep.cell_limit")?;
     let track = TrackModel::new(params)?;
     track.check_speed(v)?;
     let p = prepare(site, variant, opts, Some(track))?;

@@ -334,7 +334,7 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
         receiver_x_m: table.receivers_x_m()[ri],
         tube: opts.tube,
         lines_per_band: opts.passage.lines_per_band,
-        solver: crate::app::solver_choice::solver_name(&opts.passage.solver),
+        solver: opts.passage.solver.name(),
         window_half_length_m: opts.passage.window_half_length_m,
         record_s: 1.0 / opts.passage.df_hz,
         table: TableInfo {

@@ -371,7 +371,7 @@ pub fn simulate_with_model<W: std::io::Write + std::io::Seek>(
         lines_per_band: o.lines_per_band,
         quantum_m_s2: o.quantum_m_s2,
         taper_s: o.taper_s,
-        solver: crate::app::solver_choice::solver_name(&o.solver.solver()).to_string(),
+        solver: o.solver.solver().name().to_string(),
     };
     let truth = SimTruth {
         schema: TRUTH_SCHEMA.to_string(),

@@ -21,8 +21,8 @@ pub mod reduced;
 pub use reduced::ReducedOptions;
 
 use super::track::{
-    FrequencyGrid, RailSide, SupportForces, SupportKind, SupportOptions, TrackError, TrackModel,
-    TrackParams, TrackWindow, Wheel, WheelForces,
+    FrequencyGrid, RailSide, Support, SupportForces, SupportKind, SupportOptions, TrackError,
+    TrackModel, TrackParams, TrackWindow, Wheel, WheelForces,
 };
 use super::vehicle::{self, TrainModel, VehicleError};
 use super::C64;
@@ -102,7 +102,7 @@ pub enum PassageSolver {
     #[default]
     Full,
     /// One reduced β sweep per line serves Eq. 14 and the support forces ([`reduced`]):
-    /// ≈ 96 cell solves per line, ≈ 30× cheaper.
+    /// 192 cell solves per line, ≈ 10× cheaper.
     Reduced(ReducedOptions),
 }
 
@@ -121,6 +121,16 @@ impl Default for PassageOptions {
             fra_k: None,
             roughness_correction: None,
             solver: PassageSolver::Full,
+        }
+    }
+}
+
+impl PassageSolver {
+    /// Its name in JSON documents and truth records: "full" or "reduced".
+    pub fn name(&self) -> &'static str {
+        match self {
+            PassageSolver::Full => "full",
+            PassageSolver::Reduced(_) => "reduced",
         }
     }
 }
@@ -257,6 +267,52 @@ pub(crate) fn prepare(
 pub(crate) fn passage_grid(opts: &PassageOptions, v: f64, n_hi: i32) -> FrequencyGrid {
     let f_hi = Band::new(n_hi).upper_hz + v * opts.beta_cut_rad_m / (2.0 * PI);
     FrequencyGrid::covering(f_hi, opts.df_hz)
+}
+
+/// Cuts the slab modes of `params` at `cutoff_hz` (a no-op on a rigid base), which must exceed
+/// the top of the passage's support-force grid at speed `v` (m/s); `key` names the option in
+/// the error.
+pub(crate) fn cut_slab_modes(
+    params: &mut TrackParams,
+    opts: &PassageOptions,
+    v: f64,
+    cutoff_hz: f64,
+    key: &'static str,
+) -> Result<(), PassageError> {
+    let (_, n_hi) = opts.band_indices()?;
+    let grid = passage_grid(opts, v, n_hi);
+    let f_top = grid.df_hz * (grid.n_time / 2) as f64;
+    if cutoff_hz.is_nan() || cutoff_hz <= f_top {
+        return Err(PassageError::Invalid {
+            key,
+            reason: format!(
+                "{cutoff_hz} Hz does not exceed the top of the support-force grid {f_top:.1} Hz"
+            ),
+        });
+    }
+    if let Support::FloatingSlab(s) = &mut params.support {
+        s.mode_cutoff_hz = cutoff_hz;
+    }
+    Ok(())
+}
+
+/// A reduced sweep's cell-solve region (rad/m) must reach the support β cut of `opts`; `key`
+/// names the option in the error.
+pub(crate) fn check_cell_limit(
+    cell_limit: f64,
+    opts: &PassageOptions,
+    key: &'static str,
+) -> Result<(), PassageError> {
+    if cell_limit < opts.beta_cut_rad_m {
+        return Err(PassageError::Invalid {
+            key,
+            reason: format!(
+                "{cell_limit} rad/m is below the support β cut {} rad/m",
+                opts.beta_cut_rad_m
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// Simulates one passage with the solver of `opts`.

@@ -14,21 +14,22 @@
 //!    conjugate line −ω_F reuses the +ω_F sweep (R̂(ω, β) = R̂(−ω, −β)*), the static line
 //!    ω_F = 0 gets one sweep of its own.
 //!
-//! Per line ≈ 96 cell solves instead of ≈ 2 150 + 2·(2v·β_cut/Δω) ≈ 2 900 at 15 m/s. The error
-//! against the reference is measured in `tests/model_passage.rs` and stated in the README.
+//! Per line 192 cell solves (0.125 rad/m panels over ±2 rad/m) instead of
+//! ≈ 2 150 + 2·(2v·β_cut/Δω) ≈ 2 900 at 15 m/s. The error against the reference is measured in
+//! `tests/model_passage_reduced.rs` and stated in the README.
 //! Pure (no IO, no clock); deterministic (the sweeps collect in order).
 
 use super::{
-    finish, passage_grid, prepare, support_kind, track_params, Passage, PassageError,
-    PassageOptions, TrackVariant,
+    check_cell_limit, cut_slab_modes, finish, passage_grid, prepare, support_kind, track_params,
+    Passage, PassageError, PassageOptions, TrackVariant,
 };
 use crate::config::ModelSite;
-use crate::model::track::coupling::{rail_matrix_from, solve_line, wheel_offsets};
+use crate::model::track::coupling::{
+    check_excitation, check_hertz, rail_matrix_from, solve_line, wheel_offsets,
+};
 use crate::model::track::support::support_forces_from_sweeps;
 use crate::model::track::sweep::{LineSweep, SweepSettings};
-use crate::model::track::{
-    Support, SupportOptions, TrackError, TrackModel, TrackWindow, WheelForces,
-};
+use crate::model::track::{SupportOptions, TrackModel, TrackWindow, WheelForces};
 
 /// Settings of the reduced solver.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -55,19 +56,7 @@ pub(super) fn simulate_reduced(
     let v0 = opts.speed_m_s.unwrap_or_else(|| site.train.speed_m_s());
     let (_, n_hi) = opts.band_indices()?;
     if let Some(fc) = red.mode_cutoff_hz {
-        let grid = passage_grid(opts, v0, n_hi);
-        let f_top = grid.df_hz * (grid.n_time / 2) as f64;
-        if fc.is_nan() || fc <= f_top {
-            return Err(PassageError::Invalid {
-                key: "reduced.mode_cutoff_hz",
-                reason: format!(
-                    "{fc} Hz does not exceed the top of the support-force grid {f_top:.1} Hz"
-                ),
-            });
-        }
-        if let Support::FloatingSlab(s) = &mut params.support {
-            s.mode_cutoff_hz = fc;
-        }
+        cut_slab_modes(&mut params, opts, v0, fc, "reduced.mode_cutoff_hz")?;
     }
     let track = TrackModel::new(params)?;
     let set = red.sweep.clone().unwrap_or_else(|| {
@@ -78,33 +67,17 @@ pub(super) fn simulate_reduced(
             order: q.order,
         }
     });
-    if set.cell_limit < opts.beta_cut_rad_m {
-        return Err(PassageError::Invalid {
-            key: "reduced.sweep.cell_limit",
-            reason: format!(
-                "{} rad/m is below the support β cut {} rad/m",
-                set.cell_limit, opts.beta_cut_rad_m
-            ),
-        });
-    }
+    check_cell_limit(set.cell_limit, opts, "reduced.sweep.cell_limit")?;
     track.check_speed(v0)?;
     let p = prepare(site, variant, opts, Some(track))?;
     let cell = p.track.cell();
     let kind = support_kind(variant);
     let offsets = wheel_offsets(&p.wheels);
-    for (i, k) in p.hertz.iter().enumerate() {
-        crate::model::track::error::positive(
-            &format!("hertz_n_m[{i}]"),
-            *k,
-            "linearised Hertz stiffness",
-        )?;
-    }
+    check_hertz(&p.hertz)?;
     let mut sweeps = Vec::with_capacity(p.omega_f.len());
     let mut forces = Vec::with_capacity(p.omega_f.len());
     for (f, &wf) in p.omega_f.iter().enumerate() {
-        if !(wf.is_finite() && wf > 0.0) {
-            return Err(TrackError::ZeroExcitationFrequency { omega_f: wf }.into());
-        }
+        check_excitation(wf)?;
         let sweep = LineSweep::new(cell, wf, p.v, kind, &set, p.track.quadrature())?;
         let mr = sweep.receptance(cell, &offsets);
         let a = rail_matrix_from(&p.wheels, &mr);

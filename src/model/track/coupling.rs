@@ -140,6 +140,24 @@ pub fn solve_line(
     Ok(x)
 }
 
+/// Every linearised Hertz stiffness k_H must be positive (N/m).
+pub(crate) fn check_hertz(hertz_n_m: &[f64]) -> Result<(), TrackError> {
+    for (i, k) in hertz_n_m.iter().enumerate() {
+        super::error::positive(&format!("hertz_n_m[{i}]"), *k, "linearised Hertz stiffness")?;
+    }
+    Ok(())
+}
+
+/// An excitation line of Eq. 14 needs ω_F finite and > 0 (rad/s): the free vehicle is
+/// singular at 0.
+pub(crate) fn check_excitation(omega_f: f64) -> Result<(), TrackError> {
+    if omega_f.is_finite() && omega_f > 0.0 {
+        Ok(())
+    } else {
+        Err(TrackError::ZeroExcitationFrequency { omega_f })
+    }
+}
+
 /// Eq. 14 at each ω_F. `roughness[f][k]` is the complex roughness amplitude of wheel k at
 /// ω_F[f] (m; positive = dip); `hertz_n_m[k]` the linearised contact stiffness k_H of wheel k.
 #[allow(clippy::too_many_arguments)]
@@ -168,9 +186,7 @@ pub fn couple(
             got: roughness.len(),
         });
     }
-    for (i, k) in hertz_n_m.iter().enumerate() {
-        super::error::positive(&format!("hertz_n_m[{i}]"), *k, "linearised Hertz stiffness")?;
-    }
+    check_hertz(hertz_n_m)?;
     let mut out = Vec::with_capacity(omega_f.len());
     if n == 0 {
         return Ok(WheelForces {
@@ -179,9 +195,7 @@ pub fn couple(
         });
     }
     for (f, &wf) in omega_f.iter().enumerate() {
-        if !(wf.is_finite() && wf > 0.0) {
-            return Err(TrackError::ZeroExcitationFrequency { omega_f: wf });
-        }
+        check_excitation(wf)?;
         let aw = wheel_receptance.wheel_receptance(wf);
         let a = rail_matrix(cell, wheels, wf, v, quad)?;
         let x = solve_line(wf, a, &aw, hertz_n_m, &roughness[f])?;
