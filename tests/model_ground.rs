@@ -358,23 +358,37 @@ fn bad_input_gets_clear_errors() {
 }
 
 #[test]
-fn lu_and_symmetric_lblt_solvers_agree() {
+fn lu_lblt_and_complex_ldlt_solvers_agree() {
+    // Three independent factorisations of the same Z(ω, k_y): faer's complex LU with partial
+    // pivoting, faer's real 2n Bunch–Kaufman LBLᵀ, and the project's complex-symmetric
+    // supernodal LDLᵀ (the default), at 12.5 Hz (small supernodes) and 50 Hz (supernodes
+    // wider than one dense block, so the blocked path runs).
     let s = site();
-    let mk = |solver| {
-        let opts = GroundOptions { solver, ..GroundOptions::for_site(&s, 12.5) };
-        GroundModel::new(&s, &opts).unwrap_or_else(|e| panic!("{e}"))
-    };
-    let (lu, lblt) = (mk(SparseSolver::Lu), mk(SparseSolver::SymmetricLblt));
-    let p = lu.support_point(1, -0.7).expect("support point");
-    let loads: Vec<Load> =
-        Direction::ALL.iter().map(|&d| Load { x_m: p[0], z_m: p[1], direction: d }).collect();
-    let rec = default_receivers();
-    let pairs = [(2.0 * PI * 8.0, 0.0), (2.0 * PI * 12.0, 0.2), (2.0 * PI * 5.0, -0.1)];
-    let a = lu.solve_grid(&pairs, &loads, &rec).expect("lu");
-    let b = lblt.solve_grid(&pairs, &loads, &rec).expect("lblt");
-    for (x, y) in a.iter().zip(&b) {
-        let e = rel_err(&y.u, &x.u);
-        assert!(e < 1e-8, "ω {} k {}: {e}", x.omega, x.k_y);
+    for (f_max, solvers) in [
+        (12.5, vec![SparseSolver::Lu, SparseSolver::SymmetricLblt, SparseSolver::ComplexLdlt]),
+        (50.0, vec![SparseSolver::SymmetricLblt, SparseSolver::ComplexLdlt]),
+    ] {
+        let models: Vec<GroundModel> = solvers
+            .iter()
+            .map(|&solver| {
+                let opts = GroundOptions { solver, ..GroundOptions::for_site(&s, f_max) };
+                GroundModel::new(&s, &opts).unwrap_or_else(|e| panic!("{e}"))
+            })
+            .collect();
+        let p = models[0].support_point(1, -0.7).expect("support point");
+        let loads: Vec<Load> =
+            Direction::ALL.iter().map(|&d| Load { x_m: p[0], z_m: p[1], direction: d }).collect();
+        let rec = default_receivers();
+        let w = 2.0 * PI * f_max;
+        let pairs = [(0.64 * w, 0.0), (0.96 * w, 0.2), (0.4 * w, -0.1), (0.8 * w, 0.8)];
+        let reference = models[0].solve_grid(&pairs, &loads, &rec).expect("reference");
+        for (m, solver) in models.iter().zip(&solvers).skip(1) {
+            let t = m.solve_grid(&pairs, &loads, &rec).expect("solver");
+            for (x, y) in reference.iter().zip(&t) {
+                let e = rel_err(&y.u, &x.u);
+                assert!(e < 1e-8, "{solver:?} at f_max {f_max}: ω {} k {}: {e}", x.omega, x.k_y);
+            }
+        }
     }
 }
 

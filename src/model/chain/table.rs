@@ -8,7 +8,7 @@
 use super::grid::GridRules;
 use super::ChainError;
 use crate::config::Site;
-use crate::model::ground::{GroundOptions, Section};
+use crate::model::ground::{GroundOptions, Section, SparseSolver};
 use crate::model::C64;
 
 /// Version of the table's content rules (grid rules, load layout, ground-model revision):
@@ -220,7 +220,12 @@ pub fn hash_input(site: &Site, spec: &TableSpec, loads: &[LoadPoint]) -> String 
     );
     if let Ok((a, b)) = spec.band_numbers() {
         for n in a..=b {
-            s.push_str(&format!("band {n} {:?}\n", spec.band_options(site, n)));
+            // The sparse solver is not an input of the values: all three solve the same
+            // system (they agree to 1e-12, `tests/model_ground.rs`), so the hash names one
+            // canonical solver, the one the committed tables were built with.
+            let opts =
+                GroundOptions { solver: SparseSolver::SymmetricLblt, ..spec.band_options(site, n) };
+            s.push_str(&format!("band {n} {opts:?}\n"));
         }
     }
     s

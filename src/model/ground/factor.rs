@@ -1,24 +1,26 @@
-//! The sparse direct solvers behind `GroundModel`, both with a symbolic analysis computed once
+//! The sparse direct solvers behind `GroundModel`, all with a symbolic analysis computed once
 //! for the fixed pattern and a numeric factorisation per (ω, k_y), sequential inside (`Par::Seq`).
 //!
+//! * [`SparseSolver::ComplexLdlt`] (default): Z is not symmetric (Z(k)ᵀ = Z(−k)), but with
+//!   D = diag(1, i, 1) per node Z'' = D·Z·D⁻¹ is complex symmetric (the ik·K1 couplings become
+//!   k·K1, real and symmetric). `ldlt` factorises Z'' = LDLᵀ directly, complex and without
+//!   pivoting, on faer's AMD/supernodal symbolic analysis, and checks every solve's backward
+//!   error (refining it if needed). 2.4× faster per pair than the LBLᵀ below on one core, and
+//!   half its memory.
+//! * [`SparseSolver::SymmetricLblt`]: the same Z'' = B + iC as the real symmetric indefinite
+//!   system [[B, C], [C, −B]]·[x_r; −x_i] = [b_r; b_i], factorised by faer's supernodal
+//!   Bunch–Kaufman LBLᵀ (pivoting within supernodes) with an AMD ordering: twice the flops and
+//!   memory of the complex factor, kept as an independent check with pivoting.
 //! * [`SparseSolver::Lu`]: faer's complex supernodal LU with partial pivoting. Its symbolic
 //!   structure is the George–Ng bound from a COLAMD ordering of AᵀA, which for these 2D FE
 //!   patterns fills heavily (9.6 GB peak RSS for two concurrent factorisations at 134k DOFs).
-//! * [`SparseSolver::SymmetricLblt`] (default): Z is not symmetric (Z(k)ᵀ = Z(−k)), but with
-//!   D = diag(1, i, 1) per node Z'' = D·Z·D⁻¹ is complex symmetric (the ik·K1 couplings become
-//!   k·K1, real and symmetric), Z'' = B + iC with B, C real symmetric. The real symmetric
-//!   indefinite system [[B, C], [C, −B]]·[x_r; −x_i] = [b_r; b_i] (for Z''x'' = Db) is then
-//!   factorised by faer's supernodal Bunch–Kaufman LBLᵀ (pivoting within supernodes) with an
-//!   AMD ordering of the symmetric pattern, whose fill is that of a Cholesky factor.
 
 use super::assembly::Pattern;
+use super::ldlt::{is_y, supernodal_amd_symbolic, CsLdlt};
 use crate::model::C64;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
-};
+use faer::sparse::linalg::cholesky::SymbolicCholesky;
 use faer::sparse::linalg::lu::{factorize_symbolic_lu, NumericLu, SymbolicLu};
-use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Mat, Par, Side};
 
@@ -27,8 +29,11 @@ use faer::{Conj, Mat, Par, Side};
 pub enum SparseSolver {
     /// Complex LU with partial pivoting (COLAMD).
     Lu,
-    /// Real symmetric indefinite LBLᵀ of the equivalent 2n system (AMD); the default.
+    /// Real symmetric indefinite LBLᵀ of the equivalent 2n system (AMD).
     SymmetricLblt,
+    /// Complex-symmetric supernodal LDLᵀ of Z'' without pivoting (AMD; `ldlt`), checked by
+    /// its backward error and refined; the default.
+    ComplexLdlt,
 }
 
 /// The symbolic analysis of one of the two solvers.
@@ -36,11 +41,7 @@ pub enum SparseSolver {
 pub(super) enum Symbolic {
     Lu { pattern: SymbolicSparseColMat<usize>, symbolic: SymbolicLu<usize> },
     Lblt { n: usize, pattern: SymbolicSparseColMat<usize>, symbolic: SymbolicCholesky<usize> },
-}
-
-/// D = diag(1, i, 1): the scale of DOF `i` (component i mod 3).
-fn is_y(i: usize) -> bool {
-    i % 3 == 1
+    Cs(CsLdlt),
 }
 
 impl Symbolic {
@@ -57,6 +58,9 @@ impl Symbolic {
                 let symbolic = factorize_symbolic_lu(pattern.as_ref(), Default::default())
                     .map_err(|e| format!("{e:?}"))?;
                 Ok(Symbolic::Lu { pattern, symbolic })
+            }
+            SparseSolver::ComplexLdlt => {
+                Ok(Symbolic::Cs(CsLdlt::new(p.n, &p.col_ptr, &p.row_idx)?))
             }
             SparseSolver::SymmetricLblt => {
                 let n = p.n;
@@ -75,25 +79,26 @@ impl Symbolic {
                 }
                 let pattern =
                     SymbolicSparseColMat::new_checked(2 * n, 2 * n, col_ptr, None, row_idx);
-                let params = CholeskySymbolicParams {
-                    supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
-                    ..Default::default()
-                };
-                let symbolic = factorize_symbolic_cholesky(
-                    pattern.as_ref(),
-                    Side::Lower,
-                    SymmetricOrdering::Amd,
-                    params,
-                )
-                .map_err(|e| format!("{e:?}"))?;
+                let symbolic = supernodal_amd_symbolic(pattern.as_ref())?;
                 Ok(Symbolic::Lblt { n, pattern, symbolic })
             }
+        }
+    }
+
+    /// Bytes of one numeric factor: complex entries of L for the LDLᵀ, real entries of the
+    /// 2n factor for the LBLᵀ; `None` for the LU.
+    pub fn factor_bytes(&self) -> Option<usize> {
+        match self {
+            Symbolic::Cs(f) => Some(16 * f.len_val()),
+            Symbolic::Lblt { symbolic, .. } => Some(8 * symbolic.len_val()),
+            Symbolic::Lu { .. } => None,
         }
     }
 
     /// Solves Z·X = B in place (`rhs` n × k) for the values `vals` of Z in pattern order.
     pub fn solve(&self, p: &Pattern, vals: &[C64], rhs: &mut Mat<C64>) -> Result<(), String> {
         match self {
+            Symbolic::Cs(f) => f.solve(&p.col_ptr, &p.row_idx, vals, rhs).map(|_| ()),
             Symbolic::Lu { pattern, symbolic } => {
                 let a = SparseColMatRef::<usize, C64>::new(pattern.as_ref(), vals);
                 let mut numeric = NumericLu::<usize, C64>::new();

@@ -14,8 +14,9 @@
 //! * `mesh`, `builder`, `ogrid`, `shape`: the body-fitted Q8 mesh.
 //! * `element`, `pml`, `assembly`: 2.5D element matrices, PML stretching, the fixed sparse
 //!   pattern and Z(ω, k_y) values.
-//! * `factor`: the sparse direct solvers (symmetric LBLᵀ of the real equivalent of D·Z·D⁻¹ by
-//!   default, complex LU as an option), symbolic once, numeric per pair.
+//! * `factor`, `ldlt`: the sparse direct solvers (by default the project's complex-symmetric
+//!   supernodal LDLᵀ of D·Z·D⁻¹ with a backward-error check; faer's LBLᵀ of its real
+//!   equivalent and complex LU as options), symbolic once, numeric per pair.
 //! * `locate`, `solve`: loads and receivers in the mesh, `GroundModel` (rayon over pairs,
 //!   reciprocity).
 //! * `analytic`, `bessel`: independent reference solutions for validation (full-space 2.5D
@@ -28,6 +29,7 @@ mod builder;
 pub mod element;
 pub mod error;
 pub mod factor;
+mod ldlt;
 pub mod locate;
 pub mod mesh;
 mod ogrid;

@@ -112,7 +112,7 @@ impl Default for GroundOptions {
             ogrid_margin_m: 1.5,
             lining_elements: 2,
             transition: true,
-            solver: SparseSolver::SymmetricLblt,
+            solver: SparseSolver::ComplexLdlt,
         }
     }
 }

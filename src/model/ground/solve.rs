@@ -1,6 +1,6 @@
-//! The 2.5D ground model: mesh + assembled operator + one symbolic sparse LU, and the solves
-//! per (ω, k_y) pair (numeric LU with the shared symbolic analysis, several right-hand sides
-//! per factorisation), batched over pairs with rayon (faer sequential inside: nested
+//! The 2.5D ground model: mesh + assembled operator + one symbolic sparse factorisation, and
+//! the solves per (ω, k_y) pair (a numeric factorisation with the shared symbolic analysis,
+//! several right-hand sides per factorisation; `factor`), batched over pairs with rayon (faer sequential inside: nested
 //! parallelism was 2.5× slower in this project).
 //!
 //! Reciprocity. Z(k_y)ᵀ = Z(−k_y) and P·Z(k_y)·P = Z(−k_y) with P flipping u_y (see
@@ -129,6 +129,12 @@ impl GroundModel {
     /// Stored non-zeros of Z.
     pub fn nnz(&self) -> usize {
         self.operator.pattern.nnz()
+    }
+
+    /// Bytes of one numeric factor (the memory each concurrent pair needs for it), where
+    /// the symbolic analysis knows it (`None` for the LU, whose fill is decided numerically).
+    pub fn factor_bytes(&self) -> Option<usize> {
+        self.symbolic.factor_bytes()
     }
 
     /// The support-level point of tube `tube` (0-based, sorted by x as in the section) at
