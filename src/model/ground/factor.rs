@@ -16,7 +16,7 @@
 //!   patterns fills heavily (9.6 GB peak RSS for two concurrent factorisations at 134k DOFs).
 
 use super::assembly::Pattern;
-use super::ldlt::{is_y, supernodal_amd_symbolic, CsLdlt};
+use super::ldlt::{d_div, d_mul, entry_scale, scaled, supernodal_amd_symbolic, CsLdlt};
 use crate::model::C64;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::SymbolicCholesky;
@@ -126,19 +126,11 @@ impl Symbolic {
             }
             Symbolic::Lblt { n, pattern, symbolic } => {
                 let n = *n;
-                let i = C64::new(0.0, 1.0);
                 // Real values of [[B, C], [C, −B]] for Z'' = D Z D⁻¹.
                 let mut rv = Vec::with_capacity(4 * vals.len());
                 for j in 0..n {
                     let (a, b) = (p.col_ptr[j], p.col_ptr[j + 1]);
-                    let scaled = |k: usize| {
-                        let r = p.row_idx[k];
-                        match (is_y(r), is_y(j)) {
-                            (true, false) => vals[k] * i,
-                            (false, true) => vals[k] * (-i),
-                            _ => vals[k],
-                        }
-                    };
+                    let scaled = |k: usize| scaled(vals[k], entry_scale(p.row_idx[k], j));
                     for k in a..b {
                         let z = scaled(k);
                         rv.push(z.re);
@@ -172,7 +164,7 @@ impl Symbolic {
                 let mut x = Mat::<f64>::zeros(2 * n, k);
                 for c in 0..k {
                     for r in 0..n {
-                        let b = if is_y(r) { rhs[(r, c)] * i } else { rhs[(r, c)] };
+                        let b = d_mul(r, rhs[(r, c)]);
                         x[(2 * r, c)] = b.re;
                         x[(2 * r + 1, c)] = b.im;
                     }
@@ -188,7 +180,7 @@ impl Symbolic {
                 for c in 0..k {
                     for r in 0..n {
                         let z = C64::new(x[(2 * r, c)], -x[(2 * r + 1, c)]);
-                        rhs[(r, c)] = if is_y(r) { z * (-i) } else { z };
+                        rhs[(r, c)] = d_div(r, z);
                     }
                 }
                 Ok(())

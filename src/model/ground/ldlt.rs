@@ -43,7 +43,7 @@ pub const MAX_REFINEMENTS: usize = 3;
 const BLOCK: usize = 48;
 const NONE: usize = usize::MAX;
 
-/// A value's place in L and its D-scaling (0: ×1, 1: ×i, 2: ×(−i)).
+/// A value's place in L and its D-scaling (an [`entry_scale`] code).
 #[derive(Debug, Clone, Copy)]
 struct Scatter {
     src: usize,
@@ -91,6 +91,35 @@ struct Workspace {
 /// D = diag(1, i, 1) per node: is DOF `i` a y component (scaled by i).
 pub(super) fn is_y(i: usize) -> bool {
     i % 3 == 1
+}
+
+/// How Z[i, j] becomes Z''[i, j] = D_ii·Z[i, j]/D_jj, as a code for [`scaled`]: 0 (×1),
+/// 1 (×i: i is a y DOF, j not), 2 (×(−i): j is a y DOF, i not).
+pub(super) fn entry_scale(i: usize, j: usize) -> u8 {
+    match (is_y(i), is_y(j)) {
+        (true, false) => 1,
+        (false, true) => 2,
+        _ => 0,
+    }
+}
+
+/// `v` scaled by the code of [`entry_scale`].
+pub(super) fn scaled(v: C64, code: u8) -> C64 {
+    match code {
+        1 => C64::new(-v.im, v.re),
+        2 => C64::new(v.im, -v.re),
+        _ => v,
+    }
+}
+
+/// (D·b)_i for DOF `i`: a right-hand side entry into the scaled system.
+pub(super) fn d_mul(i: usize, b: C64) -> C64 {
+    scaled(b, if is_y(i) { 1 } else { 0 })
+}
+
+/// (D⁻¹·z)_i for DOF `i`: a solution entry of the scaled system back to Z's.
+pub(super) fn d_div(i: usize, z: C64) -> C64 {
+    scaled(z, if is_y(i) { 2 } else { 0 })
 }
 
 /// faer's symbolic Cholesky analysis of the lower triangle of `pattern`, AMD-ordered and
@@ -155,12 +184,7 @@ impl CsLdlt {
             for (k, &i) in row_idx.iter().enumerate().take(col_ptr[j + 1]).skip(col_ptr[j]) {
                 let ip = inv[i];
                 if ip >= jp {
-                    let scale = match (is_y(i), is_y(j)) {
-                        (true, false) => 1,
-                        (false, true) => 2,
-                        _ => 0,
-                    };
-                    by_col[jp].push((ip, k, scale));
+                    by_col[jp].push((ip, k, entry_scale(i, j)));
                 }
             }
         }
@@ -290,7 +314,6 @@ impl CsLdlt {
 
     /// The numeric factorisation into `ws.l`.
     fn factor(&self, vals: &[C64], ws: &mut Workspace) -> Result<(), String> {
-        let i_unit = C64::new(0.0, 1.0);
         let l = &mut ws.l;
         let ns = self.n_supernodes();
         let mut head = vec![NONE; ns];
@@ -309,12 +332,7 @@ impl CsLdlt {
             ls.fill(C64::new(0.0, 0.0));
             let base = self.val_ptr[s];
             for sc in &self.scatter[self.scatter_ptr[s]..self.scatter_ptr[s + 1]] {
-                let v = vals[sc.src];
-                ls[sc.dest - base] += match sc.scale {
-                    1 => v * i_unit,
-                    2 => v * (-i_unit),
-                    _ => v,
-                };
+                ls[sc.dest - base] += scaled(vals[sc.src], sc.scale);
             }
             let mut d = head[s];
             head[s] = NONE;
@@ -380,12 +398,10 @@ impl CsLdlt {
     /// x ← Z⁻¹x with the factor in `ws` (x in original order).
     fn apply(&self, ws: &Workspace, x: &mut Mat<C64>) {
         let (n, k) = (self.n, x.ncols());
-        let i_unit = C64::new(0.0, 1.0);
         let mut xp = Mat::<C64>::zeros(n, k);
         for c in 0..k {
             for (ip, &i) in self.fwd.iter().enumerate() {
-                let b = x[(i, c)];
-                xp[(ip, c)] = if is_y(i) { b * i_unit } else { b };
+                xp[(ip, c)] = d_mul(i, x[(i, c)]);
             }
         }
         let ns = self.n_supernodes();
@@ -464,8 +480,7 @@ impl CsLdlt {
         }
         for c in 0..k {
             for (ip, &i) in self.fwd.iter().enumerate() {
-                let z = xp[(ip, c)];
-                x[(i, c)] = if is_y(i) { z * (-i_unit) } else { z };
+                x[(i, c)] = d_div(i, xp[(ip, c)]);
             }
         }
     }

@@ -1,7 +1,7 @@
 //! The 2.5D ground model: mesh + assembled operator + one symbolic sparse factorisation, and
 //! the solves per (ω, k_y) pair (a numeric factorisation with the shared symbolic analysis,
-//! several right-hand sides per factorisation; `factor`), batched over pairs with rayon (faer sequential inside: nested
-//! parallelism was 2.5× slower in this project).
+//! several right-hand sides per factorisation; `factor`), batched over pairs with rayon
+//! (faer sequential inside: nested parallelism was 2.5× slower in this project).
 //!
 //! Reciprocity. Z(k_y)ᵀ = Z(−k_y) and P·Z(k_y)·P = Z(−k_y) with P flipping u_y (see
 //! `element`), so the transfer G_ij(B ← A; k_y) from a unit load in direction j at A to the
