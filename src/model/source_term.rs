@@ -6,6 +6,9 @@
 //! levels for any irregularity band levels L_r,b are L_r,b + T_b: a table addition, which is
 //! what a calibration loop evaluates many times. Computing T_b costs one dynamic-only passage
 //! (static axle loads excluded, since they do not scale with the irregularity). Pure.
+//!
+//! Validation (`tests/model_source_term.rs`): the source term predicts a passage with 4× the
+//! irregularity PSD within 0.01 dB per band.
 
 use super::irregularity::frequency_band_rms;
 use super::passage::{simulate, site_spectrum, PassageError, PassageOptions, TrackVariant};

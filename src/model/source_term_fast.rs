@@ -22,6 +22,15 @@
 //!    74 below 800 Hz; the source term's band ends near 105 Hz).
 //!
 //! Pure (no IO, no clock). Deterministic.
+//!
+//! Per line that is ≈ 102 cell solves instead of ≈ 2150 for ᾱ plus ≈ 300 for the support forces
+//! (the reduction of item 2 holds because EI_s·β⁴ ≥ 20·k_r/L there: the slab is rigid at those
+//! wavelengths). Validated against the full-passage T_b (`tests/model_source_term.rs`, tolerance
+//! 1 dB per band, 4–80 Hz, default site, 15 m/s): maximum deviation **0.44 dB CFST** (25 Hz;
+//! 4–20 Hz ≤ 0.27 dB) and **0.42 dB ordinary track** (80 Hz; 4–40 Hz ≤ 0.08 dB), measured in
+//! release; with 0.125 rad/m panels the deviation drops to ≤ 0.1 dB at twice the cost. The
+//! figures of the `model` bench are in the `model::track` documentation. The T_b must be
+//! recomputed whenever damping changes (the calibration tables do that on a damping grid).
 
 use super::passage::{
     band_levels_of, check_cell_limit, cut_slab_modes, passage_grid, prepare, support_kind,

@@ -1,4 +1,4 @@
-//! Transmission of a plane wave through a barrier of N pile rows (issue 7 item 4): a 2D
+//! Transmission of a plane wave through a barrier of N pile rows (`bandgap --rows`): a 2D
 //! finite-element supercell, Bloch-periodic along the row (period a, phase e^{i k_y a}), N unit
 //! cells across it, homogeneous soil buffers on both sides and a perfectly matched layer (PML)
 //! at each end; a uniform line force in the left buffer launches the plane wave, and the
@@ -22,7 +22,38 @@
 //!   (u_x) and SV (u_y) at normal incidence only (oblique in-plane incidence converts modes).
 //!
 //! A 2D model of infinitely long piles: it neglects the free surface, the finite pile length
-//! and the layering (ground-and-piles §4.1, "Beyond 2D"); see the README.
+//! and the layering (ground-and-piles §4.1, "Beyond 2D"): the real rows are 24–26 m long in a
+//! layered half-space and the train's waves reach them as Rayleigh and body waves from a finite
+//! source; a lossless resonator gives IL peaks of 30–100 dB that damping (η) and the third
+//! dimension cap. `model::chain::barrier` applies it to ground predictions as a documented
+//! approximation.
+//!
+//! Numerics: a PML of 2a with 12 elements at both ends, a soil buffer of one lattice constant on
+//! each side, design round-trip reflection R = 1e-6. Complex sparse LU (faer: one symbolic
+//! analysis per polarisation, reused, and a numeric factorisation per frequency), rayon-parallel
+//! over frequencies. `barrier_insertion_loss(cell, rows, polarisation, freqs)` returns
+//! `(f, il_db)` pairs for the combined scenario.
+//!
+//! Validation (`tests/model_barrier.rs`):
+//!
+//! * 3 rows of homogeneous soil give |IL| ≤ 0.002 dB from 2 to 38 Hz for SH (normal, and 30°
+//!   with η = 0.06), P and SV (test bound 0.01 dB);
+//! * a 0.5 m soft layer (Vs 100, Vp 300 m/s, ρ 1500) matches the analytic layer transmission
+//!   1/|cos k₂d + ½i(Z₁/Z₂ + Z₂/Z₁) sin k₂d| within 0.02 % for SH and P from 5 to 80 Hz; oblique
+//!   SH at 30° through it matches the analytic |T| with Zᵢ = μᵢkᵢₓ, k₂ₓ = √(k₂² − k_y²) within
+//!   0.01 % (10–60 Hz);
+//! * the paper's cell, lossless, out-of-plane at normal incidence: IL maximum 9.6 / 34.3 /
+//!   96.1 dB at 7.40 Hz for 1 / 3 / 8 rows, mean IL inside the Bloch gap 7.307–9.006 Hz 1.8 /
+//!   8.6 / 28.2 dB (the maximum is inside the gap and the in-gap IL grows with N). In-plane,
+//!   3 rows: P 26.7 dB at 20.5 Hz, SV 55.5 dB at 21.5 Hz, inside the in-plane gap 20.0–24.3 Hz.
+//!
+//! Time (release, the 2-core VM, load ≈ 5.9): `metrovib bandgap --pile local-resonance
+//! --polarisation out-of-plane --rows 3` (bands + 181 SH frequencies, 2–20 Hz) 1.8 s wall; with
+//! both polarisations (SH, P, SV: 543 solves, plus the in-plane bands) 16.5 s.
+//!
+//! Output: `insertion_loss[]` (`cell`, `wave`, `rows`, `frequency_hz[]`, `insertion_loss_db[]`;
+//! per cell also `transmission[]`, `incidence_deg`, `loss_factor`), the summary line per wave,
+//! and an IL SVG per pile (`-<pile>-il`) with the Bloch gaps shaded (display clipped at 60 dB).
 
 use super::cell::{Elastic, Lattice, UnitCell};
 use super::mesh::{Element, Mesh, MeshOptions, NodeSet};
@@ -443,7 +474,7 @@ pub fn barrier_transmission(
 
 /// The insertion-loss spectrum (f Hz, IL dB) of `rows` rows of `cell` at normal incidence with
 /// the default [`BarrierOptions`]: out-of-plane = SH, in-plane = P. For applying the barrier to
-/// a ground prediction later (issue 7 item 5).
+/// a ground prediction (`model::chain::barrier`).
 pub fn barrier_insertion_loss(
     cell: &UnitCell,
     rows: usize,

@@ -1,4 +1,4 @@
-//! Design search for local-resonance row piles (issue 7 item 3): over a grid of lattice
+//! Design search for local-resonance row piles (`metrovib design piles`): over a grid of lattice
 //! constant a, pile (sleeve outer) diameter 2·r2, sleeve thickness r2 − r1 and a small
 //! catalogue of sleeve materials, within constraints (diameter and spacing ranges, a minimum
 //! manufacturable sleeve thickness, soil clearance r2 < a/2 − c). The lumped local-resonance
@@ -9,7 +9,39 @@
 //!
 //! Cost proxy, per metre of barrier (along the rows): rows/a piles per metre, each of the
 //! required length L, concrete π·r1²·L and sleeve π(r2² − r1²)·L, in concrete-equivalent m³
-//! with the sleeve weighted by its catalogue factor (an assumption, documented in the README).
+//! with the sleeve weighted by its catalogue factor (an assumption, below).
+//!
+//! Defaults: the target is the FST natural frequency from the track model
+//! (`TrackModel::natural_frequency_hz`, the number `predict track` prints: SFST ≈ 7.57 Hz, CFST
+//! ≈ 9.85 Hz) ± 10 %. The sleeve materials are the site's sleeve plus a small catalogue (soft
+//! rubber E = 1 MPa and 0.6 MPa, ν = 0.47; the paper's rubber under its (Vs, Vp) reading); the
+//! minimum sleeve thickness (0.05 m) is the manufacturable minimum. The lumped estimate (f0 with
+//! ⅓ sleeve mass, upper edge with the sleeve in the matrix) scores every point; the best
+//! `--fe-candidates` by (lumped coverage to 1 %, cost) are solved by FE (out-of-plane, 10 path
+//! points, 4 bands, a coarse mesh of 8 elements around and 0.2 m radially: on the paper's cell
+//! 7.310–9.007 Hz against 7.307–9.006 Hz on the default mesh). Candidates are those whose FE gap
+//! covers at least `--min-coverage` of the target.
+//!
+//! Cost proxy (an assumption): concrete-equivalent m³ per metre of barrier,
+//! rows/a × L × (π·r1² + 8·π(r2² − r1²)), the sleeve costing 8× concrete per m³ (catalogue
+//! `relative_cost`). Pile length L per candidate: the larger of 1.6·λ_sv of soil layer 1 at the
+//! FE gap centre and the tunnel invert depth, both printed with the one that governs. An
+//! unreachable target is an error naming the target, the coverage threshold and the best point.
+//!
+//! Results for 7–9 Hz on the default site (2268 grid points, 648 outside the constraints, 40 FE
+//! solves): the paper's cell (a 1.50, D 1.00, r1 0.40 m, site sleeve) is 8th, FE gap
+//! 7.31–9.01 Hz, 84.6 % coverage, L = 25.5 m (1.6·λ_sv governs over the 21.0 m invert); full
+//! coverage needs e.g. a 1.75 m, D 1.30 m, r1 0.575 m (7.00–9.49 Hz) or a 1.50, D 1.10,
+//! r1 0.45 m (6.88–9.02 Hz). The default target (SFST f0 = 7.57 Hz ± 10 % = 6.81–8.32 Hz) ranks
+//! a 2.00 m, D 1.40 m, r1 0.625 m site-sleeve cell first (6.70–8.74 Hz). Time (release,
+//! `time metrovib design piles --target-hz 7-9`, the 2-core VM, load ≈ 5.9): 4.6 s wall (2.8 s
+//! user); the default-target run (track model included) 4.8 s; with the default mesh for the FE
+//! step it would be 14 s.
+//!
+//! Tests (`tests/model_piles_design.rs`): the paper's cell is among the candidates for 7–9 Hz with
+//! its gap, every candidate respects the constraints and the ranking order, the length rule
+//! reproduces 26.0 m (and the invert governing at 12 Hz), an unreachable 1–2 Hz target is an error
+//! with the message, and the default target from the SFST track model centres on ≈ 7.57 Hz.
 
 use super::cell::{Elastic, UnitCell};
 use super::lumped::lumped_gap;

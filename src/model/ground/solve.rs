@@ -296,7 +296,7 @@ impl GroundModel {
 }
 
 /// The default receivers: the 36 m detection point and a surface line every 5 m from 10 to
-/// 60 m (issue 5), x measured from the line centreline, z = 0.
+/// 60 m, x measured from the line centreline, z = 0.
 pub fn default_receivers() -> Vec<Receiver> {
     let mut v: Vec<Receiver> =
         (0..=10).map(|i| Receiver { x_m: 10.0 + 5.0 * i as f64, z_m: 0.0 }).collect();

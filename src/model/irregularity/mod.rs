@@ -17,6 +17,14 @@
 //! * `synthesis`: Eq. 8–9 components, phase models, wheel profiles and amplitudes.
 //! * `from_config`: conversions from `config::irregularity`.
 //! * `error`: [`IrregularityError`].
+//!
+//! Selection in the site (`[model.irregularity].spectrum`): `fra_vertical` (class 1–6, the
+//! constants checked against the table), `german_low`, `german_high`, `measured`
+//! (`[[model.irregularity.measured_roughness]]` bands `wavelength_m`, `level_db` re 1 µm,
+//! ISO 3095 / EN 15610) or `combined` (`long_wave`, default `fra_vertical`, above
+//! `switch_wavelength_m`, measured below). Bad values are errors naming the key. The measured
+//! path is tested on the SBB Niederwangen data (band levels round trip within 0.01 dB), the FRA
+//! synthesis against its variance Σ S ΔΩ (1 %).
 
 mod bands;
 mod combined;

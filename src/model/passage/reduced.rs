@@ -16,8 +16,36 @@
 //!
 //! Per line 192 cell solves (0.125 rad/m panels over ±2 rad/m) instead of
 //! ≈ 2 150 + 2·(2v·β_cut/Δω) ≈ 2 900 at 15 m/s. The error against the reference is measured in
-//! `tests/model_passage_reduced.rs` and stated in the README.
+//! `tests/model_passage_reduced.rs` (below).
 //! Pure (no IO, no clock); deterministic (the sweeps collect in order).
+//!
+//! The sweep uses the reference quadrature's own fine panels (min(π/L_s, 0.25) = 0.125 rad/m,
+//! 6 Gauss points): the fast source term's 0.25 rad/m panels were too coarse for Eq. 14 here
+//! (wheel forces 11 % off at 63–80 Hz, band levels 0.35–0.52 dB).
+//!
+//! Accuracy against the reference (`tests/model_passage_reduced.rs`, 4–80 Hz, one line per band,
+//! static loads included): CFST wheel forces 3.2e-3 relative, total-force bands within
+//! **0.029 dB**, per-support bands within 0.012 dB, support spectra 4.8e-3 (relative L2);
+//! ordinary track 5.5e-4, 0.002 dB, 0.001 dB, 3.7e-5; the same supports, bins and natural
+//! frequency. The CFST golden levels at 36 m from the two solvers differ by ≤ 0.02 dB. A 200 Hz
+//! slab-mode cut halves the time again but gives 0.054 dB and 3.7e-2, so it is an option
+//! (`ReducedOptions::mode_cutoff_hz`), not the default. It is the default solver of
+//! `predict ground` and `simulate` (`--solver full` runs the reference).
+//!
+//! Cost per passage (`cargo bench --bench chain`, release, the committed 1–100 Hz cache, 36 m,
+//! 2 lines per band = 42 lines, 3 745 bins; reduced passage plus the coupling to the receiver),
+//! with the machines as in the `model::ground` benchmark:
+//!
+//! | | host A | host B | reference passage, host A / B | coupling alone, host A / B |
+//! |---|---|---|---|---|
+//! | ordinary track (336 fasteners) | 1.54 s (1.52–1.56) | 3.51 s (3.36–3.70) | 14.5 / 34.0 s | 60 / 115 ms |
+//! | CFST (168 springs) | 1.40 s (1.39–1.42) | 3.46 s (3.32–3.64) | 13.9 / 36.1 s | 30 / 58 ms |
+//!
+//! Both meet the target of ≤ 5 s per passage, with 1.5 s to spare on host B. A contended host
+//! roughly doubles the figures. Loading the cache takes 0.010–0.019 s. Most of the remaining time
+//! is the 192 dense LU factorisations per line (n_c = 160); the row equilibration of
+//! `model::track::linalg` uses max(|re|, |im|) per entry instead of a hypot (a hypot took 11 % of
+//! the CPU).
 
 use super::{
     check_cell_limit, cut_slab_modes, finish, passage_grid, prepare, support_kind, track_params,

@@ -22,7 +22,7 @@
 //! × 24 B ≈ 20 MB for a 100 m window). All sweeps are rayon-parallel over β or ω_k and
 //! deterministic (results are collected in order).
 //!
-//! Measured (release, the 2-core shared machine, 2026-12-13): the CFST cell has n_c = 160
+//! Measured (release, the project's 2-core VM): the CFST cell has n_c = 160
 //! (N_m = 74 modes below 800 Hz); one solve ≈ 1.3 ms on one core with the sequential LU of
 //! [`linalg`] (faer's nested rayon parallelism made it ≈ 3.5 ms); one ᾱ sweep (≈ 2150 β nodes)
 //! ≈ 1.4 s on 2 cores. Memory of a passage: the support spectra and histories above plus the
@@ -39,6 +39,97 @@
 //! nodes by per-panel recurrences of e^{−iβs} + one 48×48 solve + ≈ 300 grid bins × 48 wheels
 //! for W; memory O(nodes + N_ω) per line. Slab condensation per ω (the slab block depends on ω
 //! only) is not used: along a line ω = ω_F + βv no two nodes share an ω, so it cannot be reused.
+//!
+//! # `metrovib predict track`
+//!
+//! `predict track` runs the source half of the paper's prediction model on the site: a six-car
+//! train (`model::vehicle`, 17 DOF per car) at speed v over the infinite periodic track of this
+//! module, with the irregularity of `model::irregularity` (FRA class 6 vertical, German low/high,
+//! measured 1/3-octave wavelength-band roughness; synthesis by Eqs. 8–9 with a seeded ChaCha8
+//! RNG, independent phases per wheel as in the paper, or one profile per rail). The cell is solved
+//! per (ω, β), β = (ω − ω_F)/v. Wheel–rail coupling is Eq. 14 for all 48 wheels per excitation
+//! frequency ω_F, with linearised Hertz contact (k_H = 1.20e9 N/m at P0 = 69.9 kN) and the
+//! time-averaged moving rail receptance (not symmetric). Support forces follow Eqs. 15–17 (the
+//! static axle loads as the separate ω_F = 0 moving load) over a window centred on the receiver,
+//! with time histories by inverse FFT. Slab joint gap 0.2 m. The example run (default site,
+//! 15 m/s, 1–100 Hz, one line per band, ±50 m window) takes 2 min 38 s for all three tracks in the
+//! dev build on the 2-core VM.
+//!
+//! # Readings of the paper's ambiguities
+//!
+//! Parameters in `site.toml`, commented there:
+//!
+//! * slab "mass" 2500 kg/m read as a density (2500 kg/m³): f0 = 9.85 Hz CFST and 7.57 Hz SFST as
+//!   the paper states (the Ritz model gives 9.845 and 7.568 Hz);
+//! * inertia labels read by the "around axis" words (bogie pitch 9620 kg·m²; the other reading is
+//!   a parameter); damping "30 kN/m" read as 3e4 N·s/m;
+//! * lateral spring half-spacings 1.0 m (not in the paper; only roll depends on them);
+//! * ordinary track is the CFST geometry with springs of 10⁶ MN/m (≥ 10⁴ × the fastener
+//!   stiffness), checked against a rail on pads over a rigid base (agreement 5e-5).
+//!
+//! # Outputs and results
+//!
+//! The JSON document `metrovib.predict-track/1` carries `natural_frequency_hz`,
+//! `critical_speed_m_s`, `receptance` entries `{freq_hz, kind: point|moving, offset_m, re, im}`
+//! (m/N), `wheel_forces` per line, `support_force_bands` and `total_force_bands`
+//! `{nominal_hz, level_db}` (dB re 1 N: the per-support energetic mean, and the coherent total
+//! force on the base in the window), `insertion_loss_bands` `{nominal_hz, cfst_db, sfst_db}`
+//! (ordinary minus variant, total force), per-variant summaries and the time history of the
+//! support nearest the receiver. The report plots the wheel–rail force spectrum, the
+//! support-force time history (the paper's Fig. 7/9), the band levels of the three tracks and the
+//! insertion loss. On the default site the CFST amplifies the 6.3–10 Hz bands by 4.6–8.5 dB, the
+//! SFST moves that amplification down to 6.3–8 Hz (IL +0.2 dB at 10 Hz, +5.8 dB at 12.5 Hz), and
+//! both give 20–30 dB above 31.5 Hz.
+//!
+//! Frequency grid coverage is enforced: `support_forces` rejects a grid whose top N·Δf/2 is below
+//! the highest excitation line plus v·β_cut/2π (`TrackError::GridCoverage`, naming the needed
+//! f_max); `predict track` builds its grid to cover it. There is no `[model.modes]`: the rails
+//! need no modes (closed-form Green's function) and the slab basis (28 × 5 Legendre terms, modes
+//! to 800 Hz) is a numerical setting fixed by a convergence test.
+//!
+//! # Validation
+//!
+//! Tests that can fail (`tests/model_track.rs`, `tests/model_vehicle.rs`,
+//! `tests/model_irregularity.rs`, `tests/model_passage.rs`, `tests/model_cli.rs`):
+//!
+//! * Kelvin-foundation closed form against a wavenumber integral (≤ 1e-7);
+//! * discrete-pad Green's-matrix solve against the Floquet integral (≤ 5e-14);
+//! * moving load on a continuous foundation against a direct integral (≤ 6e-7);
+//! * v → 0 equals the bay-averaged stationary receptance (1e-10); impulse balance
+//!   ∫F dt = P·L_s/v (1e-10);
+//! * a 42-pad supercell reproduces the single-pad cell (1e-9); stiff springs reproduce the
+//!   rigid-base track (5e-5); the continuous double-beam FST limit below the slab resonance
+//!   (6e-3); the Floquet mapping (1e-9); F(−ω) = F(ω)* (1e-10);
+//! * Leissa's free square plate (1e-3); FST f0 within 2 %; plate-basis convergence (28 × 5
+//!   against 40 × 8 Legendre terms: f0 changes 0.01 %, the first eleven CFST/SFST
+//!   slab-on-springs modes ≤ 0.13 %; the test's bound is 0.5 %);
+//! * the 17-DOF car against an independent 10-DOF half vehicle (1e-9), clamped-wheel frequencies
+//!   against closed forms (1e-9); FRA variance Σ S ΔΩ (1 %); SBB band levels round trip
+//!   (0.01 dB);
+//! * a golden test pinning the passage predictions for the default seed; the support grid must
+//!   cover the band plus the β·v spread; each irregularity selection and its bad values;
+//! * `predict track` on sites with an invalid key (negative stiffness, speed above critical, slab
+//!   length inconsistent with the spacing, a density given as the rail mass per metre): non-zero
+//!   exit, the key in the message, no panic, no NaN.
+//!
+//! # Performance
+//!
+//! `cargo bench --bench model`, release, the project's 2-core VM with the other builds stopped
+//! (one other build compiling during the passage run, load average ≈ 2–3.5); median (range):
+//!
+//! | what | bench | median (range) | target |
+//! |---|---|---|---|
+//! | fast source term, CFST, 1–100 Hz, ±50 m, 15 m/s | `source_term_fast_cfst` | 0.416 s (0.397–0.436 s) | ≤ 0.5 s |
+//! | fast source term, ordinary track | `source_term_fast_ordinary` | 0.474 s (0.459–0.490 s) | ≤ 0.5 s |
+//! | full passage, CFST (same settings, 1 line/band) | `passage_cfst` | 23.3 s (18.9–27.6 s) | ≤ 30 s |
+//! | reference source term (one dynamic-only passage) | `source_term_cfst` | ≈ the passage | – |
+//!
+//! Under the load of three concurrent builds (load average 7–8) the same benches gave 1.46 s,
+//! 1.61 s and 56.3 s: the figures scale with the CPU the process gets (the fast source term uses
+//! ≈ 0.8 s of CPU in two rayon threads). The ordinary-track figure is within ≈ 5 % of its target
+//! on a lightly loaded machine, so a busy machine exceeds it. The cell LU runs sequentially inside
+//! the rayon loops (faer's nested parallelism made a cell solve ≈ 2.5× slower). With two lines per
+//! band the passage cost roughly doubles.
 
 pub mod cell;
 pub mod coupling;
