@@ -1,4 +1,4 @@
-//! Drift detection on the recursive estimator's history (issue 6 item 5): the irregularity
+//! Drift detection on the recursive estimator's history: the irregularity
 //! level in a band rising by more than `rise_db` within `window_s` (the track needs grinding or
 //! maintenance), and the model misfit growing by more than `misfit_rise_db` over its baseline
 //! (the model no longer represents the site).

@@ -18,7 +18,7 @@
 //!   source term (reference and fast).
 //! * `sim`: the site simulator's pure generators (timetable, ambient noise, resampling).
 //! * `chain`: the full chain — transfer table from the ground model, coupling with the
-//!   support forces, receiver predictions (issue 5).
+//!   support forces, receiver predictions.
 //! * `bandgap`: band structure of the periodic row-pile lattice (§4.2–4.3).
 
 pub mod bandgap;

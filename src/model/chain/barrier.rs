@@ -1,4 +1,5 @@
-//! A row-pile barrier in the full chain (issue 7 item 5): the transmission of the 2D
+//! A row-pile barrier in the full chain (`predict ground` scenarios `+piles`, `+hollow-piles`):
+//! the transmission of the 2D
 //! finite-row model ([`crate::model::bandgap::barrier`]) applied to the ground transfer of the
 //! waves that cross the barrier. **A documented approximation of a 3D pile–soil interaction.**
 //!
@@ -26,10 +27,75 @@
 //!   of it (or the reverse) is scaled; same-side pairs are unchanged (reflection from the rows
 //!   back towards the tunnel is neglected); a receiver or load inside the strip is refused.
 //!
-//! What it neglects (quantified in the README where possible): k_z = 0 (infinitely long piles:
+//! What it neglects (quantified below where possible): k_z = 0 (infinitely long piles:
 //! waves passing under the 24 m piles and the free surface's Rayleigh character are not in the
 //! 2D model), the layering (the matrix is one layer), multiple scattering between the barrier
 //! and the tunnel, and in-plane mode conversion. Pure: no IO.
+//!
+//! # Placement and settings
+//!
+//! The rows lie parallel to the tunnels. `distance_from_centreline_m` (20 m, not in the paper) is
+//! read as the first row's pile axes; the rows occupy the strip from first − a/2 to
+//! first + (N − 1)·a + a/2, i.e. **19.25–23.75 m**. A receiver inside the strip (20 m) is refused
+//! with an error naming it. The factor is tabulated at sin θ = 0, 0.2, 0.4, 0.6, 0.8, 0.95.
+//! Band averaging uses 6 log-spaced sub-frequencies (`--barrier-sub-frequencies`). Loss factor:
+//! 2ζ = 0.06 of the matrix layer (silty clay) for every material (the paper gives no rubber
+//! damping; `--barrier-loss-factor`). A pile scenario reuses its track's passage (the source is
+//! unchanged; only the path is); the document gains `barriers[]` (geometry, gaps, per-band 2D
+//! insertion loss, the under-the-tips estimate) and per pile scenario an `insertion_loss[]` entry
+//! against its own track (`reference`). The report puts the scenarios on one plot against the VC
+//! curves with each lattice's band diagram beside it (the paper's Figs. 12, 16, 17).
+//!
+//! Waves passing under the 24 m piles: the fraction of a Rayleigh wave's energy below the tips
+//! in a half-space of the matrix soil (closed form, tested against quadrature) is 30 % at 5 Hz,
+//! **11.6 % at 8 Hz**, 5.8 % at 10 Hz and < 1 % above 16 Hz. If that fraction passes
+//! unattenuated, the 2D band IL at normal incidence falls from 6.4 to **4.9 dB in the 8 Hz band**
+//! and from 1.15 to 0.92 dB at 6.3 Hz (`barriers[].bands[].il_with_leak_db`;
+//! `--barrier-depth-leak` applies it). The free surface's effect on the pile modes is not
+//! estimated.
+//!
+//! # Results at 36 m
+//!
+//! Default site, tube 0, 1 line per band, committed 1–50 Hz cache (`tests/predict_ground.rs`
+//! prints them); levels dB re 1e-6 m/s², IL = level without − with:
+//!
+//! | band (Hz) | 1–4 | 5 | 6.3 | 8 | 10 | 12.5 | 16 | 20 | 31.5 | 40 | 50 |
+//! |---|---|---|---|---|---|---|---|---|---|---|---|
+//! | ordinary | | 31.3 | 23.0 | 24.2 | 25.2 | 26.8 | 26.9 | 36.1 | 34.5 | 47.3 | 50.0 |
+//! | SFST | | 23.6 | 29.6 | 29.6 | 25.2 | 21.8 | 17.6 | 23.3 | 15.2 | 25.5 | 25.8 |
+//! | SFST + piles | | 23.5 | 27.5 | 22.7 | 22.8 | 20.0 | 16.0 | 22.3 | 14.4 | 21.8 | 22.6 |
+//! | IL of the piles | −0.1…0.1 | 0.1 | 2.1 | 6.9 | 2.4 | 1.8 | 1.6 | 1.1 | 0.8 | 3.7 | 3.2 |
+//! | IL of the hollow piles | 0.0…0.4 | 0.6 | 0.3 | 0.5 | 0.3 | 0.2 | 0.2 | 0.0 | 0.0 | −0.3 | −0.3 |
+//!
+//! * Local-resonance piles (out-of-plane gap 7.31–9.01 Hz): the level near the SFST resonance
+//!   falls by 2.1 / 6.9 / 2.4 dB in the 6.3 / 8 / 10 Hz bands, against the paper's "≈ 3–5 dB at
+//!   6–12 Hz". In the 8 Hz band SFST + piles (22.7 dB) is below ordinary track (24.2 dB), as the
+//!   paper reports; in the 6.3 Hz band it is still 4.5 dB above. RMS acceleration 6.12e-5 →
+//!   4.48e-5 m/s² (−1.6e-5; the paper: −0.2e-4), peak 3.20e-4 → 2.19e-4 m/s² (−31 %; the paper:
+//!   ≈ −10 %). The 40–50 Hz effect is the second out-of-plane gap (45.8–46.4 Hz). The test
+//!   asserts 3 < IL(8 Hz) < 20 dB, |IL| < 0.5 dB at 1–4 Hz and a lower RMS.
+//! * Hollow pipe piles: the paper's result is not reproduced. The paper finds 4–10 dB more
+//!   reduction than the local-resonance piles near 7 Hz. In the 2D model the hollow concrete tube
+//!   has no out-of-plane gap below 50 Hz (its first gaps are in-plane, ≈ 248 Hz), its 2D IL at
+//!   normal incidence is −0.02…0.03 dB up to 25 Hz, and the receiver level changes by ≤ 0.6 dB
+//!   (test: |IL| < 1 dB). At 7 Hz the shear wavelength (41 m) is 27 lattice constants, with no
+//!   resonator and the Bragg range at c_s/2a ≈ 97 Hz, so a 2D lattice of thin tubes is nearly
+//!   transparent. Whatever makes them work in the paper's 3D FE model (the finite length in a
+//!   layered half-space, surface-wave scattering) is outside this approximation.
+//!
+//! Cost (dev build, the 2-core VM, idle): the barrier factors of one pile kind on the 1–50 Hz
+//! table are 18 bands × 2 solve frequencies × 6 sub-frequencies × 7 waves = 1 512 2D solves,
+//! 12.5 s wall / 19 CPU-s (`predict ground --scenarios sfst` 19.2 s vs `sfst,sfst+piles` 31.6 s,
+//! `--no-band-diagram`). The 4-scenario command `predict ground --band-hi 50 --scenarios
+//! ordinary,sfst,sfst+piles,sfst+hollow-piles` takes 78 s wall in the dev build.
+//!
+//! Tests: `tests/model_chain.rs` (`barrier_scales_exactly_the_waves_that_cross_it`: rows of the
+//! matrix itself change the 36 m level by < 0.05 dB; hand-set factors scale exactly the crossing
+//! receiver (1e-12) and leave the one in front bit-identical; the angle table interpolates and
+//! clamps; a receiver inside the strip and factors of another table are errors;
+//! `rayleigh_energy_below_the_tips_matches_quadrature`: the Rayleigh speed for ν = ¼ against
+//! ξ² = 2 − 2/√3, the energy fraction against an independent quadrature, 1e-4);
+//! `tests/predict_ground.rs` (the four scenarios end to end).
 
 use super::table::TransferTable;
 use super::ChainError;

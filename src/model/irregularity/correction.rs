@@ -1,4 +1,4 @@
-//! A correction of the irregularity PSD by wavelength: the calibrated ΔL_R(λ) of issue 6
+//! A correction of the irregularity PSD by wavelength: the calibrated ΔL_R(λ) of calibration
 //! (`calibrate::params`), applied to the site spectrum when a passage is simulated with a
 //! calibration snapshot (`predict ground --snapshot`). Pure data and one evaluation rule.
 //!
