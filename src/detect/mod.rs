@@ -18,6 +18,12 @@
 //!
 //! Events that are shorter than `min_duration_s` or longer than `max_duration_s` are reported with
 //! their [`EventClass`], never dropped. An event still active when the stream ends is `Truncated`.
+//!
+//! Defaults (site `[detection]`): `level_tau_s` 1 s, `background_tau_s` 30 s, `threshold_db`
+//! 10 dB (TB/T 3152 requires train − background ≥ 10 dB), `hysteresis_db` 3 dB, pre- and
+//! post-roll 2 s each, `min_duration_s` 3 s, `max_duration_s` 60 s (events beyond it are cut and
+//! `too_long`). On the bundled Munich bridge recording all seven load steps are found; on the
+//! bundled synthetic recording all 16 passages.
 
 mod machine;
 

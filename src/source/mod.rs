@@ -26,6 +26,38 @@
 //! * [`zenoh`]: the live zenoh source (session, drop-oldest ring, AccelBlock/Imu decoding,
 //!   liveliness → presence).
 //! * [`rolling`]: the rolling MCAP recorder of live blocks (size/age rotation).
+//!
+//! # Recording format
+//!
+//! Native blocks are `metrovib_msgs/msg/AccelBlock` (ros2msg schema, CDR encoding) in MCAP files
+//! with profile `ros2`, one channel per sensor on topic `/vib/<site>/<sensor>/accel` (channel
+//! metadata: `offered_qos_profiles`, plus sensor constants: position, sensitivity, serial, unit,
+//! source file/columns for imports). `log_time` = `publish_time` = the stamp of sample 0; flags
+//! bit0 clipping, bit1 clock not synced, bit2 self-test fail, bit3 irregular sampling;
+//! `first_sample_index` is a running counter from which gaps and overlaps are detected. Python's
+//! `mcap` + `mcap-ros2-support` read the files metrovib writes (tested both ways). Chunks are zstd
+//! by default (lz4 or none selectable), 64 KiB uncompressed, so a truncated file loses at most its
+//! last chunk.
+//!
+//! ROS 2 `sensor_msgs/msg/Imu` (one sample per message) is assembled into 1 s blocks: the rate is
+//! 1/median interval, jitter is its standard deviation, a block whose interval std exceeds 10 % of
+//! the interval is flagged irregular, an interval over 1.5× is a gap. Tested on the real Jackal
+//! IMU recording: 3061 messages, 50.000 Hz, jitter 0, 61.2 s, mean z 9.75 m/s².
+//!
+//! Reading is robust: the 416 MCAP conformance inputs pass at message level (`416 passed, 0
+//! failed`, printed by `cargo test --test source_conformance -- --nocapture`); zstd and lz4 chunks
+//! are read; a summary without channels falls back to a linear read; a truncated or corrupt file
+//! yields every readable message plus an error naming the byte offset; unsupported schemas are
+//! listed by name. Gaps, overlaps, time jumps, NaN/Inf samples and the flags are reported per
+//! sensor and the affected blocks are excluded from analysis (the analysis runs on the clean
+//! contiguous segments).
+//!
+//! The replay memory-maps its input and gives the decoded pages back (`MADV_DONTNEED` every 4 MiB
+//! read, `mcap_read::BlockStream::release_read_pages`), so the file-backed resident set stays flat
+//! (16 MB over a one-hour, 11 MB replay instead of growing to the file's size). Test
+//! `released_pages_leave_the_resident_set_and_the_blocks_are_unchanged` (`tests/source_mcap.rs`):
+//! a 24 MB file is resident whole without the releases, less than 8 MiB with them, and every block
+//! is identical.
 
 pub mod accel_block;
 pub mod accel_unit;

@@ -32,6 +32,18 @@
 //!
 //! Files: [`config`] (configuration and validation), [`ring`] (the drop-oldest hand-over),
 //! [`decode`] (payload decoding, Imu assembly and counters).
+//!
+//! Live load (`tests/bench/live_load.rs`): 64 triaxial sensors at 1024 Hz (128-sample blocks,
+//! 8 per second per sensor) published over zenoh on loopback by a child process into a
+//! `ZenohSource`, every axis fed to a streaming Welch 1/3-octave analyser (8 s windows, interval
+//! values every second). `METROVIB_LIVE_LOAD_S=30 cargo test --bench live_load` (dev profile,
+//! the 2-core VM shared with three other builds, load ≈ 6): 15 360 of 15 360 blocks received,
+//! 0 ring drops, 65 800 samples/s per axis (197 400 /s for 3 axes), 514 blocks/s; CPU of the
+//! receiving process 0.44 s over 29.9 s = 1.5 % of one core (utime + stime, zenoh's threads
+//! included, the publisher excluded); receive latency (arrival − stamp of the block's last
+//! sample) p50 / p99 / max 1.1 / 11.6 / 71 ms. `cargo bench --bench live_load` runs the same for
+//! 30 s in the release profile. Tests: `tests/zenoh_source.rs` (ports in the 18210–18252 range,
+//! real sessions, the Python publisher).
 
 pub mod config;
 pub mod decode;
