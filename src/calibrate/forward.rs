@@ -25,7 +25,7 @@
 //! w = 10^{L_pred/10} / (10^{L_pred/10} + 10^{L_bg/10}) ([`Obs::offset_loading`]). This
 //! replaces subtracting the background and dropping the bands below a margin, which keeps
 //! only the bands whose passage happened to be loud and so biased the recovered irregularity
-//! high where the signal is near the background (README "Calibration").
+//! high where the signal is near the background (the `calibrate` documentation, "Measured data").
 //!
 //! Jacobians are analytic: ∂/∂ΔL_R node = its interpolation weight; ∂/∂ln η = −27.29·f·η·r/c;
 //! ∂/∂ln c = the table's slope along that axis. Pure.

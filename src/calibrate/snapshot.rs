@@ -1,4 +1,5 @@
-//! The versioned calibration snapshot (`metrovib.calibration-snapshot/1`): θ with its covariance, the data window,
+//! The versioned calibration snapshot (`metrovib.calibration-snapshot/1`): θ with its
+//! covariance, the data window,
 //! the misfit, the code version and the inputs' hash, as a TOML document. Only the document
 //! lives here; the app layer writes it atomically under `calibration/<site>/snapshots/`.
 //!

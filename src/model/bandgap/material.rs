@@ -4,7 +4,7 @@
 //! the ones (E, ν, ρ) imply, with a warning that names the numbers (ground-and-piles §2.2, §4.2:
 //! the paper's rubber and its soil layer 3 disagree).
 //!
-//! Reading rules (documented in the README):
+//! Reading rules (see also the `model::bandgap` documentation):
 //! * `e_nu`: E and ν with ρ. If E or ν is missing, (Vs, Vp) are used instead.
 //! * `velocities`: Vs and Vp with ρ. A missing Vp is taken from Vs and ν,
 //!   Vp = Vs·√(2(1−ν)/(1−2ν)) (soil tables print Vs only); if Vs is missing, (E, ν) are used.

@@ -30,13 +30,14 @@
 //! L⁻¹KL⁻ᴴ, Hermitian eigenvalues), rayon-parallel over k. Gaps come from band extrema over all
 //! sampled k, per polarisation and complete (both).
 //!
-//! The square cell is `(−a/2, a/2)²` with the path Γ–X–M–Γ. The triangular cell (`lattice =
-//! "triangular"` in `[model.piles]` or a cell file; a₁ = (a, 0), a₂ = (a/2, a√3/2)) is the
-//! hexagonal Wigner–Seitz cell (inradius a/2): the same O-grid with hexagonal outer and core
-//! surfaces (the core block is three rhombi with tan-spaced tensor grids matching the uniform
-//! rays), `n_theta` a multiple of 6; Bloch partners are found by translations ±a₁, ±a₂,
-//! ±(a₁ − a₂) and share the lowest-numbered node as master. Path Γ–M–K–Γ with
-//! M = (π/a, π/(√3a)), K = (4π/(3a), 0), and a barycentric scan of the triangle Γ–M–K.
+//! The square cell is `(−a/2, a/2)²` with the path Γ–X–M–Γ. The triangular cell
+//! (`lattice = "triangular"` in `[model.piles]` or a cell file; a₁ = (a, 0),
+//! a₂ = (a/2, a√3/2)) is the hexagonal Wigner–Seitz cell (inradius a/2): the same O-grid
+//! with hexagonal outer and core surfaces (the core block is three rhombi with tan-spaced
+//! tensor grids matching the uniform rays), `n_theta` a multiple of 6; Bloch partners are
+//! found by translations ±a₁, ±a₂, ±(a₁ − a₂) and share the lowest-numbered node as master.
+//! Path Γ–M–K–Γ with M = (π/a, π/(√3a)), K = (4π/(3a), 0), and a barycentric scan of the
+//! triangle Γ–M–K.
 //!
 //! # Validation (`tests/model_bandgap.rs`)
 //!

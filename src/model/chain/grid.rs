@@ -12,7 +12,8 @@
 //! 1.2·ω/c_R of layer 1 (0.062 rad/m at 1 Hz) would cut the quasi-static tail, which still has
 //! e^{−1} at 0.06 rad/m, so it is optional ([`GridRules::rayleigh_cap`], off by default); above
 //! ≈ 5 Hz it is larger than k_max and would not bind anyway. The mesh resolves k_y up to about
-//! 1.2·ω/c_s of each medium at its f_max (README ground section), so √(k_s² + κ²) is resolved.
+//! 1.2·ω/c_s of each medium at its f_max (the `model::ground` validation), so √(k_s² + κ²) is
+//! resolved.
 //!
 //! **Δk_y(ω).** Sampling G at Δk makes the Δy synthesis periodic in Δy with period L = 2π/Δk
 //! (the piecewise-linear interpolant adds a sinc² weight but keeps the images). The supports

@@ -117,7 +117,7 @@
 //! # Against the paper (§4.1, Fig. 10)
 //!
 //! `full_chain_reproduces_the_paper_comparison`: receiver at 36 m, default seed, 1 line per band,
-//! levels in dB re 1e-6 m/s², IL = ordinary minus FST (receiver / source, the source being the
+//! levels in dB re 1e-6 m/s², IL = ordinary minus FST at the receiver and at the source (the
 //! total support force):
 //!
 //! | band (Hz) | 5 | 6.3 | 8 | 10 | 12.5 | 16 | 20 | 25 | 31.5 | 40 | 50 |
@@ -125,8 +125,10 @@
 //! | ordinary | 31.3 | 23.0 | 24.2 | 25.2 | 26.8 | 26.9 | 36.1 | 33.8 | 34.5 | 47.3 | 50.0 |
 //! | CFST | 22.1 | 28.1 | 32.1 | 33.2 | 27.8 | 21.6 | 25.8 | 19.3 | 16.1 | 25.0 | 24.2 |
 //! | SFST | 23.6 | 29.6 | 29.6 | 25.2 | 21.8 | 17.6 | 23.3 | 18.2 | 15.2 | 25.5 | 25.8 |
-//! | IL CFST | 9.3 / 10.3 | −5.0 / −4.6 | −8.0 / −8.5 | −8.0 / −8.1 | −1.0 / 0.2 | 5.3 / 6.3 | 10.3 / 9.7 | 14.5 / 14.1 | 18.4 / 19.5 | 22.2 / 22.6 | 25.8 / 27.9 |
-//! | IL SFST | 7.7 / 8.6 | −6.5 / −6.3 | −5.4 / −5.7 | 0.0 / 0.2 | 5.0 / 5.8 | 9.3 / 9.8 | 12.8 / 12.8 | 15.6 / 15.8 | 19.3 / 19.8 | 21.7 / 22.3 | 24.2 / 26.4 |
+//! | IL CFST, receiver | 9.3 | −5.0 | −8.0 | −8.0 | −1.0 | 5.3 | 10.3 | 14.5 | 18.4 | 22.2 | 25.8 |
+//! | IL CFST, source | 10.3 | −4.6 | −8.5 | −8.1 | 0.2 | 6.3 | 9.7 | 14.1 | 19.5 | 22.6 | 27.9 |
+//! | IL SFST, receiver | 7.7 | −6.5 | −5.4 | 0.0 | 5.0 | 9.3 | 12.8 | 15.6 | 19.3 | 21.7 | 24.2 |
+//! | IL SFST, source | 8.6 | −6.3 | −5.7 | 0.2 | 5.8 | 9.8 | 12.8 | 15.8 | 19.8 | 22.3 | 26.4 |
 //!
 //! * CFST amplifies the receiver level by **8.0 dB in the 10 Hz band** (f0 = 9.85 Hz); the paper
 //!   gives ≈ 8 dB.

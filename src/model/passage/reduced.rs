@@ -36,9 +36,9 @@
 //! 2 lines per band = 42 lines, 3 745 bins; reduced passage plus the coupling to the receiver),
 //! with the machines as in the `model::ground` benchmark:
 //!
-//! | | host A | host B | reference passage, host A / B | coupling alone, host A / B |
+//! | | host A | host B | reference, A / B | coupling, A / B |
 //! |---|---|---|---|---|
-//! | ordinary track (336 fasteners) | 1.54 s (1.52–1.56) | 3.51 s (3.36–3.70) | 14.5 / 34.0 s | 60 / 115 ms |
+//! | ordinary (336 fast.) | 1.54 s (1.52–1.56) | 3.51 s (3.36–3.70) | 14.5 / 34.0 s | 60 / 115 ms |
 //! | CFST (168 springs) | 1.40 s (1.39–1.42) | 3.46 s (3.32–3.64) | 13.9 / 36.1 s | 30 / 58 ms |
 //!
 //! Both meet the target of ≤ 5 s per passage, with 1.5 s to spare on host B. A contended host

@@ -2,7 +2,7 @@
 //! which tube and direction, at what speed, with which irregularity realisation (seed) and
 //! which roughness offset (the trend).
 //!
-//! Conventions (documented in README "The site simulator"):
+//! Conventions (see also the `model::sim` documentation):
 //! * the **pass time** is the instant the train's midpoint passes the section y = 0 of the
 //!   receivers; the first passage passes `lead_in_s` after the recording start;
 //! * `Schedule::Headway`: pass times `lead_in + i·headway + U(−jitter, +jitter)`;

@@ -115,14 +115,15 @@
 //! # Performance
 //!
 //! `cargo bench --bench model`, release, the project's 2-core VM with the other builds stopped
-//! (one other build compiling during the passage run, load average ≈ 2–3.5); median (range):
+//! (one other build compiling during the passage run, load average ≈ 2–3.5), ±50 m, 15 m/s; median
+//! (range):
 //!
 //! | what | bench | median (range) | target |
 //! |---|---|---|---|
-//! | fast source term, CFST, 1–100 Hz, ±50 m, 15 m/s | `source_term_fast_cfst` | 0.416 s (0.397–0.436 s) | ≤ 0.5 s |
-//! | fast source term, ordinary track | `source_term_fast_ordinary` | 0.474 s (0.459–0.490 s) | ≤ 0.5 s |
-//! | full passage, CFST (same settings, 1 line/band) | `passage_cfst` | 23.3 s (18.9–27.6 s) | ≤ 30 s |
-//! | reference source term (one dynamic-only passage) | `source_term_cfst` | ≈ the passage | – |
+//! | fast source term, CFST, 1–100 Hz | `source_term_fast_cfst` | 0.416 s (0.397–0.436) | ≤ 0.5 s |
+//! | fast source term, ordinary | `source_term_fast_ordinary` | 0.474 s (0.459–0.49) | ≤ 0.5 s |
+//! | full passage, CFST, 1 line/band | `passage_cfst` | 23.3 s (18.9–27.6) | ≤ 30 s |
+//! | reference source term (a dynamic-only passage) | `source_term_cfst` | ≈ the passage | – |
 //!
 //! Under the load of three concurrent builds (load average 7–8) the same benches gave 1.46 s,
 //! 1.61 s and 56.3 s: the figures scale with the CPU the process gets (the fast source term uses
