@@ -87,21 +87,29 @@ impl SampleBlock {
     pub fn duration_s(&self) -> f64 {
         self.len() as f64 / self.sample_rate_hz
     }
-    /// Checks the shape invariants; returns a description of the first violation.
-    pub fn validate_shape(&self) -> Result<(), String> {
+    /// Checks the shape invariants; returns the first violation.
+    pub fn validate_shape(&self) -> Result<(), ShapeError> {
         if !(self.sample_rate_hz.is_finite() && self.sample_rate_hz > 0.0) {
-            return Err(format!(
-                "sample_rate_hz is {} (must be finite and > 0)",
-                self.sample_rate_hz
-            ));
+            return Err(ShapeError::SampleRate { rate_hz: self.sample_rate_hz });
         }
         let n = self.len();
         for a in Axis::ALL {
             let l = self.axis(a).len();
             if l != 0 && l != n {
-                return Err(format!("axis {} has {l} samples where the block has {n}", a.name()));
+                return Err(ShapeError::AxisLength { axis: a.name(), samples: l, block: n });
             }
         }
         Ok(())
     }
+}
+
+/// A block that breaks the shape invariants of [`SampleBlock`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShapeError {
+    /// The sample rate is not a positive finite number.
+    #[error("sample_rate_hz is {rate_hz} (must be finite and > 0)")]
+    SampleRate { rate_hz: f64 },
+    /// An axis has another length than the block.
+    #[error("axis {axis} has {samples} samples where the block has {block}")]
+    AxisLength { axis: &'static str, samples: usize, block: usize },
 }

@@ -1,22 +1,13 @@
-//! Unit-carrying newtypes shared by every stage: frequencies, durations, timestamps and levels.
-//!
-//! This module owns the *meaning* of numbers that cross module boundaries. A bare `f64` is only
-//! used inside a function; anything that is stored, exported or compared against a limit goes
-//! through one of these types, so that a 20–34 dB reference mix-up (signal-and-criteria §4)
-//! cannot happen silently. It does no IO and reads no clock.
+//! The unit-carrying types shared by every stage: timestamps (`TimestampNs`, i64 ns since the
+//! Unix epoch) and levels (`Decibel` with its `LevelRef`), the two kinds of number whose
+//! mix-ups do not show in the value: a timestamp in another epoch or unit, and a level against
+//! another reference (a 20–34 dB mix-up between acceleration references, signal-and-criteria
+//! §4). Every time that crosses a module boundary is a `TimestampNs`, and every level that
+//! leaves a function carries its reference. Other quantities (frequencies, durations, lengths)
+//! are `f64`s with the unit in the name (`_hz`, `_s`, `_m`, `_m_s`). No IO, no clock.
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
-
-/// A frequency in hertz.
-#[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Serialize, Deserialize)]
-#[serde(transparent)]
-pub struct Hz(pub f64);
-
-/// A duration in seconds.
-#[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Serialize, Deserialize)]
-#[serde(transparent)]
-pub struct Seconds(pub f64);
 
 /// A point in time as nanoseconds since the Unix epoch (UTC). MCAP log times are `u64` ns; we use
 /// `i64` so that differences are signed (an out-of-order stamp is a negative delta, not a wrap).

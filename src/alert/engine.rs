@@ -7,8 +7,9 @@
 //! observation are ignored (a replay resumed after a crash re-observes a few blocks; they change
 //! nothing).
 
+use super::health::HealthCondition;
+use super::notification::{AlertStatus, Notification, Severity};
 use super::rules::{HealthRules, LevelRules};
-use crate::sink::{AlertStatus, Notification, Severity};
 use crate::units::TimestampNs;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -59,7 +60,7 @@ pub struct HealthObservation<'a> {
     /// The sensor, or `daemon` for daemon-wide conditions (disk, lag).
     pub sensor: &'a str,
     /// `offline`, `gap`, `clock`, `clipping`, `non_finite`, `disk`, `lag`, `malformed`, `dropped`.
-    pub condition: &'a str,
+    pub condition: HealthCondition,
     pub active: bool,
     pub value: f64,
     pub limit: f64,
@@ -142,9 +143,6 @@ fn step(
         Some(AlertStatus::Cleared)
     }
 }
-
-/// Health conditions evaluated by the periodic check (not per block).
-const TICK_CONDITIONS: [&str; 3] = ["offline", "disk", "lag"];
 
 fn secs_ns(s: f64) -> i64 {
     (s.max(0.0) * 1e9).round() as i64
@@ -270,11 +268,8 @@ impl AlertEngine {
     pub fn observe_health(&mut self, o: &HealthObservation<'_>) -> Option<Notification> {
         let holds = Holds { raise_ns: 0, clear_ns: secs_ns(self.health.clear_after_s) };
         let key = format!("{}/{}/health/{}", o.site, o.sensor, o.condition);
-        let stream = if TICK_CONDITIONS.contains(&o.condition) {
-            format!("{}|tick", o.sensor)
-        } else {
-            o.sensor.to_string()
-        };
+        let stream =
+            if o.condition.is_tick() { format!("{}|tick", o.sensor) } else { o.sensor.to_string() };
         if !o.active && !self.state.keys.contains_key(&key) {
             // the common case (a clean block): only the watermark moves, as in `apply`
             self.current(&stream, o.at);
@@ -284,7 +279,7 @@ impl AlertEngine {
             key,
             site: o.site.to_string(),
             sensor: o.sensor.to_string(),
-            criterion: o.condition.to_string(),
+            criterion: o.condition.as_str().to_string(),
             band: None,
             severity: Severity::Health,
             value: o.value,

@@ -5,61 +5,26 @@
 //! scatter estimated from the first pass's residuals), and writes the JSON document
 //! (`metrovib.calibrate/1`), the HTML report (`report`) and a snapshot (`snapshots`).
 
-pub mod chain_glue;
 mod doc;
-use doc::document;
-pub use doc::summary;
-pub mod ingest;
 mod report;
-pub mod snapshots;
-pub mod tables;
+
+use super::calibration_model::{
+    params_with, snapshot_files, tables, RoughnessChoice, SiteModel, TransferSource,
+};
+use crate::doc::calibrate::CalibrateDoc;
+use doc::document;
 
 use crate::calibrate::{
-    default_params, estimate_noise, fit_batch, FitOptions, FitResult, ForwardModel, NoiseModel,
-    Nominal, PassageObs, RoughnessSpec, Snapshot, Tables,
+    estimate_noise, fit_batch, FitOptions, FitResult, ForwardModel, NoiseModel, Nominal,
+    PassageObs, Snapshot,
 };
 use crate::config::Site;
+use crate::monitor::calibration_passages as passages;
 use crate::source::mcap_read::read_recording;
+use crate::source::trains::TrainLog;
 use crate::units::TimestampNs;
-use anyhow::{anyhow, Context, Result};
-use serde::Serialize;
+use anyhow::{anyhow, Result};
 use std::path::{Path, PathBuf};
-
-/// The transfer part of the forward model (the chain's transfer cache in the CLI and the
-/// daemon; tests supply analytic ones).
-pub trait TransferSource: Send + Sync {
-    /// Receivers, lateral from the line centreline, m.
-    fn receivers_x_m(&self) -> Vec<f64>;
-    /// Tube axes, lateral, m, indexed as `band_transfer`'s `tube` (tube 0 = the near tube of
-    /// the chain).
-    fn tube_x_m(&self) -> Vec<f64>;
-    /// Hash of everything the transfer was computed from.
-    fn hash(&self) -> String;
-    /// Nominal band range covered, Hz.
-    fn band_range(&self) -> (f64, f64);
-    /// Tr [receiver][band], dB re (1 µm/s²)/N, for a passage in `tube` described by `opts`.
-    fn band_transfer(
-        &self,
-        site: &Site,
-        variant: crate::model::passage::TrackVariant,
-        tube: usize,
-        opts: &crate::model::passage::PassageOptions,
-    ) -> Result<Vec<Vec<f64>>>;
-}
-
-/// Schema id of the JSON document.
-pub const CALIBRATE_SCHEMA: &str = "metrovib.calibrate/1";
-
-/// How the irregularity correction is parametrised on the CLI.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RoughnessChoice {
-    /// One offset per 1/`per_octave`-octave wavelength band: 3 gives the one-third-octave
-    /// bands of roughness practice (EN 15610), 1 octave bands, each with three times the data
-    /// of a third-octave node (the per-band scatter of a fit falls as 1/√data).
-    Bands { per_octave: u32 },
-    /// Level + short-wave slope.
-    Parametric,
-}
 
 /// Options of one batch calibration.
 #[derive(Debug, Clone)]
@@ -76,8 +41,8 @@ pub struct CalibrateOptions {
     pub sigma_db: f64,
     /// Per-passage offset σ_o, dB.
     pub sigma_offset_db: f64,
-    /// How the background before each pass-by enters (`ingest::BackgroundMode`).
-    pub background: ingest::BackgroundMode,
+    /// How the background before each pass-by enters (`passages::BackgroundMode`).
+    pub background: passages::BackgroundMode,
     /// `subtract` mode: band selection margin over the background, dB.
     pub margin_db: f64,
     /// Band range of the fit (None: the transfer cache's).
@@ -95,86 +60,12 @@ pub struct CalibrateOptions {
     pub cached_tables_only: bool,
 }
 
-/// One parameter in the JSON document.
-#[derive(Debug, Clone, Serialize)]
-pub struct ParamDoc {
-    pub name: String,
-    pub value: f64,
-    pub std: f64,
-    pub unit: String,
-    pub prior: f64,
-    /// Prior std in the estimator's coordinate (dB, or ln units for positive parameters).
-    pub prior_std_internal: f64,
-}
-
-/// One passage in the JSON document.
-#[derive(Debug, Clone, Serialize)]
-pub struct PassageDoc {
-    pub id: String,
-    pub time_utc: String,
-    pub speed_m_s: f64,
-    pub speed_source: crate::calibrate::SpeedSource,
-    pub tube: usize,
-    pub observations: usize,
-    pub event_correction_db: f64,
-    pub offset_db: f64,
-}
-
-/// Recovered irregularity per band at the reference speed.
-#[derive(Debug, Clone, Serialize)]
-pub struct RoughnessDoc {
-    pub nominal_hz: f64,
-    pub wavelength_m: f64,
-    pub site_db: f64,
-    pub recovered_db: f64,
-    pub fra_class6_db: f64,
-}
-
-/// The `metrovib.calibrate/1` document.
-#[derive(Debug, Clone, Serialize)]
-pub struct CalibrateDoc {
-    pub schema: &'static str,
-    pub metrovib_version: &'static str,
-    pub site_id: String,
-    pub variant: String,
-    pub recordings: Vec<String>,
-    pub transfer_cache_hash: String,
-    pub inputs_hash: String,
-    pub c_m_s: f64,
-    pub eta0: f64,
-    pub reference_speed_m_s: f64,
-    pub parameters: Vec<ParamDoc>,
-    pub misfit_db_before: f64,
-    pub misfit_db_after: f64,
-    pub condition_number: f64,
-    pub identifiable: bool,
-    pub confounded: Vec<Vec<String>>,
-    pub warnings: Vec<String>,
-    pub iterations: usize,
-    pub converged: bool,
-    pub sigma_db: Vec<(f64, f64)>,
-    pub passages: Vec<PassageDoc>,
-    pub roughness: Vec<RoughnessDoc>,
-    pub notes: Vec<String>,
-    pub snapshot: Option<String>,
-}
-
 /// Everything a batch run produced.
 pub struct CalibrateOutcome {
     pub doc: CalibrateDoc,
     pub model: ForwardModel,
     pub fit: FitResult,
     pub passages: Vec<PassageObs>,
-}
-
-/// FNV-1a 64 of the text, hex.
-pub fn fnv64_hex(text: &str) -> String {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for b in text.as_bytes() {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    format!("{h:016x}")
 }
 
 /// The lowest band of a batch fit unless `--band-lo` says otherwise, Hz. The forward model's
@@ -184,158 +75,12 @@ pub fn fnv64_hex(text: &str) -> String {
 /// spurious irregularity at the 1.6–5 Hz wavelengths (README "Calibration").
 pub const DEFAULT_BAND_LO_HZ: f64 = 6.3;
 
-/// The site and the loaded transfer cache.
-pub struct SiteModel {
-    pub site: Site,
-    pub site_dir: PathBuf,
-    pub transfer: Box<dyn TransferSource>,
-    pub band_lo_hz: f64,
-    pub band_hi_hz: f64,
-}
-
-impl SiteModel {
-    /// The site with its transfer; the fit's band range is the requested one within the
-    /// transfer's.
-    pub fn new(
-        site: Site,
-        transfer: Box<dyn TransferSource>,
-        band_lo: Option<f64>,
-        band_hi: Option<f64>,
-    ) -> Result<SiteModel> {
-        let site_dir = site.dir.clone();
-        let (tlo, thi) = transfer.band_range();
-        Ok(SiteModel {
-            site,
-            site_dir,
-            transfer,
-            band_lo_hz: band_lo.unwrap_or(tlo).max(tlo),
-            band_hi_hz: band_hi.unwrap_or(thi).min(thi),
-        })
-    }
-
-    /// Receiver index of a sensor: the transfer cache's receiver at the sensor's distance from
-    /// the centreline (within 0.5 m).
-    pub fn receiver_of(&self, sensor_id: &str) -> Option<usize> {
-        let s = self.site.sensors.iter().find(|s| s.id == sensor_id)?;
-        let x = s.distance_from_centreline_m;
-        self.transfer.receivers_x_m().iter().position(|r| (r - x).abs() <= 0.5)
-    }
-
-    /// The forward tables for `req`, from the cache file when its key matches, else built and
-    /// cached (or, with `cached_only`, an error naming the file that was looked for). Returns
-    /// the tables and the inputs' hash.
-    pub fn tables(
-        &self,
-        req: &tables::TableRequest,
-        free_eta: bool,
-        progress: bool,
-        cached_only: bool,
-    ) -> Result<(Tables, String)> {
-        let site_text = std::fs::read_to_string(&self.site.file).unwrap_or_default();
-        let site_hash = fnv64_hex(&site_text);
-        let key = fnv64_hex(&format!(
-            "{site_text}\n{}\n{}",
-            self.transfer.hash(),
-            serde_json::to_string(req)?
-        ));
-        let dir = self.site_dir.join("calibration-cache");
-        let path = dir.join(format!("forward-{}-{key}.json", req.variant));
-        if let Ok(text) = std::fs::read_to_string(&path) {
-            match serde_json::from_str::<ForwardCache>(&text) {
-                Ok(c) if c.key == key => return Ok((c.tables, key)),
-                _ => eprintln!(
-                    "calibrate: forward cache {} unreadable or stale; rebuilding",
-                    path.display()
-                ),
-            }
-        }
-        if cached_only {
-            return Err(anyhow!(
-                "forward tables {} are not cached (or stale) and --cached-tables-only was given",
-                path.display()
-            ));
-        }
-        let variant = tables::variant_of(&self.site.model, &req.variant)?;
-        let t = tables::build(
-            &self.site,
-            req,
-            &mut |tube, o| self.transfer.band_transfer(&self.site, variant, tube, o),
-            progress,
-        )?;
-        let cache = ForwardCache {
-            key: key.clone(),
-            site_hash,
-            transfer_hash: self.transfer.hash(),
-            variant: req.variant.clone(),
-            free_eta,
-            free_fst: req.free_fst,
-            free_fastener: req.free_fastener,
-            tables: t,
-        };
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        let tmp = dir.join(format!(".forward-{key}.tmp"));
-        std::fs::write(&tmp, serde_json::to_vec(&cache)?)
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("renaming to {}", path.display()))?;
-        Ok((cache.tables, key))
-    }
-}
-
-/// The forward-table cache file (`<site>/calibration-cache/forward-<variant>-<key>.json`).
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct ForwardCache {
-    /// Hash of the site file, the transfer cache's hash and the table request.
-    pub key: String,
-    /// Hash of the site file alone (the daemon refuses tables of another site text).
-    pub site_hash: String,
-    pub transfer_hash: String,
-    pub variant: String,
-    pub free_eta: bool,
-    pub free_fst: bool,
-    pub free_fastener: bool,
-    pub tables: Tables,
-}
-
-/// The newest forward cache of a variant whose site hash matches the site file now.
-pub fn latest_forward_cache(
-    site_dir: &Path,
-    variant: &str,
-) -> Result<Option<(PathBuf, ForwardCache)>> {
-    let dir = site_dir.join("calibration-cache");
-    let Ok(rd) = std::fs::read_dir(&dir) else { return Ok(None) };
-    let site_text = std::fs::read_to_string(site_dir.join("site.toml")).unwrap_or_default();
-    let site_hash = fnv64_hex(&site_text);
-    let prefix = format!("forward-{variant}-");
-    let mut files: Vec<(std::time::SystemTime, PathBuf)> = rd
-        .filter_map(|e| e.ok())
-        .filter(|e| {
-            e.file_name().to_str().is_some_and(|n| n.starts_with(&prefix) && n.ends_with(".json"))
-        })
-        .filter_map(|e| Some((e.metadata().ok()?.modified().ok()?, e.path())))
-        .collect();
-    files.sort();
-    for (_, p) in files.into_iter().rev() {
-        let text =
-            std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
-        match serde_json::from_str::<ForwardCache>(&text) {
-            Ok(c) if c.site_hash == site_hash => return Ok(Some((p, c))),
-            Ok(_) => {
-                tracing::warn!(file = %p.display(), "forward tables of another site.toml text; skipped")
-            }
-            Err(e) => {
-                tracing::warn!(file = %p.display(), error = %e, "forward tables unreadable; skipped")
-            }
-        }
-    }
-    Ok(None)
-}
-
 /// Reads the passages of the recordings.
 pub fn read_passages(
     sm: &SiteModel,
     recordings: &[PathBuf],
     bands: &[crate::calibrate::BandInfo],
-    background: ingest::BackgroundMode,
+    background: passages::BackgroundMode,
     margin_db: f64,
     notes: &mut Vec<String>,
 ) -> Result<Vec<PassageObs>> {
@@ -345,18 +90,18 @@ pub fn read_passages(
         for e in errors {
             notes.push(format!("{}: {e}", path.display()));
         }
-        let trains = ingest::read_trains(path, &mut *notes);
-        let got = ingest::passages_of(
+        let trains = read_trains(path, &mut *notes);
+        let got = passages::passages_of(
             &sm.site,
             &rec,
             bands,
             &|id| sm.receiver_of(id),
             &trains,
-            &ingest::IngestOptions {
+            &passages::IngestOptions {
                 background,
                 margin_db,
                 record_s: 32.0,
-                match_s: ingest::TRAIN_MATCH_S,
+                match_s: passages::TRAIN_MATCH_S,
                 site_speed_m_s: sm.site.model.train.speed_m_s(),
             },
         );
@@ -364,35 +109,6 @@ pub fn read_passages(
         all.extend(got.passages.into_iter().filter(|p| !p.obs.is_empty()));
     }
     Ok(all)
-}
-
-/// The parameter set for passages at these speeds (irregularity nodes cover their λ range at
-/// the choice's nodes per octave, prior 0 ± 10 dB).
-pub fn params_with(
-    model_bands: &[crate::calibrate::BandInfo],
-    nominal: &Nominal,
-    speeds: (f64, f64),
-    roughness: RoughnessChoice,
-    free_eta: bool,
-    free_fst: bool,
-    free_fastener: bool,
-) -> Result<crate::calibrate::ParamSet> {
-    let f_lo = model_bands.first().map(|b| b.center_hz).ok_or_else(|| anyhow!("no bands"))?;
-    let f_hi = model_bands.last().map(|b| b.center_hz).unwrap_or(f_lo);
-    let spec = match roughness {
-        RoughnessChoice::Bands { per_octave } => RoughnessSpec::bands_covering(
-            speeds.0 / f_hi,
-            speeds.1 / f_lo,
-            per_octave as f64,
-            10.0,
-        )?,
-        RoughnessChoice::Parametric => RoughnessSpec::Parametric {
-            switch_wavelength_m: 1.0,
-            prior_std_db: 10.0,
-            slope_prior_std_db: 5.0,
-        },
-    };
-    Ok(default_params(&spec, nominal, free_eta, free_fst, free_fastener))
 }
 
 /// Runs a batch calibration of `site` with `transfer`.
@@ -469,7 +185,7 @@ pub fn run(
     let mut out = CalibrateOutcome { doc, model, fit, passages };
     if o.write_snapshot {
         let snap = snapshot_of(&sm, &out, "batch")?;
-        let path = snapshots::write(&sm.site_dir, &snap)?;
+        let path = snapshot_files::write(&sm.site_dir, &snap)?;
         out.doc.snapshot = Some(path.display().to_string());
     }
     Ok(out)
@@ -522,9 +238,9 @@ pub fn render_report(out: &CalibrateOutcome) -> Result<String> {
     report::render(out)
 }
 
-/// The site's transfer source: the committed transfer cache of the full chain (issue 5),
-/// default band range 1–50 Hz.
-pub fn load_transfer(site: &Site) -> Result<Box<dyn TransferSource>> {
-    let (lo, hi) = chain_glue::DEFAULT_BAND_RANGE_HZ;
-    Ok(Box::new(chain_glue::ChainTransfer::load(site, lo, hi)?))
+/// The train log of a recording (`source::trains`), its problems appended to `notes`.
+fn read_trains(path: &Path, notes: &mut Vec<String>) -> Vec<TrainLog> {
+    let (log, problems) = crate::source::trains::read_trains(path);
+    notes.extend(problems);
+    log
 }

@@ -7,10 +7,10 @@
 
 use crate::config::piles::MaterialReading;
 use crate::config::Site;
-use crate::model::bandgap::design::{
+use crate::model::bandgap::from_config::{site_cell_checked, PileKind};
+use crate::model::bandgap::pile_search::{
     search, Candidate, DesignOptions, DesignSpace, SleeveMaterial,
 };
-use crate::model::bandgap::from_config::{site_cell_checked, PileKind};
 use crate::model::bandgap::{Elastic, Fill};
 use crate::model::passage::{track_model, TrackVariant};
 use anyhow::{bail, Context, Result};

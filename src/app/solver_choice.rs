@@ -4,7 +4,7 @@
 use crate::model::passage::{PassageSolver, ReducedOptions};
 
 /// Track solver of the passages. `reduced` (the default) is one β sweep per excitation line,
-/// ≈ 10× faster than `full` with band levels within 0.03 dB of it (`tests/model_passage_reduced.rs`);
+/// ≈ 10× faster than `full` with band levels within 0.03 dB of it (`tests/it/model_passage_reduced.rs`);
 /// `full` is the reference, and what the recordings committed before 2026-12-24 were made with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum SolverChoice {

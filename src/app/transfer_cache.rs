@@ -5,7 +5,7 @@
 //! Layout: magic `MVGTRANS`, u32 format version, u32 length + the input hash (ASCII hex),
 //! u64 payload length, u32 CRC-32 of the payload, then the payload: tube axes (f64), load
 //! points (u32 tube, f64 offset, x, z), receivers (f64), bands (i32 n, f64 mesh f_max, u64
-//! DOFs, per solve frequency f64 ω, f64 k_max, u32 n_k, f64 k_y[n_k], then G as **f32**
+//! DOFs, per solve frequency f64 ω, f64 k_max, u32 n_k, f64 k_y\[n_k\], then G as **f32**
 //! (re, im) pairs: [k][load][receiver][x, y, z]). f32 keeps 7 significant digits, far below the
 //! model's own error (≥ 1 % against the analytical cases), and halves the file.
 //!

@@ -13,8 +13,8 @@
 //!   names the pair; a parameter whose posterior std exceeds `uninformed_ratio` × its prior
 //!   std is reported as not informed by the data (its estimate is the prior).
 
-use super::linalg::{sym_eigen, sym_inverse};
 use super::params::ParamSet;
+use super::symmetric::{sym_eigen, sym_inverse};
 use super::CalibError;
 use serde::{Deserialize, Serialize};
 

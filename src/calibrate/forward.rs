@@ -6,7 +6,7 @@
 //!                 + Tr(b, j; tube_p, v_p) + ΔL_η(b, j; η) + C_T,p   (+ o_p, marginalised)
 //! ```
 //! * T_b: the source term (total dynamic support force per unit irregularity, dB re 1 N/µm,
-//!   `model::source_term_fast`), tabulated over speed and ln(damping);
+//!   `model::source_term_swept`), tabulated over speed and ln(damping);
 //! * L_R,site: the site irregularity spectrum's band level at λ = v/f_b (dB re 1 µm),
 //!   tabulated over ln v; ΔL_R: the correction θ_R (per wavelength node, or parametric);
 //! * Tr: receiver acceleration per total support force (dB re (1 µm/s²)/N,
@@ -136,7 +136,7 @@ pub struct Tables {
     /// Lateral receiver positions from the line centreline, m (sensors are matched by their
     /// distance from the centreline).
     pub receivers_x_m: Vec<f64>,
-    /// Distance tube axis → receiver, m, [tube][receiver].
+    /// Distance tube axis → receiver, m, \[tube\]\[receiver\].
     pub distance_m: Vec<Vec<f64>>,
     /// Shear-wave speed of the attenuation term, m/s.
     pub c_m_s: f64,
@@ -149,7 +149,7 @@ pub struct Tables {
     pub fastener_damping0: f64,
     /// L_R,site, dB re 1 µm; axis [ln speed]; width = bands.
     pub base_roughness: GridTable,
-    /// Tr, dB re (1 µm/s²)/N; per tube, axis [speed]; width = receivers × bands (receiver-major).
+    /// Tr, dB re (1 µm/s²)/N; per tube, axis \[speed\]; width = receivers × bands (receiver-major).
     pub transfer: Vec<GridTable>,
 }
 
@@ -291,7 +291,7 @@ impl ForwardModel {
             .collect()
     }
 
-    /// Record-mean levels at every receiver and band, [receiver][band], dB re 1 µm/s²
+    /// Record-mean levels at every receiver and band, \[receiver\]\[band\], dB re 1 µm/s²
     /// (without C_T and o_p), and if `jac` is given its Jacobian, `jac[(j·nb + b)·n + k]`.
     pub fn spectrum(
         &self,

@@ -18,9 +18,9 @@
 //!   no irregularity change explains, stays rejected (reason says so).
 
 use super::forward::{ForwardModel, PassageObs};
-use super::linalg::chol_solve_multi;
 use super::normal::{passage_covariance, NoiseModel, Normal};
 use super::params::ParamKind;
+use super::symmetric::chol_solve_multi;
 use super::CalibError;
 use serde::{Deserialize, Serialize};
 
@@ -209,7 +209,7 @@ impl Kalman {
             p.obs.iter().zip(&pred).map(|(o, y)| o.offset_loading(*y)).collect();
         let r = passage_covariance(p, noise, &loading);
         // S = H P Hᵀ + R
-        let hp = super::linalg::matmul(&h, &pp, m, n, n);
+        let hp = super::symmetric::matmul(&h, &pp, m, n, n);
         let mut s = r.clone();
         for i in 0..m {
             for j in 0..m {
@@ -317,7 +317,7 @@ impl Kalman {
         for i in 0..m {
             sinv_h[i * n..(i + 1) * n].copy_from_slice(&sol[i * (n + 1) + 1..(i + 1) * (n + 1)]);
         }
-        let k_t = super::linalg::matmul(&sinv_h, &pp, m, n, n); // m×n = (K)ᵀ
+        let k_t = super::symmetric::matmul(&sinv_h, &pp, m, n, n); // m×n = (K)ᵀ
         for a in 0..n {
             let du: f64 = (0..m).map(|i| k_t[i * n + a] * nu[i]).sum();
             self.u[a] = model.params.params[a].clamp_internal(self.u[a] + du);
@@ -330,14 +330,14 @@ impl Kalman {
                 ikh[a * n + b] = if a == b { 1.0 } else { 0.0 } - kh;
             }
         }
-        let t1 = super::linalg::matmul(&ikh, &pp, n, n, n);
+        let t1 = super::symmetric::matmul(&ikh, &pp, n, n, n);
         let mut newp = vec![0.0; n * n];
         for a in 0..n {
             for b in 0..n {
                 newp[a * n + b] = (0..n).map(|c| t1[a * n + c] * ikh[b * n + c]).sum();
             }
         }
-        let rk = super::linalg::matmul(&r, &k_t, m, m, n); // m×n = R Kᵀ
+        let rk = super::symmetric::matmul(&r, &k_t, m, m, n); // m×n = R Kᵀ
         for a in 0..n {
             for b in 0..n {
                 newp[a * n + b] += (0..m).map(|i| k_t[i * n + a] * rk[i * n + b]).sum::<f64>();

@@ -10,8 +10,8 @@
 
 use super::diagnostics::{diagnose, Diagnostics, DiagnosticsOptions};
 use super::forward::{ForwardModel, PassageObs};
-use super::linalg::chol_solve;
 use super::normal::{NoiseModel, Normal, PassageFit};
+use super::symmetric::chol_solve;
 use super::CalibError;
 
 /// Settings of the fit.

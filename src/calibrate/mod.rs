@@ -11,7 +11,7 @@
 //! * `grid`: [`GridTable`], a per-band multilinear table with its axis derivatives.
 //! * `forward`: [`ForwardModel`] and the measured [`PassageObs`]; predictions and Jacobians.
 //! * `normal`: accumulation of the marginalised normal equations (per-passage offset o_p).
-//! * `linalg`: the few dense symmetric operations (faer eigen/Cholesky).
+//! * `symmetric`: the few dense symmetric operations (faer eigen/Cholesky).
 //! * `lm`: the batch MAP Levenberg–Marquardt fit ([`fit_batch`]).
 //! * `diagnostics`: posterior covariance, correlations, cond(JᵀWJ), identifiability warnings.
 //! * `kalman`: the recursive estimator ([`Kalman`]) with gating and change handling.
@@ -29,10 +29,10 @@
 //! ```
 //!
 //! * T_b: the total dynamic support force per unit irregularity (dB re 1 N/µm) from
-//!   `model::source_term_fast` on a grid: three speeds (the data's range ±3 %, linear in v) ×
+//!   `model::source_term_swept` on a grid: three speeds (the data's range ±3 %, linear in v) ×
 //!   damping nodes c0/2, c0, 2c0 of each free damping (FST spring, fastener), linear in ln c. The
 //!   interpolation error against a direct evaluation at the worst point between nodes (c0·√2,
-//!   CFST, 15 m/s, 4–20 Hz) is ≤ 0.22 dB per band (`tests/calibrate_site.rs`), well below the
+//!   CFST, 15 m/s, 4–20 Hz) is ≤ 0.22 dB per band (`tests/it/calibrate_site.rs`), well below the
 //!   2–4 dB pass-by scatter.
 //! * L_R,site: the site spectrum's band level at λ_b = v/f_b (dB re 1 µm), 41 nodes in ln v.
 //!   ΔL_R: the correction θ_R, one offset per wavelength node (1/3 octave in λ by default, linear
@@ -173,7 +173,7 @@
 //!
 //! # Closed loops on simulated recordings
 //!
-//! * Bundled recording, daemon (`tests/calibrate_serve.rs`, `metrovib serve` on a copy of the
+//! * Bundled recording, daemon (`tests/it/calibrate_serve.rs`, `metrovib serve` on a copy of the
 //!   site, the bundled `[calibration]` settings with `q_roughness_db2 = 1.0` and
 //!   `baseline_passages = 4` for the file's compressed pace): 16 of 16 passages accepted with
 //!   their logged speed and tube, 5 snapshots; the recovered irregularity rises from −0.59 dB
@@ -216,11 +216,11 @@ mod drift;
 mod forward;
 mod grid;
 mod kalman;
-mod linalg;
 mod lm;
 mod normal;
 mod params;
 mod snapshot;
+mod symmetric;
 
 pub use diagnostics::{diagnose, Diagnostics, DiagnosticsOptions};
 pub use drift::{DriftAlert, DriftDetector, DriftKind, DriftOptions};

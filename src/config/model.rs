@@ -7,7 +7,7 @@
 //! There is no `[model.modes]` (the paper's "rail 10 modes, plate 20 × 10", §4.1): the rails use
 //! the closed-form quasi-periodic Green's function, which needs no modes (track-model §4), and
 //! the slab's Legendre Ritz basis (28 × 5) and mode cut-off (800 Hz) are numerical settings of
-//! `model::track::SlabParams`, fixed by a convergence test (`tests/model_track.rs`:
+//! `model::track::SlabParams`, fixed by a convergence test (`tests/it/model_track.rs`:
 //! `plate_basis_converged_for_slab_on_springs`), not site data. A site that still has the
 //! section is rejected as an unknown key.
 

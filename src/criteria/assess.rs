@@ -49,6 +49,18 @@ pub enum Status {
     NotAssessed,
 }
 
+impl Status {
+    /// The status as it appears in documents and rows (its serde name).
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Pass => "pass",
+            Status::Warning => "warning",
+            Status::Fail => "fail",
+            Status::NotAssessed => "not_assessed",
+        }
+    }
+}
+
 /// One assessed band.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BandAssessment {

@@ -58,9 +58,9 @@
 //!
 //! # Validation
 //!
-//! Against SciPy 1.17.1 (`tests/dsp_scipy_oracle.rs`: Butterworth responses within 1e-3 dB at
+//! Against SciPy 1.17.1 (`tests/it/dsp_scipy_oracle.rs`: Butterworth responses within 1e-3 dB at
 //! 2700 points, Welch PSD per bin), the reference's weighting table §3.4 (every row within
-//! 0.01 dB, `tests/dsp_weighting_table.rs`), and the unit tests of each file (class-1 mask,
+//! 0.01 dB, `tests/it/dsp_weighting_table.rs`), and the unit tests of each file (class-1 mask,
 //! Annex B factors, band table, Parseval, tones).
 //!
 //! # Performance

@@ -13,7 +13,7 @@
 //! * `vehicle`: the multi-body car and the six-car train as receptances at the wheels.
 //! * `track`: rails on discrete fasteners, the Kirchhoff slab on steel springs, the Floquet cell,
 //!   moving receptances, wheel–rail coupling (Eq. 14) and support forces (Eqs. 15–17).
-//! * `passage`, `source_term`, `source_term_fast`: one train passage composed of the three (the
+//! * `passage`, `source_term`, `source_term_swept`: one train passage composed of the three (the
 //!   reference solver, and `passage::reduced` from one β sweep per line), and the band-wise
 //!   source term (reference and fast).
 //! * `sim`: the site simulator's pure generators (timetable, ambient noise, resampling).
@@ -28,7 +28,7 @@ pub mod irregularity;
 pub mod passage;
 pub mod sim;
 pub mod source_term;
-pub mod source_term_fast;
+pub mod source_term_swept;
 pub mod track;
 pub mod vehicle;
 

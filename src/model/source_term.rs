@@ -7,7 +7,7 @@
 //! what a calibration loop evaluates many times. Computing T_b costs one dynamic-only passage
 //! (static axle loads excluded, since they do not scale with the irregularity). Pure.
 //!
-//! Validation (`tests/model_source_term.rs`): the source term predicts a passage with 4× the
+//! Validation (`tests/it/model_source_term.rs`): the source term predicts a passage with 4× the
 //! irregularity PSD within 0.01 dB per band.
 
 use super::irregularity::frequency_band_rms;

@@ -1,8 +1,11 @@
 //! The band-diagram SVG (as the paper's Figs. 12 and 16): band frequencies along Γ–X–M–Γ, one
 //! colour per polarisation, gaps shaded, the symmetry points marked. Plain numbers in, an SVG
-//! string out (plotters), so it depends on nothing of the model. Also the insertion-loss
+//! string out (plotters); `diagram` reads those numbers off a computed
+//! `model::bandgap::BandStructure`. Also the insertion-loss
 //! spectrum of a finite-row barrier against frequency, with the band gaps shaded.
 
+use super::plot::PlotError;
+use crate::model::bandgap::BandStructure;
 use plotters::prelude::*;
 
 const COLOURS: [RGBColor; 3] = [RGBColor(20, 60, 200), RGBColor(210, 40, 30), RGBColor(0, 140, 0)];
@@ -187,4 +190,51 @@ pub fn insertion_loss_svg(
         finish(&mut chart, &root, SeriesLabelPosition::UpperRight).map_err(|e| perr(&e))?;
     }
     Ok(svg)
+}
+
+/// The band diagram's upper frequency: three times the first gap's upper edge (the design
+/// range), else the top of the fourth band of the first computed polarisation.
+pub fn diagram_f_max(bs: &BandStructure) -> f64 {
+    let all = [&bs.out_of_plane, &bs.in_plane];
+    let f_first = all
+        .iter()
+        .filter_map(|b| b.as_ref())
+        .flat_map(|b| &b.gaps)
+        .map(|g| g.upper_hz)
+        .fold(f64::INFINITY, f64::min);
+    let f_low = all.iter().find_map(|b| b.as_ref()).map_or(1.0, |b| {
+        b.frequencies_hz.iter().filter_map(|f| f.get(3).copied()).fold(0.0, f64::max)
+    });
+    if f_first.is_finite() {
+        3.0 * f_first
+    } else {
+        f_low.max(1.0)
+    }
+}
+
+/// The band-diagram SVG of `bs` up to `f_max` Hz.
+pub fn diagram(name: &str, bs: &BandStructure, f_max: f64) -> Result<String, PlotError> {
+    let mut families = Vec::new();
+    let mut ticks = Vec::new();
+    for b in [&bs.out_of_plane, &bs.in_plane].into_iter().flatten() {
+        let n_b = b.frequencies_hz.first().map_or(0, Vec::len);
+        let on_path: Vec<(f64, &Vec<f64>)> = b
+            .k_points
+            .iter()
+            .zip(&b.frequencies_hz)
+            .filter(|(k, _)| k.path_s.is_finite())
+            .map(|(k, f)| (k.path_s, f))
+            .collect();
+        let bands = (0..n_b).map(|n| on_path.iter().map(|(s, f)| (*s, f[n])).collect()).collect();
+        let gaps = b.gaps.iter().map(|g| (g.lower_hz, g.upper_hz)).collect();
+        families.push(BandFamily { label: b.polarisation.name().to_string(), bands, gaps });
+        if ticks.is_empty() {
+            ticks = b
+                .k_points
+                .iter()
+                .filter_map(|k| k.label.map(|l| (k.path_s, l.to_string())))
+                .collect();
+        }
+    }
+    band_diagram_svg(&format!("Band diagram: {name}"), &families, &ticks, f_max)
 }

@@ -5,8 +5,8 @@
 //! the barrier's own insertion loss and the statement of its approximation, plus the tables.
 
 use super::plot::{line_chart_svg, PlotError, Scale, Series};
-use crate::app::predict_ground::PredictGroundDoc;
 use crate::criteria::vc::{vc_limit_m_per_s, VC_LETTERS};
+use crate::doc::predict_ground::PredictGroundDoc;
 use std::fmt::Write as _;
 
 /// Renders the document.

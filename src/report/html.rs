@@ -4,50 +4,10 @@
 //! Owns the layout of the report; the numbers come from a [`ReplayDoc`] and the plots from
 //! `report::plot`. Everything user-provided is HTML-escaped.
 
-use super::model::{Assessment, EventDoc, ReplayDoc, SensorReplay};
-use super::plot::{band_spectrum_svg, time_history_svg, Curve, PlotError, Span};
+use super::plot::{band_spectrum_svg, time_history_svg, PlotError, Span};
+use crate::doc::figures::{Curve, Figures, Trace};
+use crate::doc::{Assessment, EventDoc, ReplayDoc, SensorReplay};
 use std::fmt::Write as _;
-
-/// A min/max envelope of one sensor's analysed axis for the time-history plot.
-#[derive(Debug, Clone, Default)]
-pub struct Trace {
-    pub t_s: Vec<f64>,
-    pub lo: Vec<f64>,
-    pub hi: Vec<f64>,
-}
-
-impl Trace {
-    /// Envelope of `x` (sampled at `fs`, starting at `t0_s`) in about `columns` columns.
-    pub fn envelope(x: &[f32], fs: f64, t0_s: f64, columns: usize) -> Trace {
-        let mean = x.iter().map(|v| f64::from(*v)).sum::<f64>() / x.len().max(1) as f64;
-        let step = (x.len() / columns.max(1)).max(1);
-        let mut tr = Trace::default();
-        for (i, c) in x.chunks(step).enumerate() {
-            let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-                let v = f64::from(*v) - mean;
-                (l.min(v), h.max(v))
-            });
-            tr.t_s.push(t0_s + (i * step) as f64 / fs);
-            tr.lo.push(lo);
-            tr.hi.push(hi);
-        }
-        tr
-    }
-    /// Appends another segment's envelope (segments in time order).
-    pub fn extend(&mut self, other: Trace) {
-        self.t_s.extend(other.t_s);
-        self.lo.extend(other.lo);
-        self.hi.extend(other.hi);
-    }
-}
-
-/// What the report needs besides the document: per sensor (same order as `doc.sensors`) its
-/// trace, and the criterion curves (velocity, µm/s) to draw on its event spectra.
-#[derive(Debug, Clone, Default)]
-pub struct Figures {
-    pub traces: Vec<Trace>,
-    pub curves: Vec<Vec<Curve>>,
-}
 
 /// HTML-escapes text.
 pub fn esc(s: &str) -> String {

@@ -3,8 +3,9 @@
 //!
 //! Owns the two figures of the replay report: the time history of a channel with the detected
 //! events shaded, and a 1/3-octave velocity spectrum against criterion curves. Inputs are plain
-//! numbers so this module depends on nothing but `plotters`.
+//! numbers (and the figure data of `doc::figures`), so this module depends on nothing else.
 
+use crate::doc::figures::Curve;
 use plotters::prelude::*;
 
 /// Errors while drawing (plotters' errors are stringly typed).
@@ -97,13 +98,6 @@ fn sig(v: f64) -> String {
     } else {
         s
     }
-}
-
-/// A criterion curve on the spectrum plot: `(frequency Hz, velocity µm/s)` points.
-#[derive(Debug, Clone)]
-pub struct Curve {
-    pub label: String,
-    pub points: Vec<(f64, f64)>,
 }
 
 /// 1/3-octave RMS velocity spectrum (µm/s per band at its exact centre) against curves.

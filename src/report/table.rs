@@ -1,7 +1,7 @@
 //! The terminal event table of `metrovib replay` and the band table of `metrovib analyze`:
 //! fixed-width plain text (no colours, so it is readable in logs and journald).
 
-use super::model::{AnalyzeDoc, ReplayDoc};
+use crate::doc::{AnalyzeDoc, ReplayDoc};
 use std::fmt::Write as _;
 
 fn opt(v: Option<f64>) -> String {

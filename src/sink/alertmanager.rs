@@ -25,7 +25,8 @@
 //! Posting the same alert twice is harmless (Alertmanager merges by label set), so retries after
 //! a transient failure are idempotent.
 
-use super::{AlertSink, AlertStatus, Notification, Severity, SinkError};
+use super::{AlertSink, SinkError};
+use crate::alert::{AlertStatus, Notification, Severity};
 use crate::units::TimestampNs;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};

@@ -214,7 +214,7 @@ impl Worker {
     }
 
     /// Delivers one notification with retries; false if it gave up because of the deadline.
-    fn deliver(&mut self, n: &crate::sink::Notification) -> bool {
+    fn deliver(&mut self, n: &crate::alert::Notification) -> bool {
         let mut backoff = self.opts.backoff_initial;
         loop {
             match self.sink.deliver(n) {

@@ -3,7 +3,8 @@
 //! default formatter prints `seq=12 key=… status=raised …`, and under systemd `JOURNAL_STREAM`
 //! the daemon's log output goes to the journal). Raised alarms log at WARN, the rest at INFO.
 
-use super::{AlertSink, AlertStatus, Notification, Severity, SinkError};
+use super::{AlertSink, SinkError};
+use crate::alert::{AlertStatus, Notification, Severity};
 
 /// Logs notifications; never fails.
 #[derive(Debug, Default)]

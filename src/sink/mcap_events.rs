@@ -11,7 +11,7 @@
 //! half-written `.mcap` (the `.part` file is still readable up to its last chunk). File names are
 //! `<sensor>-<start ns>.mcap` with `/` in sensor ids replaced by `_`.
 
-use super::Notification;
+use crate::alert::Notification;
 use crate::sample::SampleBlock;
 use crate::source::mcap_write::{RecordingWriter, SensorConstants, WriterOptions};
 use crate::source::SourceError;

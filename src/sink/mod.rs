@@ -2,83 +2,34 @@
 //! zenoh publication, Prometheus Alertmanager, the SQLite history).
 //!
 //! This file owns the contract between the alert rule engine and the transports: the
-//! [`Notification`] (one per alert state change, already deduplicated by the rule engine), the
-//! [`AlertSink`] trait each transport implements, and [`SinkError`]. Sinks are blocking and run
+//! [`AlertSink`] trait each transport implements to deliver the engine's
+//! `alert::Notification` (one per alert state change, already deduplicated by the engine), and
+//! [`SinkError`]. Sinks are blocking and run
 //! on their own threads behind bounded queues owned by the dispatcher, so a slow or failing sink
 //! never stalls the pipeline; `deliver` returning [`SinkError::Transient`] means "retry later
 //! with backoff", [`SinkError::Permanent`] means "this notification can never be delivered
 //! (logged and dropped)". Only this module knows alert transports.
+//!
+//! # Sinks
+//!
+//! `ZenohAlertSink` publishes each `Notification` as JSON on `vib/<site>/alerts` (congestion
+//! control Block) through the source's session; without a zenoh source it needs its own
+//! `connect`/`listen`, else check-config fails with `sinks.zenoh: …`.
+//!
+//! `AlertmanagerSink` posts Alertmanager v2 alerts (`POST /api/v2/alerts`) with labels
+//! `alertname` (`VibrationCriterionExceeded` / `MetrovibHealth`), `site`, `sensor`, `criterion`,
+//! `band`, `severity` plus extra labels, annotations `summary`, `description`, `value`, `limit`,
+//! `unit`; a `Cleared` resolves the alert through `endsAt`. Connection errors, timeouts and 5xx
+//! are transient (retried by the dispatcher), other 4xx permanent. Firing alerts are re-posted
+//! every `resend_every_s` (default 60 s) so Alertmanager's `resolve_timeout` never expires them.
+//! Plain HTTP only (no TLS compiled in). Tests: `cargo test --test it -- zenoh_source sink_zenoh
+//! sink_alertmanager rolling_recorder` (ports 18210–18252; the Alertmanager tests
+//! skip with a message only when the binary is absent).
 
 pub mod alertmanager;
 pub mod zenoh_pub;
 
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
-
-/// How severe an alert is. Ordered: `Warning < Alarm`; `Health` is a system-health alert.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Severity {
-    /// Level above `limit − margin` (an early warning).
-    Warning,
-    /// Level above the limit.
-    Alarm,
-    /// A system-health condition (sensor offline, gaps, clipping, disk, lag …).
-    Health,
-}
-
-impl Severity {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Severity::Warning => "warning",
-            Severity::Alarm => "alarm",
-            Severity::Health => "health",
-        }
-    }
-}
-
-/// The state an alert changed to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AlertStatus {
-    Raised,
-    Cleared,
-}
-
-/// One alert state change, as delivered to every sink.
-///
-/// `key` identifies the alert (site/sensor/criterion/band/severity): a `Raised` and its later
-/// `Cleared` share it, so transports can pair them (Alertmanager: same label set; SQLite: same
-/// row). `seq` increases by one per notification over the daemon's life (persisted across
-/// restarts), so sinks can detect duplicates after a crash.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Notification {
-    pub seq: u64,
-    /// Stable identity of the alert, e.g. `tianjin-line3/p36/vc-d/8.0Hz/alarm`.
-    pub key: String,
-    pub site: String,
-    pub sensor: String,
-    /// Criterion id (`vc-d`, `gb10070-…`) or, for health alerts, the condition (`offline`, `gap`,
-    /// `clipping`, `clock`, `disk`, `lag`).
-    pub criterion: String,
-    /// Nominal 1/3-octave band (`"8"` Hz) where the rule is per band; `None` otherwise.
-    pub band: Option<String>,
-    pub severity: Severity,
-    pub status: AlertStatus,
-    /// The value that triggered the change and its limit, in `unit`.
-    pub value: f64,
-    pub limit: f64,
-    pub unit: String,
-    /// One-line human summary, and a longer description.
-    pub summary: String,
-    pub description: String,
-    /// When the alert was raised (ns since the Unix epoch, data time).
-    pub starts_at_ns: i64,
-    /// When it cleared (`Some` only for `Cleared`).
-    pub ends_at_ns: Option<i64>,
-    /// Extra labels (sorted, so every transport's output is deterministic).
-    pub labels: BTreeMap<String, String>,
-}
+use crate::alert::Notification;
 
 /// Why a delivery failed.
 #[derive(Debug, thiserror::Error)]

@@ -16,11 +16,29 @@
 //! database without it restarts at the resume point). Retention deletes rows older than a
 //! configured age (data time). Read-side queries for the HTTP API and the dispatcher live in
 //! [`query`]; they open their own connections (WAL readers never block the writer).
+//!
+//! # Storage and delivery
+//!
+//! One SQLite file (`state/metrovib.sqlite`, WAL, `synchronous=NORMAL`, one writer thread) holds
+//! `intervals`, `events` (with the event's MCAP file name and its full `metrovib.replay/1` event
+//! document), `alerts` (the history), `health`, `alert_state` (the engine state, JSON), `outbox`,
+//! `progress` (resume point per sensor: the end of its last committed interval) and `restart`
+//! (where a restarted replay re-analyses from), with retention by age. Each analysis batch —
+//! rows, notifications (into the history and into the outbox once per sink), the engine state and
+//! the resume points — is one transaction, committed at once when it holds notifications and
+//! within 250 ms otherwise. One SQLite commit per analysis round, and outbox deletions coalesced
+//! into one transaction (per-row deletes queued the next commit behind them: p99 alert latency
+//! 101 ms with them, 36.6 ms without).
+//!
+//! Each sink has its own thread reading its outbox rows in order; transient failures retry with
+//! exponential backoff (0.2 s … 30 s), a delivered row is deleted, so a sink that is down, or a
+//! `kill -9`, loses nothing (at least once; dedupe by `seq`).
 
 pub mod query;
 pub mod writer;
 
-use super::Notification;
+use crate::alert::Notification;
+pub use crate::monitor::rows::{EventRow, HealthRow, IntervalRow};
 use rusqlite::{params, Connection, OpenFlags};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -69,48 +87,6 @@ pub enum StoreError {
     Json { path: PathBuf, what: String, source: serde_json::Error },
     #[error("sqlite {}: schema version {found} is newer than this metrovib ({SCHEMA_VERSION})", path.display())]
     Version { path: PathBuf, found: i64 },
-}
-
-/// One interval value row.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct IntervalRow {
-    pub sensor: String,
-    pub start_ns: i64,
-    pub end_ns: i64,
-    pub rms: f64,
-    pub peak: f64,
-    pub vlz_db: Option<f64>,
-    pub worst_margin_db: Option<f64>,
-    pub worst_criterion: Option<String>,
-    /// Band levels and margins (JSON array).
-    pub bands_json: String,
-}
-
-/// One pass-by event row.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct EventRow {
-    pub sensor: String,
-    pub start_ns: i64,
-    pub end_ns: i64,
-    pub trigger_ns: i64,
-    pub class: String,
-    pub max_level_db: f64,
-    pub worst_status: Option<String>,
-    pub worst_margin_db: Option<f64>,
-    /// The event recording (file name inside `<state_dir>/events`), if written.
-    pub mcap_file: Option<String>,
-    /// The full `metrovib.replay/1` event document.
-    pub doc_json: String,
-}
-
-/// One health finding row (a data problem, or a health alert state change).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct HealthRow {
-    pub sensor: String,
-    pub condition: String,
-    pub at_ns: i64,
-    pub count: u64,
-    pub detail: String,
 }
 
 /// Everything one analysis step commits, atomically.
@@ -267,8 +243,14 @@ impl Store {
                 )
                 .map_err(sq(&path, "preparing the health insert"))?;
             for r in &b.health {
-                st.execute(params![r.sensor, r.condition, r.at_ns, r.count as i64, r.detail])
-                    .map_err(sq(&path, "inserting a health row"))?;
+                st.execute(params![
+                    r.sensor,
+                    r.condition.as_str(),
+                    r.at_ns,
+                    r.count as i64,
+                    r.detail
+                ])
+                .map_err(sq(&path, "inserting a health row"))?;
             }
             let mut al = tx
                 .prepare_cached(
@@ -287,8 +269,8 @@ impl Store {
                     source,
                 })?;
                 let status = match n.status {
-                    super::AlertStatus::Raised => "raised",
-                    super::AlertStatus::Cleared => "cleared",
+                    crate::alert::AlertStatus::Raised => "raised",
+                    crate::alert::AlertStatus::Cleared => "cleared",
                 };
                 al.execute(params![
                     n.seq as i64,

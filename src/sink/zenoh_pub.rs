@@ -1,7 +1,7 @@
 //! The zenoh alert sink: every [`Notification`] is published as JSON on `vib/<site>/alerts`.
 //!
 //! This file owns that transport. The payload is `serde_json` of the [`Notification`] exactly
-//! (field names as in `sink::Notification`, `severity`/`status` in snake_case), encoding
+//! (field names as in `alert::Notification`, `severity`/`status` in snake_case), encoding
 //! `application/json`, congestion control **Block** (an alert must not be dropped by zenoh's
 //! queue under load; the dispatcher runs this sink on its own thread, so blocking here never
 //! stalls the pipeline) and priority `DataHigh`. The publisher is declared once on the session
@@ -9,7 +9,8 @@
 //! blocks via [`zenoh::Wait`]. Subscribers see the same bytes for a retried `seq` (idempotent by
 //! `seq` on their side).
 
-use super::{AlertSink, Notification, SinkError};
+use super::{AlertSink, SinkError};
+use crate::alert::Notification;
 use zenoh::bytes::Encoding;
 use zenoh::pubsub::Publisher;
 use zenoh::qos::{CongestionControl, Priority};

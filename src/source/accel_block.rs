@@ -1,7 +1,7 @@
 //! The `metrovib_msgs/msg/AccelBlock` message: a block of uniformly sampled 3-axis acceleration.
 //!
 //! This file owns the message: its ros2msg schema text ([`ACCEL_BLOCK_MSGDEF`], built from
-//! `msg/AccelBlock.msg` plus the dependent `builtin_interfaces/Time` and
+//! `metrovib_msgs/msg/AccelBlock.msg` (beside this file) plus the dependent `builtin_interfaces/Time` and
 //! `geometry_msgs/Quaternion` definitions after `===` separators, as MCAP's ros2msg encoding
 //! requires), its little-endian CDR encoding (through the `cdr` crate) and decoding (through
 //! [`CdrReader`], so errors name the field and byte offset), and the conversion to the in-memory
@@ -19,7 +19,7 @@ pub const ACCEL_BLOCK_SCHEMA_NAME: &str = "metrovib_msgs/msg/AccelBlock";
 
 /// The full ros2msg text stored in the MCAP `Schema.data` (encoding `ros2msg`).
 pub const ACCEL_BLOCK_MSGDEF: &str = concat!(
-    include_str!("../../msg/AccelBlock.msg"),
+    include_str!("metrovib_msgs/msg/AccelBlock.msg"),
     "================================================================================\n",
     "MSG: builtin_interfaces/Time\n",
     "int32 sec\n",
@@ -164,7 +164,7 @@ impl AccelBlock {
         block.validate_shape().map_err(|reason| SourceError::InvalidField {
             context,
             field: "x/y/z/sample_rate_hz",
-            reason,
+            reason: reason.to_string(),
         })?;
         Ok(block)
     }

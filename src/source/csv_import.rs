@@ -83,10 +83,13 @@ impl CsvImportOptions {
 impl CsvImportOptions {
     /// Applies a `--columns` value: either `x=COL,y=COL,z=COL` (any subset, any order) or a
     /// plain list `COL1,COL2,COL3` taken as x, y, z in that order. Replaces earlier selections.
-    pub fn set_columns(&mut self, spec: &str) -> Result<(), String> {
+    pub fn set_columns(&mut self, spec: &str) -> Result<(), ColumnsError> {
         let parts: Vec<&str> = spec.split(',').map(str::trim).filter(|p| !p.is_empty()).collect();
         if parts.is_empty() || parts.len() > 3 {
-            return Err(format!("--columns {spec:?}: give 1 to 3 columns"));
+            return Err(ColumnsError {
+                spec: spec.to_string(),
+                problem: "give 1 to 3 columns".into(),
+            });
         }
         let mut cols: [Option<String>; 3] = [None, None, None];
         let keyed = parts.iter().all(|p| p.split_once('=').is_some_and(|(k, _)| k.len() == 1));
@@ -97,20 +100,38 @@ impl CsvImportOptions {
                     "x" => 0,
                     "y" => 1,
                     "z" => 2,
-                    other => return Err(format!("--columns {spec:?}: unknown axis {other:?}")),
+                    other => {
+                        return Err(ColumnsError {
+                            spec: spec.to_string(),
+                            problem: format!("unknown axis {other:?}"),
+                        })
+                    }
                 };
                 (k, v)
             } else {
                 (i, *p)
             };
             if cols[k].replace(name.to_string()).is_some() {
-                return Err(format!("--columns {spec:?}: axis given twice"));
+                return Err(ColumnsError {
+                    spec: spec.to_string(),
+                    problem: "axis given twice".into(),
+                });
             }
         }
         let [x, y, z] = cols;
         (self.x_column, self.y_column, self.z_column) = (x, y, z);
         Ok(())
     }
+}
+
+/// A `--columns` value that names no valid selection.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("--columns {spec:?}: {problem}")]
+pub struct ColumnsError {
+    /// The value given.
+    pub spec: String,
+    /// What is wrong with it.
+    pub problem: String,
 }
 
 /// One imported axis.

@@ -42,7 +42,7 @@ pub fn decode_imu(bytes: &[u8], context: &str) -> Result<ImuSample, SourceError>
 }
 
 /// Encodes an Imu message with the given stamp, frame and acceleration (everything else zero,
-/// orientation covariance[0] = −1 meaning "no orientation"). For tests and fixtures.
+/// orientation covariance\[0\] = −1 meaning "no orientation"). For tests and fixtures.
 pub fn encode_imu(stamp: TimestampNs, frame_id: &str, accel: [f64; 3]) -> Vec<u8> {
     #[derive(serde::Serialize)]
     struct Imu<'a> {

@@ -389,7 +389,7 @@ impl<B: AsRef<[u8]>> RawReader<B> {
                             match check_uncompressed_chunk_crc(buf, start) {
                                 Err(reason) => {
                                     // The linear re-read reports this chunk with its offset.
-                                    self.abandon_indexed(offset, reason);
+                                    self.abandon_indexed(offset, reason.to_string());
                                     return None;
                                 }
                                 Ok(()) => ix
@@ -555,36 +555,50 @@ impl<B: AsRef<[u8]>> RawReader<B> {
 /// The indexed reader does not check chunk CRCs. For uncompressed chunks (where a flipped bit
 /// would otherwise go unnoticed) check it here; compressed chunks are checked by their
 /// decompressor's own framing. `start` is the chunk record's offset from the chunk index.
-fn check_uncompressed_chunk_crc(buf: &[u8], start: Option<u64>) -> Result<(), String> {
+fn check_uncompressed_chunk_crc(buf: &[u8], start: Option<u64>) -> Result<(), ChunkCheck> {
     let Some(start) = start.map(|s| s as usize) else {
-        return Err("the chunk index does not match the requested chunk".into());
+        return Err(ChunkCheck::NotIndexed);
     };
     if start.checked_add(9).is_none_or(|e| e > buf.len()) {
-        return Err("chunk record header lies past the file end".into());
+        return Err(ChunkCheck::HeaderPastEnd);
     }
     let mut lb = [0u8; 8];
     lb.copy_from_slice(&buf[start + 1..start + 9]);
     let len = u64::from_le_bytes(lb);
     let end = usize::try_from(len).ok().and_then(|l| (start + 9).checked_add(l));
     let Some(end) = end.filter(|e| *e <= buf.len()) else {
-        return Err("chunk record reaches past the file end".into());
+        return Err(ChunkCheck::RecordPastEnd);
     };
     match parse_record(buf[start], &buf[start + 9..end]) {
         Ok(Record::Chunk { header, data }) => {
             if header.compression.is_empty() && header.uncompressed_crc != 0 {
                 let crc = crc32fast::hash(&data);
                 if crc != header.uncompressed_crc {
-                    return Err(format!(
-                        "chunk CRC mismatch: stored {:#010x}, computed {crc:#010x}",
-                        header.uncompressed_crc
-                    ));
+                    return Err(ChunkCheck::Crc { stored: header.uncompressed_crc, computed: crc });
                 }
             }
             Ok(())
         }
-        Ok(_) => Err(format!("record with opcode {:#04x} where a chunk was expected", buf[start])),
-        Err(e) => Err(e.to_string()),
+        Ok(_) => Err(ChunkCheck::NotAChunk { opcode: buf[start] }),
+        Err(e) => Err(ChunkCheck::Mcap(e.to_string())),
     }
+}
+
+/// Why an uncompressed chunk failed its check.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+enum ChunkCheck {
+    #[error("the chunk index does not match the requested chunk")]
+    NotIndexed,
+    #[error("chunk record header lies past the file end")]
+    HeaderPastEnd,
+    #[error("chunk record reaches past the file end")]
+    RecordPastEnd,
+    #[error("chunk CRC mismatch: stored {stored:#010x}, computed {computed:#010x}")]
+    Crc { stored: u32, computed: u32 },
+    #[error("record with opcode {opcode:#04x} where a chunk was expected")]
+    NotAChunk { opcode: u8 },
+    #[error("{0}")]
+    Mcap(String),
 }
 
 /// Schema, channel and message records (top level or inside a chunk).

@@ -11,7 +11,7 @@
 //! * [`accel_unit`]: acceleration units on the wire and in CSV headers, and their factor to m/s².
 //! * [`cdr_reader`]: a little-endian CDR cursor whose errors name the field and byte offset.
 //! * [`accel_block`]: the `metrovib_msgs/msg/AccelBlock` message (schema text, CDR codec). The
-//!   ROS-style definition lives in `msg/AccelBlock.msg` at the repository root (usable as is in a
+//!   ROS-style definition lives in `src/source/metrovib_msgs/msg/AccelBlock.msg` (usable as is in a
 //!   ROS 2 package `metrovib_msgs`) and is `include_str!`-ed into the schema text.
 //! * [`live`]: the event type live transports hand the daemon's pipeline.
 //! * [`imu`]: decoding `sensor_msgs/msg/Imu` into one acceleration sample.
@@ -45,7 +45,7 @@
 //! IMU recording: 3061 messages, 50.000 Hz, jitter 0, 61.2 s, mean z 9.75 m/s².
 //!
 //! Reading is robust: the 416 MCAP conformance inputs pass at message level (`416 passed, 0
-//! failed`, printed by `cargo test --test source_conformance -- --nocapture`); zstd and lz4 chunks
+//! failed`, printed by `cargo test --test it source_conformance -- --nocapture`); zstd and lz4 chunks
 //! are read; a summary without channels falls back to a linear read; a truncated or corrupt file
 //! yields every readable message plus an error naming the byte offset; unsupported schemas are
 //! listed by name. Gaps, overlaps, time jumps, NaN/Inf samples and the flags are reported per
@@ -55,7 +55,7 @@
 //! The replay memory-maps its input and gives the decoded pages back (`MADV_DONTNEED` every 4 MiB
 //! read, `mcap_read::BlockStream::release_read_pages`), so the file-backed resident set stays flat
 //! (16 MB over a one-hour, 11 MB replay instead of growing to the file's size). Test
-//! `released_pages_leave_the_resident_set_and_the_blocks_are_unchanged` (`tests/source_mcap.rs`):
+//! `released_pages_leave_the_resident_set_and_the_blocks_are_unchanged` (`tests/it/source_mcap.rs`):
 //! a 24 MB file is resident whole without the releases, less than 8 MiB with them, and every block
 //! is identical.
 

@@ -119,7 +119,13 @@ fn block_issues(i: usize, prev: Option<&SampleBlock>, b: &SampleBlock) -> Vec<Qu
         detail,
     };
     if let Err(e) = b.validate_shape() {
-        out.push(mk(IssueKind::BadShape, b.t0, b.first_sample_index, b.len() as u64, e));
+        out.push(mk(
+            IssueKind::BadShape,
+            b.t0,
+            b.first_sample_index,
+            b.len() as u64,
+            e.to_string(),
+        ));
     }
     if let Some(p) = prev {
         let end = p.first_sample_index + p.len() as u64;

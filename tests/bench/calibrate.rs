@@ -5,7 +5,7 @@
 //! damping free (25 parameters). The forward model is table-based in both cases, as in the
 //! daemon and the CLI (the tables are built once per site and cache).
 
-#[path = "../calibrate_common/mod.rs"]
+#[path = "../it/calibrate_common/mod.rs"]
 mod calibrate_common;
 use calibrate_common as c;
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -24,8 +24,8 @@
 mod common;
 use common::{cpu_s, now_ns};
 
+use metrovib::alert::{AlertStatus, Notification};
 use metrovib::sample::SampleBlock;
-use metrovib::sink::{AlertStatus, Notification};
 use metrovib::source::accel_block::{AccelBlock, ACCEL_BLOCK_SCHEMA_NAME};
 use metrovib::units::TimestampNs;
 use std::path::Path;
@@ -165,7 +165,7 @@ async fn run(
                 AlertStatus::Raised => n.starts_at_ns,
                 AlertStatus::Cleared => n.ends_at_ns.unwrap_or(n.starts_at_ns),
             };
-            if n.severity != metrovib::sink::Severity::Health {
+            if n.severity != metrovib::alert::Severity::Health {
                 lat.lock().unwrap().push((n.status, (arrival - reference) as f64 * 1e-6));
             }
         })

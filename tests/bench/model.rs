@@ -1,6 +1,6 @@
 //! Criterion benches of the train–track model: one full passage (support forces over the
 //! requested window for the whole 6-car train), the band-wise source term (reference: one full
-//! dynamic-only passage) and the fast source term of `model::source_term_fast`.
+//! dynamic-only passage) and the fast source term of `model::source_term_swept`.
 //!
 //! Under `cargo bench` the settings are the README's default prediction: 15 m/s, 1–100 Hz, one
 //! excitation line per 1/3-octave band, a ±50 m window. Under `cargo test --all-targets` (test
@@ -12,7 +12,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use metrovib::config::Site;
 use metrovib::model::passage::{simulate, PassageOptions, TrackVariant};
 use metrovib::model::source_term::source_term;
-use metrovib::model::source_term_fast::{source_term_fast, FastOptions};
+use metrovib::model::source_term_swept::{source_term_swept, SweptOptions};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
@@ -49,15 +49,16 @@ fn model(c: &mut Criterion) {
     g.sample_size(10)
         .measurement_time(Duration::from_secs(5))
         .warm_up_time(Duration::from_millis(500));
-    let fast = FastOptions::default();
+    let fast = SweptOptions::default();
     for (name, variant) in [
-        ("source_term_fast_cfst", TrackVariant::Fst("cfst")),
-        ("source_term_fast_ordinary", TrackVariant::Ordinary),
+        ("source_term_swept_cfst", TrackVariant::Fst("cfst")),
+        ("source_term_swept_ordinary", TrackVariant::Ordinary),
     ] {
         g.bench_function(name, |b| {
             b.iter(|| {
                 black_box(
-                    source_term_fast(&site.model, variant, &opts, &fast).expect("fast source term"),
+                    source_term_swept(&site.model, variant, &opts, &fast)
+                        .expect("fast source term"),
                 )
             })
         });

@@ -4,7 +4,7 @@
 //! warnings. App wiring (anyhow).
 
 use crate::config::piles::MaterialReading;
-use crate::model::bandgap::material::{MaterialSpec, CONSISTENCY_TOLERANCE};
+use crate::model::bandgap::cell_material::{MaterialSpec, CONSISTENCY_TOLERANCE};
 use crate::model::bandgap::{Fill, Lattice, Ring, UnitCell};
 use anyhow::{bail, Context, Result};
 use serde::Deserialize;

@@ -5,13 +5,11 @@
 
 use crate::config::piles::MaterialReading;
 use crate::config::Site;
-use crate::model::bandgap::design::pile_length;
 use crate::model::bandgap::from_config::{matrix_layer, site_cell, site_material_checks, PileKind};
 use crate::model::bandgap::lumped::lumped_gap;
-use crate::model::bandgap::{
-    self, BandOptions, BandStructure, Bands, Fill, Polarisation, UnitCell,
-};
-use crate::report::bandplot::{band_diagram_svg, BandFamily};
+use crate::model::bandgap::pile_search::pile_length;
+use crate::model::bandgap::{self, BandOptions, Bands, Fill, Polarisation, UnitCell};
+use crate::report::bandplot::{diagram, diagram_f_max};
 use anyhow::Result;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -123,53 +121,6 @@ fn gaps_out(b: &Bands) -> Vec<GapOut> {
             relative_width: g.relative_width(),
         })
         .collect()
-}
-
-/// The band diagram's upper frequency: three times the first gap's upper edge (the design
-/// range), else the top of the fourth band of the first computed polarisation.
-pub(crate) fn diagram_f_max(bs: &BandStructure) -> f64 {
-    let all = [&bs.out_of_plane, &bs.in_plane];
-    let f_first = all
-        .iter()
-        .filter_map(|b| b.as_ref())
-        .flat_map(|b| &b.gaps)
-        .map(|g| g.upper_hz)
-        .fold(f64::INFINITY, f64::min);
-    let f_low = all.iter().find_map(|b| b.as_ref()).map_or(1.0, |b| {
-        b.frequencies_hz.iter().filter_map(|f| f.get(3).copied()).fold(0.0, f64::max)
-    });
-    if f_first.is_finite() {
-        3.0 * f_first
-    } else {
-        f_low.max(1.0)
-    }
-}
-
-/// The band-diagram SVG of `bs` up to `f_max` Hz.
-pub(crate) fn diagram(name: &str, bs: &BandStructure, f_max: f64) -> Result<String> {
-    let mut families = Vec::new();
-    let mut ticks = Vec::new();
-    for b in [&bs.out_of_plane, &bs.in_plane].into_iter().flatten() {
-        let n_b = b.frequencies_hz.first().map_or(0, Vec::len);
-        let on_path: Vec<(f64, &Vec<f64>)> = b
-            .k_points
-            .iter()
-            .zip(&b.frequencies_hz)
-            .filter(|(k, _)| k.path_s.is_finite())
-            .map(|(k, f)| (k.path_s, f))
-            .collect();
-        let bands = (0..n_b).map(|n| on_path.iter().map(|(s, f)| (*s, f[n])).collect()).collect();
-        let gaps = b.gaps.iter().map(|g| (g.lower_hz, g.upper_hz)).collect();
-        families.push(BandFamily { label: b.polarisation.name().to_string(), bands, gaps });
-        if ticks.is_empty() {
-            ticks = b
-                .k_points
-                .iter()
-                .filter_map(|k| k.label.map(|l| (k.path_s, l.to_string())))
-                .collect();
-        }
-    }
-    Ok(band_diagram_svg(&format!("Band diagram: {name}"), &families, &ticks, f_max)?)
 }
 
 /// Runs the band-structure computation(s).

@@ -2,7 +2,7 @@
 //! and the insertion-loss spectra of a cell for the waves of the requested polarisations
 //! (SH out-of-plane; P and SV in-plane) with their SVG. App wiring (anyhow).
 
-use crate::model::bandgap::barrier::{barrier_transmission, BarrierOptions, Incident};
+use crate::model::bandgap::finite_rows::{barrier_transmission, BarrierOptions, Incident};
 use crate::model::bandgap::{Polarisation, UnitCell};
 use crate::report::bandplot::{insertion_loss_svg, IlSeries};
 use anyhow::{bail, Context, Result};

@@ -1,10 +1,9 @@
 //! The `metrovib.calibrate/1` document of a batch run (estimates, diagnostics, passages,
 //! recovered irregularity against the site spectrum and FRA class 6) and its terminal summary.
 
-use super::{
-    CalibrateDoc, CalibrateOptions, ParamDoc, PassageDoc, RoughnessDoc, SiteModel, CALIBRATE_SCHEMA,
-};
+use super::{CalibrateOptions, SiteModel};
 use crate::calibrate::{FitResult, ForwardModel, NoiseModel, PassageObs};
+use crate::doc::calibrate::{CalibrateDoc, ParamDoc, PassageDoc, RoughnessDoc, CALIBRATE_SCHEMA};
 use crate::units::TimestampNs;
 use anyhow::{anyhow, Result};
 
@@ -105,28 +104,4 @@ pub(super) fn document(
         notes,
         snapshot: None,
     })
-}
-
-/// The terminal summary of a batch run.
-pub fn summary(d: &CalibrateDoc) -> String {
-    let mut s = format!(
-        "calibrate {} ({}): {} passages, misfit {:.2} → {:.2} dB, cond(JᵀWJ) {:.3e}, {}\n",
-        d.site_id,
-        d.variant,
-        d.passages.len(),
-        d.misfit_db_before,
-        d.misfit_db_after,
-        d.condition_number,
-        if d.identifiable { "identifiable" } else { "NOT IDENTIFIABLE" }
-    );
-    for p in &d.parameters {
-        s.push_str(&format!("  {:<24} {:>12.5} ± {:<10.5} {}\n", p.name, p.value, p.std, p.unit));
-    }
-    for w in &d.warnings {
-        s.push_str(&format!("warning: {w}\n"));
-    }
-    if let Some(p) = &d.snapshot {
-        s.push_str(&format!("snapshot: {p}\n"));
-    }
-    s
 }

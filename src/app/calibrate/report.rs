@@ -5,6 +5,7 @@
 //! class 6. Self-contained (inline SVG).
 
 use super::CalibrateOutcome;
+use crate::doc::calibrate::RoughnessDoc;
 use crate::report::html::esc;
 use crate::report::plot::{line_chart_svg, Scale, Series};
 use anyhow::Result;
@@ -89,7 +90,7 @@ pub fn render(out: &CalibrateOutcome) -> Result<String> {
         h.push_str(&svg);
     }
     h.push_str(&format!("<h2>Irregularity at {:.2} m/s</h2>", d.reference_speed_m_s));
-    let pts = |f: &dyn Fn(&super::RoughnessDoc) -> f64| {
+    let pts = |f: &dyn Fn(&RoughnessDoc) -> f64| {
         d.roughness.iter().map(|r| (r.wavelength_m, f(r))).collect::<Vec<_>>()
     };
     h.push_str(

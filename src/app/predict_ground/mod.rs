@@ -1,26 +1,27 @@
 //! `metrovib predict ground`: the full chain on a site — the train–track passage of each
 //! scenario's track (ordinary, CFST, SFST), its support forces carried through the cached 2.5D
 //! ground transfer table to a surface receiver, optionally through a row-pile barrier
-//! (`sfst+piles`, `sfst+hollow-piles`: [`barrier`]) — as a `metrovib.predict-ground/1`
+//! (`sfst+piles`, `sfst+hollow-piles`: [`pile_scenarios`]) — as a `metrovib.predict-ground/1`
 //! document (band levels, RMS/peak acceleration, VC class, insertion loss at the receiver
 //! against ordinary track and at the source, the barrier's own insertion loss) and an HTML
 //! report (`report::ground`).
 
-pub mod barrier;
-pub mod snapshot;
+pub mod calibrated;
+pub mod pile_scenarios;
 
 use super::transfer_cache;
 use crate::config::Site;
 use crate::criteria::assess::vc_class_coverage;
+use crate::doc::predict_ground::{
+    GroundBand, GroundScenario, IlBand, InsertionLossDoc, PredictGroundDoc, TableInfo,
+    PREDICT_GROUND_SCHEMA,
+};
 use crate::dsp::{BandMethod, BandSpectrum};
 use crate::model::chain::{predict_through, ScenarioPrediction, TableSpec};
 use crate::model::passage::{simulate, track_model, Passage, PassageOptions, TrackVariant};
 use anyhow::{bail, Context, Result};
-use barrier::{site_barrier, BarrierDoc, BarrierSettings, Scenario, SiteBarrier};
-use serde::Serialize;
+use pile_scenarios::{site_barrier, BarrierSettings, Scenario, SiteBarrier};
 use std::path::PathBuf;
-
-pub const PREDICT_GROUND_SCHEMA: &str = "metrovib.predict-ground/1";
 
 /// Options of a run.
 #[derive(Debug, Clone)]
@@ -38,96 +39,7 @@ pub struct GroundPredictOptions {
     /// The barrier model of the pile scenarios.
     pub barrier: BarrierSettings,
     /// A calibration snapshot whose θ the prediction uses (issue 6 item 7).
-    pub snapshot: Option<snapshot::SnapshotChoice>,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct GroundBand {
-    pub nominal_hz: f64,
-    /// Vertical acceleration level, dB re 1e-6 m/s² (record mean square).
-    pub accel_db: f64,
-    /// Vertical velocity RMS in the band, m/s.
-    pub velocity_rms: f64,
-    /// Total support-force level, dB re 1 N.
-    pub total_force_db: f64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct GroundScenario {
-    pub name: String,
-    /// The track, and the barrier (`local-resonance`, `hollow-pipe`) if any.
-    pub track: &'static str,
-    pub piles: Option<&'static str>,
-    pub natural_frequency_hz: Option<f64>,
-    pub speed_m_s: f64,
-    pub receiver_x_m: f64,
-    pub tube: usize,
-    /// Over the record, m/s².
-    pub rms_accel: f64,
-    pub peak_accel: f64,
-    /// Lateral acceleration RMS, m/s².
-    pub rms_accel_x: f64,
-    /// Strictest VC class met in the 1–80 Hz bands (None: even VC-A exceeded).
-    pub vc_class: Option<String>,
-    pub bands: Vec<GroundBand>,
-    pub dt_s: f64,
-    /// Vertical acceleration history over the record, m/s².
-    pub accel_history: Vec<f64>,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct IlBand {
-    pub nominal_hz: f64,
-    /// Receiver level of ordinary track minus the scenario's, dB (positive = quieter).
-    pub receiver_db: f64,
-    /// The same for the total support force (the source insertion loss), dB.
-    pub source_db: f64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct InsertionLossDoc {
-    pub scenario: String,
-    /// What it is measured against: `ordinary`, or for a pile scenario its track alone (then
-    /// `source_db` is 0: the barrier is on the path).
-    pub reference: String,
-    pub bands: Vec<IlBand>,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct TableInfo {
-    pub file: String,
-    pub input_hash: String,
-    pub band_lo_hz: f64,
-    pub band_hi_hz: f64,
-    pub n_omega: usize,
-    pub mesh_factor: f64,
-    pub pairs: usize,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct PredictGroundDoc {
-    pub schema: &'static str,
-    pub metrovib_version: &'static str,
-    pub site_id: String,
-    pub receiver_x_m: f64,
-    pub tube: usize,
-    pub lines_per_band: usize,
-    /// Track solver of the passages: "reduced" (one β sweep per line) or "full" (the reference).
-    pub solver: &'static str,
-    pub window_half_length_m: f64,
-    /// "record mean square over T = 1/Δf": the averaging time of band levels and RMS.
-    pub record_s: f64,
-    pub table: TableInfo,
-    pub scenarios: Vec<GroundScenario>,
-    /// Against ordinary track (when it is one of the scenarios), then each pile scenario
-    /// against its track without piles (when that is one of the scenarios).
-    pub insertion_loss: Vec<InsertionLossDoc>,
-    /// The barriers of the pile scenarios (one per pile kind).
-    pub barriers: Vec<BarrierDoc>,
-    /// What the reader must know (e.g. a receiver in front of the barrier).
-    pub notes: Vec<String>,
-    /// The calibration snapshot used (None: the site's nominal model).
-    pub snapshot: Option<snapshot::SnapshotDoc>,
+    pub snapshot: Option<calibrated::SnapshotChoice>,
 }
 
 /// The strictest VC class of velocity band levels.
@@ -255,9 +167,9 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
     let cal = match &opts.snapshot {
         None => None,
         Some(choice) => {
-            let (path, snap) = snapshot::load(&site, choice)?;
+            let (path, snap) = calibrated::load(&site, choice)?;
             let sec = table.tube_x_m.len().checked_sub(1 + opts.tube).context("--tube")?;
-            let c = snapshot::calibrated(
+            let c = calibrated::calibrated(
                 &site,
                 &path,
                 &snap,
@@ -355,73 +267,4 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
     let diagrams: Vec<&str> = barriers.iter().filter_map(|b| b.diagram_svg.as_deref()).collect();
     let html = crate::report::ground::render(&doc, &diagrams)?;
     Ok((doc, html))
-}
-
-/// A one-screen text summary.
-pub fn summary(doc: &PredictGroundDoc) -> String {
-    let mut t = format!(
-        "receiver {} m (tube {}), table {}–{} Hz ({} pairs)\n  band (Hz)",
-        doc.receiver_x_m, doc.tube, doc.table.band_lo_hz, doc.table.band_hi_hz, doc.table.pairs
-    );
-    let w: Vec<usize> = doc.scenarios.iter().map(|s| s.name.len().max(7)).collect();
-    let il_names: Vec<String> = doc
-        .insertion_loss
-        .iter()
-        .map(|il| format!("IL {}/{}", il.scenario, il.reference))
-        .collect();
-    let wil: Vec<usize> = il_names.iter().map(|n| n.len().max(11)).collect();
-    for (s, w) in doc.scenarios.iter().zip(&w) {
-        t += &format!(" {:>w$}", s.name);
-    }
-    for (n, w) in il_names.iter().zip(&wil) {
-        t += &format!(" {n:>w$}");
-    }
-    t += "   (accel dB re 1e-6 m/s²; IL receiver / source dB)\n";
-    let nb = doc.scenarios.first().map_or(0, |s| s.bands.len());
-    for i in 0..nb {
-        t += &format!("  {:>9}", doc.scenarios[0].bands[i].nominal_hz);
-        for (s, w) in doc.scenarios.iter().zip(&w) {
-            t += &format!(" {:>w$.1}", s.bands[i].accel_db);
-        }
-        for (il, w) in doc.insertion_loss.iter().zip(&wil) {
-            let cell = format!("{:.1}/{:.1}", il.bands[i].receiver_db, il.bands[i].source_db);
-            t += &format!(" {cell:>w$}");
-        }
-        t += "\n";
-    }
-    for s in &doc.scenarios {
-        t += &format!(
-            "  {}: f0 {}, rms {:.3e} m/s², peak {:.3e} m/s², VC class {}\n",
-            s.name,
-            s.natural_frequency_hz.map_or("-".into(), |f| format!("{f:.2} Hz")),
-            s.rms_accel,
-            s.peak_accel,
-            s.vc_class.as_deref().unwrap_or("none (VC-A exceeded)")
-        );
-    }
-    for b in &doc.barriers {
-        t += &format!(
-            "  barrier {}: {} rows at {:.2}–{:.2} m, {} m long, gaps: {}\n",
-            b.pile,
-            b.rows,
-            b.strip_m[0],
-            b.strip_m[1],
-            b.pile_length_m,
-            b.gaps_text()
-        );
-    }
-    if let Some(s) = &doc.snapshot {
-        t += &format!(
-            "  calibrated with snapshot {} ({}, {}, variant {}, misfit {:.2} dB)\n",
-            s.file,
-            s.estimator,
-            s.created_utc,
-            s.variant.as_deref().unwrap_or("unknown"),
-            s.misfit_db
-        );
-    }
-    for n in &doc.notes {
-        t += &format!("  note: {n}\n");
-    }
-    t
 }

@@ -15,7 +15,7 @@
 //!   topic, or zenoh `vib/<site>/trains`), matched as the batch does
 //!   (`source::trains::match_passage`, [`TRAIN_MATCH_S`]); without an entry, the site's speed
 //!   and tube 0 (`speed_source = site`). The worker keeps the last [`TRAIN_LOG_KEEP`] entries.
-//! * **Bands.** As in the batch ingest (`app::calibrate::ingest::select_bands`): by default
+//! * **Bands.** As in the batch ingest (`monitor::calibration_passages::select_bands`): by default
 //!   (`background = "model"`) every band the event reading resolves is used with the level of
 //!   the equally long stretch before the event window attached, which the forward model adds
 //!   to the train; with `background = "subtract"` a band must be `margin_db` above that
@@ -29,33 +29,48 @@
 //!   speed) and the misfit go through [`DriftDetector`]; the pipeline turns each status into an
 //!   alert observation, criterion `calibration_drift` (per band) or `calibration_misfit`, so
 //!   they reach every sink through the outbox like any other alert.
+//!
+//! # Continuous calibration in the daemon
+//!
+//! Off by default. Each analysed event goes to a dedicated `calibration` thread through a bounded
+//! `std::sync::mpsc::sync_channel` with `try_send` (full: the event is dropped and counted in
+//! `metrovib_calibration_dropped_total`; the analysis never waits). The worker groups overlapping
+//! events of different sensors into a passage, updates the filter, runs the drift detector and
+//! writes snapshots; drift statuses come back on a second bounded channel that the pipeline drains
+//! after every analysis round and periodic check. An update over `time_limit_ms` is discarded
+//! (state kept) and counted. Speed and tube come from the operator's train log: a replay source
+//! sends its file's `/vib/<site>/trains` messages (`source::trains`, `metrovib.train_passage`) as
+//! `LiveEvent::Train` when it opens the file, the zenoh source subscribes to `vib/<site>/trains`,
+//! and the worker matches each passage to the entry nearest its window within 20 s, as the batch
+//! does (else the site speed and tube 0, `speed_source = site`). Bands are read exactly as in the
+//! batch ingest (`monitor::calibration_passages::select_bands`, `monitor::calibration_passages::event_bands`, computed only when calibration is
+//! on, `EventValue::calibration_bands`); with the Hann-windowed event spectrum of the criteria
+//! the levels would be ≈ 1 dB too high. The event window is read with the equally long stretch
+//! before it (the sample ring doubles when calibration is on). At shutdown (or the end of a
+//! replay) the pipeline closes the queue and waits for the worker's last passage and final
+//! snapshot (milliseconds). The forward tables come from `<site>/calibration-cache/` (the newest
+//! of the variant whose site hash matches the current `site.toml`); without them the daemon logs
+//! why ("run `metrovib calibrate` once") and runs on.
+//!
+//! The bundled `serve.toml` sets `q_roughness_db2 = 1.0`, `baseline_passages = 4`,
+//! `recent_passages = 3` and `snapshot_every = 4` for the bundled file's compressed pace (with
+//! 0.5 dB² the first drift alarm came only with the last passage).
 
 pub use super::calibration_config::CalibrationConfig;
-use crate::app::calibrate::ingest::{observations, select_bands, BackgroundMode, BandReading};
 use crate::calibrate::{
-    BandInfo, DataWindow, DriftAlert, DriftDetector, DriftKind, DriftOptions, ForwardModel, Kalman,
-    KalmanOptions, NoiseModel, PassageObs, Snapshot, SpeedSource, UpdateOutcome,
+    DataWindow, DriftAlert, DriftDetector, DriftKind, DriftOptions, ForwardModel, Kalman,
+    KalmanOptions, NoiseModel, Snapshot, SpeedSource, UpdateOutcome,
 };
+use crate::monitor::calibration_passages::{select_bands, BackgroundMode};
+use crate::monitor::passage_assembly::{passage_of, PassageAssembler, PassageContext};
+pub use crate::monitor::passage_assembly::{EventMsg, TRAIN_LOG_KEEP};
 use crate::units::TimestampNs;
 use std::path::PathBuf;
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-pub use crate::app::calibrate::ingest::TRAIN_MATCH_S;
-
-/// Train log entries the worker keeps (the oldest go first): hours of a busy timetable.
-pub const TRAIN_LOG_KEEP: usize = 4096;
-
-/// One analysed event, as the worker needs it.
-#[derive(Debug, Clone)]
-pub struct EventMsg {
-    pub sensor: String,
-    pub start_ns: i64,
-    pub end_ns: i64,
-    /// The calibration reading of each band of the event (`ingest::select_bands`).
-    pub bands: Vec<BandReading>,
-}
+pub use crate::monitor::calibration_passages::TRAIN_MATCH_S;
 
 /// Worker settings (from `[calibration]`).
 #[derive(Debug, Clone)]
@@ -103,10 +118,9 @@ pub struct Worker {
     pub model: ForwardModel,
     pub kf: Kalman,
     pub drift: DriftDetector,
-    pub s: WorkerSettings,
-    pending: Vec<EventMsg>,
-    /// The operator's train log, in arrival order (bounded by [`TRAIN_LOG_KEEP`]).
-    trains: Vec<crate::source::trains::TrainLog>,
+    pub settings: WorkerSettings,
+    /// The events of the passage being assembled and the operator's train log.
+    passages: PassageAssembler,
     /// Passages so far whose speed and tube came from the train log.
     train_log_passages: u64,
     first_ns: Option<i64>,
@@ -122,7 +136,14 @@ impl Worker {
         s: WorkerSettings,
         status: Arc<Mutex<CalibrationStatus>>,
     ) -> Worker {
-        let state = snapshot.as_ref().and_then(|(_, sn)| sn.state_for(&model).ok());
+        let state = snapshot.as_ref().and_then(|(path, sn)| match sn.state_for(&model) {
+            Ok(st) => Some(st),
+            Err(e) => {
+                // The estimator starts from the priors instead; said once, at start.
+                tracing::warn!(snapshot = %path, error = %e, "calibration snapshot does not fit the forward model; starting from the priors");
+                None
+            }
+        });
         let kf = Kalman::new(&model, state, s.kalman.clone());
         let bands_hz = model.tables.bands.iter().map(|b| b.nominal_hz).collect();
         if let Some((p, _)) = &snapshot {
@@ -132,9 +153,8 @@ impl Worker {
             drift: DriftDetector::new(s.drift.clone(), bands_hz),
             model,
             kf,
-            s,
-            pending: Vec::new(),
-            trains: Vec::new(),
+            settings: s,
+            passages: PassageAssembler::default(),
             train_log_passages: 0,
             first_ns: None,
             last_ns: 0,
@@ -171,83 +191,42 @@ impl Worker {
 
     /// One train log entry (kept for matching the passages to come).
     pub fn on_train(&mut self, t: crate::source::trains::TrainLog) {
-        if self.trains.len() >= TRAIN_LOG_KEEP {
-            self.trains.remove(0);
-        }
-        self.trains.push(t);
+        self.passages.on_train(t);
     }
 
     /// One event; returns the drift statuses of the passage it completed, if any.
     pub fn on_event(&mut self, ev: EventMsg) -> Vec<DriftAlert> {
-        let end = self.pending.iter().map(|e| e.end_ns).max();
-        let mut out = Vec::new();
-        if let Some(end) = end {
-            if ev.start_ns > end {
-                out = self.flush();
-            }
+        match self.passages.on_event(ev) {
+            Some(done) => self.complete(&done),
+            None => Vec::new(),
         }
-        self.pending.push(ev);
-        out
-    }
-
-    fn passage(&self) -> Option<PassageObs> {
-        let bands: &[BandInfo] = &self.model.tables.bands;
-        let start = self.pending.iter().map(|e| e.start_ns).min()?;
-        let mut obs = Vec::new();
-        let mut used: Vec<(usize, f64)> = Vec::new();
-        for e in &self.pending {
-            let Some(&(_, r)) = self.s.receiver_of.iter().find(|(s, _)| *s == e.sensor) else {
-                continue;
-            };
-            if used.iter().any(|(u, _)| *u == r) {
-                continue;
-            }
-            used.push((r, (e.end_ns - e.start_ns) as f64 / 1e9));
-        }
-        let t_event = used.iter().map(|(_, d)| d).sum::<f64>() / used.len().max(1) as f64;
-        let ct = |d: f64| 10.0 * (self.s.record_s / d.max(1e-3)).log10();
-        for (r, d) in &used {
-            let Some(e) = self
-                .pending
-                .iter()
-                .find(|e| self.s.receiver_of.iter().any(|(s, x)| *s == e.sensor && x == r))
-            else {
-                continue;
-            };
-            obs.extend(observations(&e.bands, bands, *r, ct(*d) - ct(t_event)));
-        }
-        let end = self.pending.iter().map(|e| e.end_ns).max().unwrap_or(start);
-        let (speed_m_s, speed_source, tube) =
-            match crate::source::trains::match_passage(&self.trains, start, end, TRAIN_MATCH_S) {
-                Some(t) => (t.speed_m_s, SpeedSource::TrainsTopic, t.tube),
-                None => (self.s.site_speed_m_s, SpeedSource::Site, 0),
-            };
-        Some(PassageObs {
-            id: TimestampNs(start).to_utc_string(),
-            time_ns: start,
-            speed_m_s,
-            speed_source,
-            tube,
-            event_correction_db: ct(t_event),
-            obs,
-        })
     }
 
     /// Completes the pending passage: update, drift, periodic snapshot.
     pub fn flush(&mut self) -> Vec<DriftAlert> {
-        let p = self.passage();
-        self.pending.clear();
-        let Some(p) = p else { return Vec::new() };
+        let events = self.passages.take();
+        self.complete(&events)
+    }
+
+    /// Calibrates on the passage `events` form: update, drift, periodic snapshot.
+    fn complete(&mut self, events: &[EventMsg]) -> Vec<DriftAlert> {
+        let ctx = PassageContext {
+            bands: &self.model.tables.bands,
+            receiver_of: &self.settings.receiver_of,
+            record_s: self.settings.record_s,
+            site_speed_m_s: self.settings.site_speed_m_s,
+        };
+        let Some(p) = passage_of(events, self.passages.trains(), &ctx) else { return Vec::new() };
         if p.obs.is_empty() {
             return Vec::new();
         }
         let before = self.kf.clone();
         let t0 = Instant::now();
-        let outcome = self.kf.update(&self.model, &p, &self.s.noise);
+        let outcome = self.kf.update(&self.model, &p, &self.settings.noise);
         let took = t0.elapsed();
         lock(&self.status).last_update_ms = took.as_secs_f64() * 1e3;
         let outcome = match outcome {
-            Ok(o) if took <= self.s.time_limit => o,
+            Ok(o) if took <= self.settings.time_limit => o,
             Ok(_) => {
                 self.kf = before;
                 let mut st = lock(&self.status);
@@ -255,7 +234,7 @@ impl Worker {
                 st.last_rejection = Some(format!(
                     "update took {:.0} ms > limit {:.0} ms; discarded",
                     took.as_secs_f64() * 1e3,
-                    self.s.time_limit.as_secs_f64() * 1e3
+                    self.settings.time_limit.as_secs_f64() * 1e3
                 ));
                 tracing::warn!(passage = %p.id, ms = took.as_secs_f64() * 1e3, "calibration update over its time limit; discarded");
                 return Vec::new();
@@ -280,7 +259,8 @@ impl Worker {
                 }
                 // the misfit of rejected passages counts too: a model that no longer fits gets
                 // its passages rejected
-                let rough = self.model.recovered_roughness_db(&self.kf.u, self.s.site_speed_m_s);
+                let rough =
+                    self.model.recovered_roughness_db(&self.kf.u, self.settings.site_speed_m_s);
                 self.drift.observe(p.time_ns, &rough, misfit_db)
             }
             UpdateOutcome::Accepted { misfit_db, change_assumed, .. } => {
@@ -288,10 +268,13 @@ impl Worker {
                     tracing::info!(passage = %p.id, "calibration: track change assumed (irregularity covariance raised)");
                 }
                 self.publish(Some(misfit_db));
-                let rough = self.model.recovered_roughness_db(&self.kf.u, self.s.site_speed_m_s);
+                let rough =
+                    self.model.recovered_roughness_db(&self.kf.u, self.settings.site_speed_m_s);
                 let st = self.drift.observe(p.time_ns, &rough, misfit_db);
                 self.since_snapshot += 1;
-                if self.s.snapshot_every > 0 && self.since_snapshot >= self.s.snapshot_every {
+                if self.settings.snapshot_every > 0
+                    && self.since_snapshot >= self.settings.snapshot_every
+                {
                     self.snapshot(misfit_db);
                 }
                 st
@@ -310,9 +293,9 @@ impl Worker {
             &self.model,
             &self.kf.u,
             &self.kf.p,
-            &self.s.site_id,
+            &self.settings.site_id,
             "recursive",
-            &self.s.inputs_hash,
+            &self.settings.inputs_hash,
             &TimestampNs(now).to_utc_string(),
             misfit_db,
             0.0,
@@ -324,8 +307,8 @@ impl Worker {
                 train_log_passages: self.train_log_passages,
             },
         );
-        snap.variant = Some(self.s.variant.clone());
-        match crate::app::calibrate::snapshots::write(&self.s.site_dir, &snap) {
+        snap.variant = Some(self.settings.variant.clone());
+        match crate::app::calibration_model::snapshot_files::write(&self.settings.site_dir, &snap) {
             Ok(p) => {
                 lock(&self.status).snapshots += 1;
                 tracing::info!(file = %p.display(), "calibration snapshot written");
@@ -361,10 +344,10 @@ pub struct Calibrator {
 impl Calibrator {
     /// Starts the worker thread.
     pub fn start(worker: Worker) -> std::io::Result<Calibrator> {
-        let (tx, rx) = sync_channel::<ToWorker>(worker.s.queue.max(1));
+        let (tx, rx) = sync_channel::<ToWorker>(worker.settings.queue.max(1));
         let (dtx, drx) = sync_channel::<Vec<DriftAlert>>(64);
         let status = worker.status.clone();
-        let (w_margin, w_background) = (worker.s.margin_db, worker.s.background);
+        let (w_margin, w_background) = (worker.settings.margin_db, worker.settings.background);
         let join = std::thread::Builder::new().name("calibration".into()).spawn(move || {
             let mut w = worker;
             let send = |d: Vec<DriftAlert>| {
@@ -479,7 +462,7 @@ pub fn start_for(site: &crate::config::Site, cfg: &CalibrationConfig) -> Option<
 
 fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::Result<Worker> {
     use anyhow::Context;
-    let (path, cached) = crate::app::calibrate::latest_forward_cache(&site.dir, &cfg.variant)?
+    let (path, cached) = crate::app::calibration_model::latest_forward_cache(&site.dir, &cfg.variant)?
         .ok_or_else(|| anyhow::anyhow!("no forward tables for variant {:?} under {}/calibration-cache (run `metrovib calibrate` once)", cfg.variant, site.dir.display()))?;
     let t = cached.tables;
     let nominal = crate::calibrate::Nominal {
@@ -488,12 +471,12 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
         fastener_damping_n_s_m: t.fastener_damping0,
     };
     let (v0, v1) = t.source.range(0);
-    let params = crate::app::calibrate::params_with(
+    let params = crate::app::calibration_model::params_with(
         &t.bands,
         &nominal,
         (v0 / 0.97, v1 / 1.03),
         // the daemon tracks one-third-octave bands (the drift alerts are per band)
-        crate::app::calibrate::RoughnessChoice::Bands { per_octave: 3 },
+        crate::app::calibration_model::RoughnessChoice::Bands { per_octave: 3 },
         cached.free_eta,
         cached.free_fst,
         cached.free_fastener,
@@ -511,7 +494,7 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
     let nb = t.bands.len();
     let model = ForwardModel::new(t, params)
         .with_context(|| format!("forward tables {}", path.display()))?;
-    let snapshot = crate::app::calibrate::snapshots::latest(&site.dir)?
+    let snapshot = crate::app::calibration_model::snapshot_files::latest(&site.dir)?
         .map(|(p, s)| (p.display().to_string(), s));
     let s = WorkerSettings {
         site_id: site.id.clone(),
@@ -560,7 +543,7 @@ pub fn observe_drift(
     site: &str,
     drift: &[DriftAlert],
     warning_margin_db: f64,
-) -> Vec<crate::sink::Notification> {
+) -> Vec<crate::alert::Notification> {
     let mut out = Vec::new();
     for d in drift {
         let (criterion, band) = drift_key(d);

@@ -1,8 +1,8 @@
 //! `[calibration]` of the serve configuration (continuous calibration, issue 6): the keys, their
 //! defaults and their checks; `app::serve::calibration` runs it.
 
-use crate::app::calibrate::ingest::BackgroundMode;
 use crate::calibrate::{DriftOptions, KalmanOptions};
+use crate::monitor::calibration_passages::BackgroundMode;
 
 /// `[calibration]` of the serve configuration: continuous calibration (issue 6). Off unless
 /// `enabled`; needs the forward tables a `metrovib calibrate` run cached under the site

@@ -6,6 +6,14 @@
 //! the working directory). `state_dir` defaults to `$STATE_DIRECTORY` (set by systemd's
 //! `StateDirectory=`), else `./state`. Sources and sinks are tables of their own so that further
 //! kinds (`[sources.zenoh]`, `[sinks.alertmanager]`, `[sinks.zenoh]`) slot in beside them.
+//!
+//! # Configuration
+//!
+//! Relative paths in a config file resolve against the file's directory; the bundled default
+//! (`calibration/tianjin-line3/serve.toml`) resolves against the working directory. Unknown keys
+//! are errors; every problem is reported at once with its key path. `site.toml` is validated by
+//! `config::Site` (unknown keys are errors, problems reported at once with key paths, readings of
+//! the paper listed as warnings by `check-site`).
 
 use crate::alert::{HealthRules, LevelRules};
 use crate::config::problem::Checker;
@@ -49,7 +57,7 @@ pub struct ServeConfig {
 pub struct HttpConfig {
     /// Listen address; loopback by default. Port 0 picks a free port (written to
     /// `<state_dir>/http.addr`).
-    pub listen: String,
+    pub listen: SocketAddr,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -177,11 +185,31 @@ pub struct ReplayConfig {
     /// An MCAP file, or a directory whose `*.mcap` files are replayed in name order.
     pub path: PathBuf,
     /// `realtime` (paced by log time × `speed`) or `fast` (as fast as the analysis goes).
-    pub pacing: String,
+    pub pacing: PacingMode,
     /// Speed factor for `realtime` pacing (2 = twice real time).
     pub speed: f64,
     /// At the end: `stop` (the daemon keeps serving) or `loop` (start again, times shifted).
-    pub at_end: String,
+    pub at_end: AtEnd,
+}
+
+/// How a replay source is paced (`sources.replay[].pacing`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PacingMode {
+    /// Paced by log time × `speed`.
+    Realtime,
+    /// As fast as the analysis goes.
+    Fast,
+}
+
+/// What a replay source does at the end of its files (`sources.replay[].at_end`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AtEnd {
+    /// The source ends; the daemon keeps serving.
+    Stop,
+    /// The files start again, their times shifted to follow on.
+    Loop,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -298,7 +326,7 @@ impl Default for ServeConfig {
 
 impl Default for HttpConfig {
     fn default() -> Self {
-        HttpConfig { listen: "127.0.0.1:9464".into() }
+        HttpConfig { listen: SocketAddr::from(([127, 0, 0, 1], 9464)) }
     }
 }
 
@@ -306,9 +334,9 @@ impl Default for ReplayConfig {
     fn default() -> Self {
         ReplayConfig {
             path: PathBuf::new(),
-            pacing: "realtime".into(),
+            pacing: PacingMode::Realtime,
             speed: 1.0,
-            at_end: "stop".into(),
+            at_end: AtEnd::Stop,
         }
     }
 }
@@ -446,20 +474,12 @@ impl ServeConfig {
         ck.positive("interval_s", self.interval_s);
         self.calibration.check(ck);
         ck.positive("grace_s", self.grace_s);
-        if self.http.listen.parse::<SocketAddr>().is_err() {
-            ck.err(
-                "http.listen",
-                format!("{:?} is not an address like 127.0.0.1:9464", self.http.listen),
-            );
-        }
         for (i, r) in self.sources.replay.iter().enumerate() {
             let p = format!("sources.replay[{i}]");
             if r.path.as_os_str().is_empty() {
                 ck.err(&format!("{p}.path"), "must name an MCAP file or a directory");
             }
-            ck.one_of(&format!("{p}.pacing"), &r.pacing, &["realtime", "fast"]);
             ck.positive(&format!("{p}.speed"), r.speed);
-            ck.one_of(&format!("{p}.at_end"), &r.at_end, &["stop", "loop"]);
         }
         if let Some(z) = &self.sources.zenoh {
             report(ck, "sources.zenoh.", z.source().validate_at("sources.zenoh."));
@@ -516,9 +536,9 @@ impl ServeConfig {
         self.state_dir.clone().unwrap_or_else(|| PathBuf::from("state"))
     }
 
-    /// The listen address (validated).
+    /// The listen address.
     pub fn listen(&self) -> SocketAddr {
-        self.http.listen.parse().unwrap_or_else(|_| SocketAddr::from(([127, 0, 0, 1], 9464)))
+        self.http.listen
     }
 
     pub fn level_rules(&self) -> LevelRules {
@@ -544,9 +564,9 @@ impl ServeConfig {
     pub fn override_pacing(&mut self, p: Pacing) {
         for r in &mut self.sources.replay {
             match p {
-                Pacing::Fast => r.pacing = "fast".into(),
+                Pacing::Fast => r.pacing = PacingMode::Fast,
                 Pacing::Realtime { speed } => {
-                    r.pacing = "realtime".into();
+                    r.pacing = PacingMode::Realtime;
                     r.speed = speed;
                 }
             }
@@ -571,10 +591,9 @@ fn report(ck: &mut Checker, prefix: &str, problems: Vec<String>) {
 
 impl ReplayConfig {
     pub fn pacing(&self) -> Pacing {
-        if self.pacing == "fast" {
-            Pacing::Fast
-        } else {
-            Pacing::Realtime { speed: self.speed }
+        match self.pacing {
+            PacingMode::Fast => Pacing::Fast,
+            PacingMode::Realtime => Pacing::Realtime { speed: self.speed },
         }
     }
 }

@@ -2,8 +2,18 @@
 //! `/api/alerts`, `/api/sensors` and the status page `/`. Handlers only read: the shared status
 //! (a short lock) and the SQLite history through a fresh read-only connection on a blocking
 //! thread (WAL readers never block the writer).
+//!
+//! # HTTP
+//!
+//! `/healthz` (503 when the pipeline made no progress for 30 s), `/metrics` (Prometheus text:
+//! blocks, samples, drops, gaps, malformed, per-sensor band levels and margins, alert states,
+//! lag, sink queue/delivered/retries/failures, live counters, calibration), `/api/events?limit=N`,
+//! `/api/alerts` (`active` and `history`), `/api/sensors`, and the status page `/` (each sensor's
+//! latest spectrum against its criteria curves as inline SVG, active alerts, recent events). The
+//! status page and metrics do not carry the synthetic label (the blocks the daemon analyses do
+//! not carry the channel metadata).
 
-use super::status::Shared;
+use super::status::DaemonStatus;
 use crate::sink::sqlite::{open_reader, query};
 use axum::extract::{Query, State};
 use axum::http::{header, StatusCode};
@@ -29,7 +39,7 @@ fn limit(p: &ListParams) -> u32 {
 }
 
 /// The router over the shared state.
-pub fn router(shared: Arc<Shared>) -> Router {
+pub fn router(shared: Arc<DaemonStatus>) -> Router {
     Router::new()
         .route("/", get(page))
         .route("/healthz", get(healthz))
@@ -43,7 +53,7 @@ pub fn router(shared: Arc<Shared>) -> Router {
 /// Serves until `cancel` fires.
 pub async fn serve(
     listener: tokio::net::TcpListener,
-    shared: Arc<Shared>,
+    shared: Arc<DaemonStatus>,
     cancel: CancellationToken,
 ) -> std::io::Result<()> {
     axum::serve(listener, router(shared))
@@ -55,7 +65,7 @@ fn internal(e: impl std::fmt::Display) -> Response {
     (StatusCode::INTERNAL_SERVER_ERROR, format!("error: {e}\n")).into_response()
 }
 
-async fn healthz(State(s): State<Arc<Shared>>) -> Response {
+async fn healthz(State(s): State<Arc<DaemonStatus>>) -> Response {
     let (fresh, body) = {
         let st = s.lock();
         let age = st.last_progress.map(|t| t.elapsed());
@@ -74,12 +84,12 @@ async fn healthz(State(s): State<Arc<Shared>>) -> Response {
     (code, Json(body)).into_response()
 }
 
-async fn metrics(State(s): State<Arc<Shared>>) -> Response {
+async fn metrics(State(s): State<Arc<DaemonStatus>>) -> Response {
     let body = super::metrics::render(&s);
     ([(header::CONTENT_TYPE, "text/plain; version=0.0.4; charset=utf-8")], body).into_response()
 }
 
-async fn events(State(s): State<Arc<Shared>>, Query(p): Query<ListParams>) -> Response {
+async fn events(State(s): State<Arc<DaemonStatus>>, Query(p): Query<ListParams>) -> Response {
     let db = s.db_path.clone();
     let n = limit(&p);
     let r = tokio::task::spawn_blocking(move || {
@@ -94,7 +104,7 @@ async fn events(State(s): State<Arc<Shared>>, Query(p): Query<ListParams>) -> Re
     }
 }
 
-async fn alerts(State(s): State<Arc<Shared>>, Query(p): Query<ListParams>) -> Response {
+async fn alerts(State(s): State<Arc<DaemonStatus>>, Query(p): Query<ListParams>) -> Response {
     let db = s.db_path.clone();
     let n = limit(&p);
     let active = s.lock().active_alerts.clone();
@@ -112,19 +122,29 @@ async fn alerts(State(s): State<Arc<Shared>>, Query(p): Query<ListParams>) -> Re
     }
 }
 
-async fn sensors(State(s): State<Arc<Shared>>) -> Response {
+async fn sensors(State(s): State<Arc<DaemonStatus>>) -> Response {
     let sensors: Vec<_> = s.lock().sensors.values().cloned().collect();
     Json(serde_json::json!({ "site": s.site_id, "sensors": sensors })).into_response()
 }
 
-async fn page(State(s): State<Arc<Shared>>) -> Response {
+async fn page(State(s): State<Arc<DaemonStatus>>) -> Response {
     let db = s.db_path.clone();
-    let recent = tokio::task::spawn_blocking(move || {
+    let recent = match tokio::task::spawn_blocking(move || {
         open_reader(&db).and_then(|c| query::events(&c, &db, 20))
     })
     .await
-    .ok()
-    .and_then(Result::ok)
-    .unwrap_or_default();
+    {
+        Ok(Ok(events)) => events,
+        // The page still shows the live status; the recent-events table is empty and the
+        // failure is logged (the /api/events answer reports it as an error).
+        Ok(Err(e)) => {
+            tracing::warn!(error = %e, "status page: recent events not readable");
+            Vec::new()
+        }
+        Err(e) => {
+            tracing::error!(error = %e, "status page: the events query task failed");
+            Vec::new()
+        }
+    };
     Html(super::page::render(&s, &recent)).into_response()
 }

@@ -12,9 +12,36 @@
 //! Presence events carry the short sensor id of the liveliness key (`p36`); they are mapped to
 //! the pipeline's sensor id: the configured sensor on topic `/vib/<site>/<sensor>/accel`, else
 //! `<site>/<sensor>` (what the pipeline calls a block's unconfigured sensor).
+//!
+//! # Live zenoh in the daemon
+//!
+//! `[sources.zenoh]` (the keys of `source::zenoh`, validated with their key paths) runs a
+//! forwarder task beside the replay sources: it loops `ZenohSource::recv()` and sends the events
+//! into the same 256-item pipeline channel. It awaits that channel: zenoh is never blocked (its
+//! callback only fills the source's drop-oldest ring), so back-pressure piles up in the ring,
+//! whose drops are counted once (`metrovib_live_dropped_total` and, through `LiveEvent::Dropped`,
+//! `metrovib_dropped_samples_total` plus the `dropped` health alert). Presence
+//! (`vib/alive/<site>/<sensor>`) is mapped to the pipeline's sensor id (the configured sensor on
+//! `/vib/<site>/<sensor>/accel`, else `<site>/<sensor>`); a token that disappears raises
+//! `offline` once `health.offline_s` has passed, a returning publisher clears it.
+//! `[sources.zenoh.recording]` writes every live block to rolling MCAP files in
+//! `<state_dir>/live/`. `/metrics` adds `metrovib_live_{received,decoded,malformed,dropped,
+//! presence_events}_total` and `metrovib_live_queued`. A third subscriber on `vib/<site>/trains`
+//! (`trains_key_expr`, its own ring of 256) turns the operator's train log into
+//! `LiveEvent::Train`; a message that is not one becomes `Malformed` naming the key.
+//!
+//! Tests (`cargo test --test it serve_live`, ports 18400–18499, the real daemon binary, real zenoh
+//! sessions, the Python publisher and the real `prometheus-alertmanager`):
+//! `live_alarm_over_zenoh_reaches_the_zenoh_alert_topic_and_python_blocks_arrive` (Rust publisher
+//! → raised alarm JSON on `vib/<site>/alerts`, live counters in `/metrics`, Python blocks
+//! decoded, rolling file written), `liveliness_token_gone_raises_offline_and_a_returning_publisher_clears_it`,
+//! `alertmanager_lists_the_live_alarm_then_resolves_it`,
+//! `alertmanager_down_at_first_gets_the_queued_alert_once_started`,
+//! `live_config_problems_are_reported_with_their_key_paths`,
+//! `zenoh_sink_without_a_source_uses_its_own_session`.
 
 use super::replay_source::SourceItem;
-use super::status::Shared;
+use super::status::DaemonStatus;
 use crate::config::Site;
 use crate::source::live::LiveEvent;
 use crate::source::rolling::RollingRecorder;
@@ -57,13 +84,13 @@ pub async fn forward(
     site: Arc<Site>,
     tx: mpsc::Sender<SourceItem>,
     mut recorder: Option<RollingRecorder>,
-    shared: Arc<Shared>,
+    shared: Arc<DaemonStatus>,
     cancel: CancellationToken,
 ) -> (Option<RollingRecorder>, ForwardStats) {
     let mut stats = ForwardStats::default();
     let mut tick = tokio::time::interval(STATS_EVERY);
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
-    let publish = |shared: &Shared, src: &ZenohSource| {
+    let publish = |shared: &DaemonStatus, src: &ZenohSource| {
         let s = src.stats();
         match shared.live.lock() {
             Ok(mut l) => *l = Some(s),

@@ -2,8 +2,8 @@
 //! the shared status. Families are sorted by name, samples by their label set, every family
 //! has `# HELP` and `# TYPE`, label values are escaped (`\\`, `\"`, `\n`). Deterministic output.
 
-use super::status::Shared;
-use crate::sink::Severity;
+use super::status::DaemonStatus;
+use crate::alert::Severity;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::sync::atomic::Ordering;
@@ -77,7 +77,7 @@ impl Registry {
 }
 
 /// Renders every metric.
-pub fn render(shared: &Shared) -> String {
+pub fn render(shared: &DaemonStatus) -> String {
     let mut r = Registry::default();
     calibration(&mut r, shared);
     let sinks = shared.sink_stats();
@@ -371,7 +371,7 @@ pub fn render(shared: &Shared) -> String {
 }
 
 /// The continuous-calibration families (present only while calibration runs).
-fn calibration(r: &mut Registry, shared: &Shared) {
+fn calibration(r: &mut Registry, shared: &DaemonStatus) {
     let Some(st) = shared.calibration.lock().ok().and_then(|c| c.clone()) else { return };
     let st = st.lock().unwrap_or_else(|e| e.into_inner()).clone();
     for (name, value, std, unit) in &st.parameters {

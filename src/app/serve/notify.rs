@@ -4,8 +4,17 @@
 //! periodic check, which it does every `health.check_every_s` even when idle) within the last
 //! watchdog period (so `check_every_s` must stay below `WatchdogSec`/2). A stuck analysis therefore stops the pings and systemd restarts the service.
 //! Without `NOTIFY_SOCKET` every call is a no-op; without `WATCHDOG_USEC` there is no watchdog.
+//!
+//! # systemd
+//!
+//! `Type=notify` (READY once HTTP is bound and the sources are running), `WatchdogSec=30` with
+//! pings only while the pipeline makes progress, `ExecStartPre=metrovib check-config`,
+//! `ExecReload=kill -HUP`, `DynamicUser=yes`, `StateDirectory=metrovib`,
+//! `ConfigurationDirectory=metrovib` and full hardening: exposure 1.1 by `systemd-analyze
+//! security --offline=true`; `tests/it/systemd.rs` also runs `verify`. `health.check_every_s` must
+//! stay below `WatchdogSec/2`.
 
-use super::status::Shared;
+use super::status::DaemonStatus;
 use sd_notify::NotifyState;
 use std::sync::Arc;
 use tokio_util::sync::CancellationToken;
@@ -31,7 +40,7 @@ pub fn status(line: &str) {
 }
 
 /// The watchdog task (returns at once when the watchdog is not enabled).
-pub async fn watchdog(shared: Arc<Shared>, cancel: CancellationToken) {
+pub async fn watchdog(shared: Arc<DaemonStatus>, cancel: CancellationToken) {
     let Some(period) = sd_notify::watchdog_enabled() else { return };
     let half = period / 2;
     tracing::info!(watchdog_ms = period.as_millis() as u64, "systemd watchdog enabled");

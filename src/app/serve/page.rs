@@ -3,7 +3,7 @@
 //! interval spectrum against its criteria curves, the active alerts and the recent events. It
 //! refreshes itself every 10 s.
 
-use super::status::Shared;
+use super::status::DaemonStatus;
 use crate::report::html::esc;
 use crate::report::plot::band_spectrum_svg;
 use crate::sink::sqlite::query::EventListItem;
@@ -19,7 +19,7 @@ fn num(v: Option<f64>, digits: usize) -> String {
 }
 
 /// Renders the page.
-pub fn render(shared: &Shared, recent: &[EventListItem]) -> String {
+pub fn render(shared: &DaemonStatus, recent: &[EventListItem]) -> String {
     let (sensors, alerts, counters) = {
         let st = shared.lock();
         (

@@ -11,7 +11,7 @@
 //! Channel policy: the source → pipeline channel holds [`SOURCE_QUEUE`] items and a replay
 //! **blocks** when it is full (nothing is dropped; the replay simply slows down).
 
-use super::config::ReplayConfig;
+use super::config::{AtEnd, ReplayConfig};
 use super::pacing::Pacer;
 use crate::source::live::LiveEvent;
 use crate::source::mcap_read::BlockStream;
@@ -158,7 +158,7 @@ pub async fn run_replay(
             }
         }
         stats.passes += 1;
-        if cfg.at_end != "loop" || stats.blocks == 0 {
+        if cfg.at_end != AtEnd::Loop || stats.blocks == 0 {
             return Ok(stats);
         }
         if let (Some(f), Some(l)) = (first_t, last_end) {

@@ -2,10 +2,11 @@
 //! watchdog and the shutdown logic (readers): counters, per-sensor latest values, active alerts,
 //! lag and progress. One `std::sync::Mutex`, held only for short copies (never across `.await`).
 
-use crate::report::plot::Curve;
+use crate::alert::Notification;
+use crate::doc::figures::Curve;
+use crate::monitor::rows::{BandValue, MarginValue};
 use crate::sink::dispatch::SinkStats;
 use crate::sink::sqlite::writer::WriterStats;
-use crate::sink::Notification;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -36,25 +37,6 @@ pub struct Counters {
     pub analysis_errors: u64,
     pub event_recordings: u64,
     pub event_recording_errors: u64,
-}
-
-/// One band of a sensor's latest interval.
-#[derive(Debug, Clone, Serialize)]
-pub struct BandValue {
-    pub nominal_hz: f64,
-    pub center_hz: f64,
-    pub velocity_rms: f64,
-    pub accel_db: f64,
-    pub resolved: bool,
-}
-
-/// One criterion of a sensor's latest interval.
-#[derive(Debug, Clone, Serialize)]
-pub struct MarginValue {
-    pub criterion: String,
-    pub status: String,
-    pub worst_margin_db: Option<f64>,
-    pub worst_band_hz: Option<f64>,
 }
 
 /// What the API and the page show per sensor.
@@ -99,7 +81,7 @@ pub struct Status {
 }
 
 /// Shared between tasks.
-pub struct Shared {
+pub struct DaemonStatus {
     status: Mutex<Status>,
     pub sinks: Mutex<Vec<Arc<SinkStats>>>,
     pub writer: Arc<WriterStats>,
@@ -112,9 +94,9 @@ pub struct Shared {
     pub calibration: Mutex<Option<Arc<Mutex<super::calibration::CalibrationStatus>>>>,
 }
 
-impl Shared {
-    pub fn new(db_path: PathBuf, site_id: String, writer: Arc<WriterStats>) -> Shared {
-        Shared {
+impl DaemonStatus {
+    pub fn new(db_path: PathBuf, site_id: String, writer: Arc<WriterStats>) -> DaemonStatus {
+        DaemonStatus {
             status: Mutex::new(Status::default()),
             sinks: Mutex::new(Vec::new()),
             writer,

@@ -55,7 +55,7 @@ impl<'a> ChainModel<'a> {
         }
         // `model::passage::prepare` starts the leading car's centre one window half-length plus
         // 20 m before the section: y_start = −(half window + 20 m). Checked against the
-        // energy centroid of simulated passages in tests/simulate.rs.
+        // energy centroid of simulated passages in tests/it/simulate.rs.
         let y_start = -base.window_half_length_m - 20.0;
         Ok(ChainModel { site, table, variant, base, y_mid0_m: y_start + 0.5 * (lo + hi) })
     }

@@ -1,6 +1,11 @@
 //! The `metrovib simulate` command line (clap arguments with their documented defaults) and
 //! its conversion to [`SimulateOptions`]. Kept here so that `main.rs` only dispatches.
 
+// The `///` comments of the clap arguments are the `--help` texts, written for a terminal
+// (`<site>`, `[[sensors]]` as a user types them), so rustdoc's link and HTML checks do not
+// apply to them.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+
 use super::{SimulateOptions, DEFAULT_QUANTUM_M_S2, DEFAULT_START_UTC};
 use crate::model::sim::ambient::AmbientSpec;
 use crate::model::sim::timetable::Tubes;

@@ -3,7 +3,7 @@
 //! material reading (E, ν) or (Vs, Vp) the site selects, and the soil layer used as the matrix.
 
 use super::cell::{Elastic, Fill, Lattice, UnitCell};
-use super::material::{MaterialSpec, MaterialWarning, Resolved, CONSISTENCY_TOLERANCE};
+use super::cell_material::{MaterialSpec, MaterialWarning, Resolved, CONSISTENCY_TOLERANCE};
 use super::BandgapError;
 use crate::config::ground::SoilLayer;
 use crate::config::material::Material;

@@ -4,15 +4,15 @@
 //! scan of the irreducible zone, and the gaps per polarisation and complete. Pure: no IO.
 //!
 //! * [`cell`]: the unit cell (lattice constant, pile rings, matrix) and material constants.
-//! * [`mesh`]: the body-fitted periodic O-grid of Q9 elements and the striped 1D cell.
+//! * [`cell_mesh`]: the body-fitted periodic O-grid of Q9 elements and the striped 1D cell.
 //! * [`element`]: Q9 element matrices (anti-plane; in-plane with selective reduced integration).
 //! * [`solve`]: Bloch assembly and the dense Hermitian generalized eigen-solve (faer).
 //! * [`path`]: k-points and gap extraction.
 //! * [`lumped`]: the lumped local-resonance estimate used as a check.
 //!
-//! * [`barrier`]: transmission through N finite rows (supercell, PML, insertion loss).
-//! * [`design`]: the design search over (a, r1, r2, sleeve material), lumped prune + FE confirm.
-//! * [`material`]: materials given as (E, ν, ρ) and/or (Vs, Vp, ρ), the reading, the checks.
+//! * [`finite_rows`]: transmission through N finite rows (supercell, PML, insertion loss).
+//! * [`pile_search`]: the design search over (a, r1, r2, sleeve material), lumped prune + FE confirm.
+//! * [`cell_material`]: materials given as (E, ν, ρ) and/or (Vs, Vp, ρ), the reading, the checks.
 //!
 //! Lattices: square (Γ–X–M–Γ) and triangular (hexagonal Wigner–Seitz cell, Γ–M–K–Γ).
 //! Scope and limits: k_z = 0 (infinitely long piles; real rows are 24 m long in a layered
@@ -39,7 +39,7 @@
 //! Path Γ–M–K–Γ with M = (π/a, π/(√3a)), K = (4π/(3a), 0), and a barycentric scan of the
 //! triangle Γ–M–K.
 //!
-//! # Validation (`tests/model_bandgap.rs`)
+//! # Validation (`tests/it/model_bandgap.rs`)
 //!
 //! * The empty lattice reproduces c·|k+G|/2π for the six lowest folded waves at Γ, X, M and a
 //!   general point within 0.5 % (shear and P waves in-plane); a striped cell matches the Rytov
@@ -68,7 +68,7 @@
 //!
 //! Every material of a cell file (`matrix`, `rings[].material`) may give `youngs_modulus_pa` +
 //! `poisson_ratio`, or `shear_wave_velocity_m_s` + `p_wave_velocity_m_s`, or both, with
-//! `density_kg_m3` (`material::MaterialSpec`). The reading (`material_reading` in the file or
+//! `density_kg_m3` (`cell_material::MaterialSpec`). The reading (`material_reading` in the file or
 //! `[model.piles]`, `--reading`) is a preference: `e_nu` uses (E, ν) and falls back to (Vs, Vp)
 //! when E or ν is missing; `velocities` uses (Vs, Vp), takes a missing Vp from Vs and ν
 //! (Vp = Vs·√(2(1−ν)/(1−2ν)), for soil tables that print Vs only) and falls back to (E, ν) when
@@ -113,20 +113,20 @@
 //! says so), oblique in-plane incidence, hollow piles and other non-coated designs in the design
 //! search.
 
-pub mod barrier;
 pub mod cell;
-pub mod design;
+pub mod cell_material;
+pub mod cell_mesh;
 pub mod element;
+pub mod finite_rows;
 pub mod from_config;
 pub mod lumped;
-pub mod material;
-pub mod mesh;
 pub mod path;
+pub mod pile_search;
 pub mod solve;
 
 pub use cell::{Elastic, Fill, Lattice, Ring, UnitCell};
-pub use material::{MaterialSpec, MaterialWarning};
-pub use mesh::{Mesh, MeshOptions};
+pub use cell_material::{MaterialSpec, MaterialWarning};
+pub use cell_mesh::{Mesh, MeshOptions};
 pub use path::{Gap, KPoint};
 pub use solve::{BlochSystem, Polarisation};
 

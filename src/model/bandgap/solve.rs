@@ -8,7 +8,7 @@
 //! sides 2n³ and the tridiagonal reduction 4n³/3 (complex flops), n = reduced DOFs. Memory 3n²
 //! complex values (16 B each).
 
-use super::mesh::Mesh;
+use super::cell_mesh::Mesh;
 use super::{element, BandgapError};
 use crate::model::C64;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
@@ -62,7 +62,7 @@ impl BlochSystem {
     /// Builds the element matrices and the dof map.
     pub fn new(mesh: &Mesh, pol: Polarisation) -> Result<BlochSystem, BandgapError> {
         let map = mesh.periodic_map()?;
-        let (red_node, n_master) = super::mesh::reduced_numbering(&map);
+        let (red_node, n_master) = super::cell_mesh::reduced_numbering(&map);
         let dpn = pol.dofs_per_node();
         let mut elems = Vec::with_capacity(mesh.elements.len());
         for (ie, e) in mesh.elements.iter().enumerate() {

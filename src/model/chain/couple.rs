@@ -18,8 +18,8 @@
 //! 2·Σ_{k∈band}|Δf·X_k|² (as the support-force levels of `model::passage`), accel in dB re
 //! 1e-6 m/s².
 
-use super::barrier::BarrierFactors;
 use super::build::load_index;
+use super::pile_transmission::BarrierFactors;
 use super::synth::{taper_knee, taper_start, weights};
 use super::table::TransferTable;
 use super::ChainError;
@@ -88,7 +88,7 @@ pub fn predict_passage(
 }
 
 /// Receiver accel band level minus total support-force band level (same record), dB re
-/// (1e-6 m/s²)/N, [receiver][band] for every receiver of the table.
+/// (1e-6 m/s²)/N, \[receiver\]\[band\] for every receiver of the table.
 pub fn band_transfer_db(
     site: &ModelSite,
     table: &TransferTable,
@@ -284,7 +284,7 @@ pub fn receiver_spectra(
 }
 
 /// As [`receiver_spectra`], with a pile barrier between the tunnel and (some of) the
-/// receivers ([`super::barrier`]).
+/// receivers ([`super::pile_transmission`]).
 pub fn receiver_spectra_through(
     table: &TransferTable,
     support: &SupportForces,
@@ -350,7 +350,7 @@ pub fn predict_with_passage(
 /// (e.g. the calibrated soil-damping term −27.29·f·(η − η0)·r/c).
 pub type PathGainDb<'a> = &'a (dyn Fn(f64) -> f64 + Sync);
 
-/// As [`predict_with_passage`], through a pile barrier ([`super::barrier`]) and with a path
+/// As [`predict_with_passage`], through a pile barrier ([`super::pile_transmission`]) and with a path
 /// correction `gain_db` (both optional).
 pub fn predict_through(
     table: &TransferTable,

@@ -9,8 +9,8 @@
 //!   model, progress callback).
 //! * `synth`: k_y → Δy synthesis H(x_r, Δy; x_p, ω) (exact integral of the piecewise-linear
 //!   k_y interpolant, cosine taper at k_max, even/odd symmetry).
-//! * `barrier`: a row-pile barrier's transmission applied to the waves crossing it
-//!   ([`barrier::BarrierFactors`], a documented 2D approximation).
+//! * `pile_transmission`: a row-pile barrier's transmission applied to the waves crossing it
+//!   ([`pile_transmission::BarrierFactors`], a documented 2D approximation).
 //! * `couple`: [`predict_passage`], [`band_transfer_db`]: U_r(ω) = Σ_p H_p(ω)·F_p(ω).
 //!
 //! Conventions: the ground model's (x lateral from the line centreline, z depth down,
@@ -94,7 +94,7 @@
 //!   Cheaper options: band-edge meshes (`--mesh-factor 1.0`, ×0.65 per pair, +0.6 dB error in a
 //!   band's top third), `--n-omega 1`, or a Rayleigh cap in the low bands.
 //!
-//! # Validation (`tests/model_chain.rs`, `tests/model_chain_100hz.rs`, `tests/predict_ground.rs`)
+//! # Validation (`tests/it/model_chain.rs`, `tests/it/model_chain_100hz.rs`, `tests/it/predict_ground.rs`)
 //!
 //! * Synthesis against the closed-form 3D full space: analytic 2.5D Green's function samples go
 //!   through the builder's own grid rule and refinement, then the synthesis, against Stokes'
@@ -180,16 +180,16 @@
 //! RSS 222 MB); the per-passage figures are in `model::passage::reduced`.
 //!
 //! Limits: the 2.5D ground is invariant along the track, so tunnel joints and discrete pile rows
-//! cannot be represented in it (the pile scenarios use the 2D barrier model of `barrier`); the
+//! cannot be represented in it (the pile scenarios use the 2D barrier model of `pile_transmission`); the
 //! coupling assumes the track's support forces are not changed by the ground's compliance (the
 //! invert is rigid in the track model, paper §2, one-way coupling); the quasi-static moving axle
 //! load enters the 1–5 Hz bands.
 
-pub mod barrier;
 pub mod build;
 pub mod couple;
 pub mod error;
 pub mod grid;
+pub mod pile_transmission;
 pub mod synth;
 pub mod table;
 

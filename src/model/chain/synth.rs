@@ -43,7 +43,7 @@ pub fn taper(k: f64, k0: f64, k_max: f64) -> f64 {
 
 /// Where the taper starts: the larger of (1 − fraction)·k_max and `k_knee`, the last sample
 /// where the response is still ≥ 10 % of its peak ([`taper_knee`]). Measured on the full-space
-/// case (`tests/model_chain.rs`): a taper over the top 20 % of [0, k_max] that reaches into the
+/// case (`tests/it/model_chain.rs`): a taper over the top 20 % of [0, k_max] that reaches into the
 /// branch-point peak near ω/c_s raises the synthesis error from 1.7 % to 6 %; tapering only
 /// the decayed tail keeps the ringing of the truncation away without that loss.
 pub fn taper_start(k_max: f64, fraction: f64, k_knee: f64) -> f64 {

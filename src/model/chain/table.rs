@@ -221,7 +221,7 @@ pub fn hash_input(site: &Site, spec: &TableSpec, loads: &[LoadPoint]) -> String 
     if let Ok((a, b)) = spec.band_numbers() {
         for n in a..=b {
             // The sparse solver is not an input of the values: all three solve the same
-            // system (they agree to 1e-12, `tests/model_ground.rs`), so the hash names one
+            // system (they agree to 1e-12, `tests/it/model_ground.rs`), so the hash names one
             // canonical solver, the one the committed tables were built with.
             let opts =
                 GroundOptions { solver: SparseSolver::SymmetricLblt, ..spec.band_options(site, n) };

@@ -9,9 +9,9 @@
 //! far less memory than keeping K0, K1, K2, M as global arrays (56 B per non-zero).
 
 use super::element::{element_z, integrals, integrals_real, Coefficients, Integrals};
-use super::mesh::Mesh;
 use super::options::{BoundaryKind, Damping, GroundOptions};
 use super::pml::Stretch;
+use super::section_mesh::Mesh;
 use super::shape::edge3;
 use crate::model::C64;
 

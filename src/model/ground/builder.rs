@@ -3,7 +3,7 @@
 //! node per edge, on the arc when both ends lie on the same tube circle (lining faces), else at
 //! the straight midpoint; element orientation made counter-clockwise in (ξ, η) → (x, z).
 
-use super::mesh::Element;
+use super::section_mesh::Element;
 use std::collections::HashMap;
 
 /// Position quantum for merging nodes, m (grid and O-grid blocks compute shared nodes from

@@ -17,6 +17,7 @@
 
 use super::assembly::Pattern;
 use super::ldlt::{d_div, d_mul, entry_scale, scaled, supernodal_amd_symbolic, CsLdlt};
+use super::solver_error::SolverError;
 use crate::model::C64;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::SymbolicCholesky;
@@ -45,7 +46,7 @@ pub(super) enum Symbolic {
 }
 
 impl Symbolic {
-    pub fn new(p: &Pattern, kind: SparseSolver) -> Result<Symbolic, String> {
+    pub fn new(p: &Pattern, kind: SparseSolver) -> Result<Symbolic, SolverError> {
         match kind {
             SparseSolver::Lu => {
                 let pattern = SymbolicSparseColMat::new_checked(
@@ -56,7 +57,7 @@ impl Symbolic {
                     p.row_idx.clone(),
                 );
                 let symbolic = factorize_symbolic_lu(pattern.as_ref(), Default::default())
-                    .map_err(|e| format!("{e:?}"))?;
+                    .map_err(|e| SolverError::Faer(format!("{e:?}")))?;
                 Ok(Symbolic::Lu { pattern, symbolic })
             }
             SparseSolver::ComplexLdlt => {
@@ -96,7 +97,7 @@ impl Symbolic {
     }
 
     /// Solves Z·X = B in place (`rhs` n × k) for the values `vals` of Z in pattern order.
-    pub fn solve(&self, p: &Pattern, vals: &[C64], rhs: &mut Mat<C64>) -> Result<(), String> {
+    pub fn solve(&self, p: &Pattern, vals: &[C64], rhs: &mut Mat<C64>) -> Result<(), SolverError> {
         match self {
             Symbolic::Cs(f) => f.solve(&p.col_ptr, &p.row_idx, vals, rhs).map(|_| ()),
             Symbolic::Lu { pattern, symbolic } => {
@@ -104,7 +105,8 @@ impl Symbolic {
                 let mut numeric = NumericLu::<usize, C64>::new();
                 let req =
                     symbolic.factorize_numeric_lu_scratch::<C64>(Par::Seq, Default::default());
-                let mut buf = MemBuffer::try_new(req).map_err(|e| format!("scratch: {e:?}"))?;
+                let mut buf =
+                    MemBuffer::try_new(req).map_err(|e| SolverError::Scratch(format!("{e:?}")))?;
                 let lu = symbolic
                     .factorize_numeric_lu(
                         &mut numeric,
@@ -113,9 +115,10 @@ impl Symbolic {
                         MemStack::new(&mut buf),
                         Default::default(),
                     )
-                    .map_err(|e| format!("{e:?}"))?;
+                    .map_err(|e| SolverError::Faer(format!("{e:?}")))?;
                 let req = symbolic.solve_in_place_scratch::<C64>(rhs.ncols(), Par::Seq);
-                let mut buf = MemBuffer::try_new(req).map_err(|e| format!("scratch: {e:?}"))?;
+                let mut buf =
+                    MemBuffer::try_new(req).map_err(|e| SolverError::Scratch(format!("{e:?}")))?;
                 lu.solve_in_place_with_conj(
                     Conj::No,
                     rhs.as_mut(),
@@ -148,7 +151,8 @@ impl Symbolic {
                 let (mut pf, mut pi) = (vec![0usize; 2 * n], vec![0usize; 2 * n]);
                 let req = symbolic
                     .factorize_numeric_intranode_lblt_scratch::<f64>(Par::Seq, Default::default());
-                let mut buf = MemBuffer::try_new(req).map_err(|e| format!("scratch: {e:?}"))?;
+                let mut buf =
+                    MemBuffer::try_new(req).map_err(|e| SolverError::Scratch(format!("{e:?}")))?;
                 let k = rhs.ncols();
                 let lblt = symbolic.factorize_numeric_intranode_lblt(
                     &mut l_values,
@@ -170,7 +174,8 @@ impl Symbolic {
                     }
                 }
                 let req = symbolic.solve_in_place_scratch::<f64>(k, Par::Seq);
-                let mut buf = MemBuffer::try_new(req).map_err(|e| format!("scratch: {e:?}"))?;
+                let mut buf =
+                    MemBuffer::try_new(req).map_err(|e| SolverError::Scratch(format!("{e:?}")))?;
                 lblt.solve_in_place_with_conj(
                     Conj::No,
                     x.as_mut(),

@@ -17,6 +17,7 @@
 //! kept in a small pool and reused by the next pair: allocating them per pair cost more
 //! system time in page faults than the factorisation's own memory traffic.
 
+use super::solver_error::SolverError;
 use crate::model::C64;
 use faer::linalg::matmul::matmul;
 use faer::linalg::matmul::triangular::{self, BlockStructure};
@@ -126,19 +127,19 @@ pub(super) fn d_div(i: usize, z: C64) -> C64 {
 /// forced supernodal: the structure both symmetric factorisations work on.
 pub(super) fn supernodal_amd_symbolic(
     pattern: SymbolicSparseColMatRef<'_, usize>,
-) -> Result<SymbolicCholesky<usize>, String> {
+) -> Result<SymbolicCholesky<usize>, SolverError> {
     let params = CholeskySymbolicParams {
         supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
         ..Default::default()
     };
     factorize_symbolic_cholesky(pattern, Side::Lower, SymmetricOrdering::Amd, params)
-        .map_err(|e| format!("{e:?}"))
+        .map_err(|e| SolverError::Faer(format!("{e:?}")))
 }
 
 impl CsLdlt {
     /// The symbolic analysis of the (structurally symmetric) CSC pattern `col_ptr`/`row_idx`
     /// of dimension `n`.
-    pub fn new(n: usize, col_ptr: &[usize], row_idx: &[usize]) -> Result<CsLdlt, String> {
+    pub fn new(n: usize, col_ptr: &[usize], row_idx: &[usize]) -> Result<CsLdlt, SolverError> {
         let symbolic = supernodal_amd_symbolic(SymbolicSparseColMatRef::new_checked(
             n, n, col_ptr, None, row_idx,
         ))?;
@@ -150,7 +151,7 @@ impl CsLdlt {
             None => ((0..n).collect(), (0..n).collect()),
         };
         let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
-            return Err("faer returned a simplicial structure".into());
+            return Err(SolverError::Simplicial);
         };
         let ns = sn.n_supernodes();
         let begin: Vec<usize> =
@@ -199,9 +200,7 @@ impl CsLdlt {
                 for &(ip, src, scale) in entries {
                     let local = if ip < e { ip - b } else { g2l[ip] };
                     if local == NONE || local >= nr {
-                        return Err(format!(
-                            "value ({ip}, {jp}) outside the symbolic pattern of supernode {s}"
-                        ));
+                        return Err(SolverError::OutsidePattern { row: ip, col: jp, supernode: s });
                     }
                     scatter.push(Scatter { src, dest: val_ptr[s] + (jp - b) * nr + local, scale });
                 }
@@ -273,15 +272,14 @@ impl CsLdlt {
         row_idx: &[usize],
         vals: &[C64],
         rhs: &mut Mat<C64>,
-    ) -> Result<SolveInfo, String> {
+    ) -> Result<SolveInfo, SolverError> {
         if vals.len() != col_ptr[self.n] || rhs.nrows() != self.n {
-            return Err(format!(
-                "dimension mismatch: {} values for {} stored entries, {} rhs rows for n = {}",
-                vals.len(),
-                col_ptr[self.n],
-                rhs.nrows(),
-                self.n
-            ));
+            return Err(SolverError::Dimensions {
+                values: vals.len(),
+                stored: col_ptr[self.n],
+                rhs_rows: rhs.nrows(),
+                n: self.n,
+            });
         }
         let mut ws = self.take_workspace();
         let result = self.factor(vals, &mut ws).and_then(|()| {
@@ -301,10 +299,11 @@ impl CsLdlt {
                 info.refinements += 1;
             }
             if info.backward_error > MAX_BACKWARD_ERROR || !info.backward_error.is_finite() {
-                return Err(format!(
-                    "unstable LDLᵀ: backward error {:.2e} after {} refinements (limit {:.0e})",
-                    info.backward_error, info.refinements, MAX_BACKWARD_ERROR
-                ));
+                return Err(SolverError::Unstable {
+                    backward_error: info.backward_error,
+                    refinements: info.refinements,
+                    limit: MAX_BACKWARD_ERROR,
+                });
             }
             Ok(info)
         });
@@ -313,7 +312,7 @@ impl CsLdlt {
     }
 
     /// The numeric factorisation into `ws.l`.
-    fn factor(&self, vals: &[C64], ws: &mut Workspace) -> Result<(), String> {
+    fn factor(&self, vals: &[C64], ws: &mut Workspace) -> Result<(), SolverError> {
         let l = &mut ws.l;
         let ns = self.n_supernodes();
         let mut head = vec![NONE; ns];
@@ -501,7 +500,7 @@ pub struct SolveInfo {
 /// Blocked: per panel of [`BLOCK`] columns an unblocked LDLᵀ of its diagonal block, a
 /// triangular solve (faer) for the rows below, and GEMM updates of the columns to its right.
 /// `scratch` needs nr × BLOCK entries. `col0` is the global column of column 0 (errors).
-fn dense_ldlt(mut a: MatMut<'_, C64>, scratch: &mut [C64], col0: usize) -> Result<(), String> {
+fn dense_ldlt(mut a: MatMut<'_, C64>, scratch: &mut [C64], col0: usize) -> Result<(), SolverError> {
     let (nr, nc) = (a.nrows(), a.ncols());
     let one = C64::new(1.0, 0.0);
     let mut k0 = 0;
@@ -512,7 +511,7 @@ fn dense_ldlt(mut a: MatMut<'_, C64>, scratch: &mut [C64], col0: usize) -> Resul
         for j in k0..k1 {
             let d = a[(j, j)];
             if !(d.norm() > 0.0 && d.re.is_finite() && d.im.is_finite()) {
-                return Err(format!("zero or non-finite pivot at column {}", col0 + j));
+                return Err(SolverError::Pivot { column: col0 + j });
             }
             let inv_d = one / d;
             for jj in j + 1..k1 {
@@ -713,7 +712,7 @@ mod tests {
         let mut b = Mat::<C64>::zeros(n, 1);
         b[(0, 0)] = one;
         let e = f.solve(&col_ptr, &row_idx, &vals, &mut b).unwrap_err();
-        assert!(e.contains("zero or non-finite pivot"), "{e}");
+        assert!(matches!(e, SolverError::Pivot { .. }), "{e}");
     }
 
     /// The factorisation reads only the lower triangle, so a matrix that is not symmetric
@@ -733,6 +732,6 @@ mod tests {
         b[(0, 0)] = c(1.0);
         b[(2, 0)] = c(-0.5);
         let e = f.solve(&col_ptr, &row_idx, &vals, &mut b).unwrap_err();
-        assert!(e.contains("backward error"), "{e}");
+        assert!(matches!(e, SolverError::Unstable { .. }), "{e}");
     }
 }

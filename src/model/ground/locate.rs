@@ -2,7 +2,7 @@
 //! the shape-function weights, so loads are distributed (consistent nodal forces N_a(ξ)) and
 //! responses interpolated (Σ N_a u_a) with the same weights, which keeps reciprocity exact.
 
-use super::mesh::Mesh;
+use super::section_mesh::Mesh;
 use super::shape::{q8_inverse, q8_natural};
 
 /// Shape-function weights of a point: (node, N_a) for the 8 nodes of its element.

@@ -11,7 +11,7 @@
 //!
 //! * `section`: the physical cross-section (layers, tubes, media) from a `config::Site`.
 //! * `options`: resolution, domain, PML or Liu boundary, damping model.
-//! * `mesh`, `builder`, `ogrid`, `shape`: the body-fitted Q8 mesh.
+//! * `section_mesh`, `builder`, `ogrid`, `shape`: the body-fitted Q8 mesh.
 //! * `element`, `pml`, `assembly`: 2.5D element matrices, PML stretching, the fixed sparse
 //!   pattern and Z(ω, k_y) values.
 //! * `factor`, `ldlt`: the sparse direct solvers (by default the project's complex-symmetric
@@ -107,7 +107,7 @@
 //! `solve_grid_reciprocal` puts 3 unit loads at each receiver instead of one per support, and is
 //! cheaper when 3 × receivers < loads.
 //!
-//! # Validation (`tests/model_ground.rs`)
+//! # Validation (`tests/it/model_ground.rs`)
 //!
 //! * Full space: the FE response to a 2.5D point load against the analytical Green's function of
 //!   Tadeu & Kausel (2000) (Hankel functions of √(k_α² − k_y²)·r with complex wavenumbers,
@@ -197,19 +197,20 @@ pub mod error;
 pub mod factor;
 mod ldlt;
 pub mod locate;
-pub mod mesh;
 mod ogrid;
 pub mod options;
 pub mod pml;
 pub mod section;
+pub mod section_mesh;
 pub mod shape;
 pub mod solve;
+pub mod solver_error;
 
 pub use error::GroundError;
 pub use factor::SparseSolver;
-pub use mesh::{build_mesh, DomainBox, Element, Mesh};
 pub use options::{
     BoundaryKind, Damping, GroundOptions, PmlOptions, PmlSpeed, CONVERGED_MESH_FACTOR,
 };
 pub use section::{Layer, Medium, Section, Tube};
+pub use section_mesh::{build_mesh, DomainBox, Element, Mesh};
 pub use solve::{default_receivers, Direction, GroundModel, Load, Receiver, Transfer};

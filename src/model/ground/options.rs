@@ -119,7 +119,7 @@ impl Default for GroundOptions {
 
 /// Build a band's mesh for f_max = this × the band's upper edge: with 8 nodes per λ_s the band
 /// level then changes by < 0.5 dB under refinement (0.17 dB measured at 0.71·f_max, 0.58 dB at
-/// 0.9·f_max; `tests/model_ground.rs::mesh_convergence_band_levels_within_half_db`).
+/// 0.9·f_max; `tests/it/model_ground.rs::mesh_convergence_band_levels_within_half_db`).
 pub const CONVERGED_MESH_FACTOR: f64 = 1.25;
 
 impl GroundOptions {

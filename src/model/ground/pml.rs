@@ -1,9 +1,9 @@
 //! PML stretch functions s(ξ) = 1 − i·σ(ξ)/ω, σ(ξ) = σ0·(ξ/L)^m with
 //! σ0 = (m + 1)·c·ln(1/R)/(2L), per direction, ξ the distance into the layer (0 outside).
 
-use super::mesh::DomainBox;
 use super::options::{PmlOptions, PmlSpeed};
 use super::section::Medium;
+use super::section_mesh::DomainBox;
 use crate::model::C64;
 
 /// The stretch of one PML medium at one ω.

@@ -15,9 +15,10 @@
 use super::assembly::Operator;
 use super::factor::Symbolic;
 use super::locate::{locate, Location, PointWeights};
-use super::mesh::{build_mesh, Mesh};
 use super::options::GroundOptions;
 use super::section::Section;
+use super::section_mesh::{build_mesh, Mesh};
+use super::solver_error::SolverError;
 use super::GroundError;
 use crate::config::Site;
 use crate::model::C64;
@@ -266,7 +267,8 @@ impl GroundModel {
                 expected: "must be finite",
             });
         }
-        let fail = |detail: String| GroundError::Factorisation { omega, k_y, detail };
+        let fail =
+            |e: SolverError| GroundError::Factorisation { omega, k_y, detail: e.to_string() };
         let vals = self.operator.values(&self.mesh, &self.options, omega, k_y);
         let n = self.n_dofs();
         let mut rhs = Mat::<C64>::zeros(n, loads.len());
@@ -289,7 +291,7 @@ impl GroundModel {
             }
         }
         if u.iter().flatten().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
-            return Err(fail("non-finite solution (singular matrix?)".into()));
+            return Err(fail(SolverError::NonFinite));
         }
         Ok(Transfer { omega, k_y, n_receivers: nr, u })
     }

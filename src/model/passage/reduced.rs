@@ -16,14 +16,14 @@
 //!
 //! Per line 192 cell solves (0.125 rad/m panels over ±2 rad/m) instead of
 //! ≈ 2 150 + 2·(2v·β_cut/Δω) ≈ 2 900 at 15 m/s. The error against the reference is measured in
-//! `tests/model_passage_reduced.rs` (below).
+//! `tests/it/model_passage_reduced.rs` (below).
 //! Pure (no IO, no clock); deterministic (the sweeps collect in order).
 //!
 //! The sweep uses the reference quadrature's own fine panels (min(π/L_s, 0.25) = 0.125 rad/m,
 //! 6 Gauss points): the fast source term's 0.25 rad/m panels were too coarse for Eq. 14 here
 //! (wheel forces 11 % off at 63–80 Hz, band levels 0.35–0.52 dB).
 //!
-//! Accuracy against the reference (`tests/model_passage_reduced.rs`, 4–80 Hz, one line per band,
+//! Accuracy against the reference (`tests/it/model_passage_reduced.rs`, 4–80 Hz, one line per band,
 //! static loads included): CFST wheel forces 3.2e-3 relative, total-force bands within
 //! **0.029 dB**, per-support bands within 0.012 dB, support spectra 4.8e-3 (relative L2);
 //! ordinary track 5.5e-4, 0.002 dB, 0.001 dB, 3.7e-5; the same supports, bins and natural
@@ -44,7 +44,7 @@
 //! Both meet the target of ≤ 5 s per passage, with 1.5 s to spare on host B. A contended host
 //! roughly doubles the figures. Loading the cache takes 0.010–0.019 s. Most of the remaining time
 //! is the 192 dense LU factorisations per line (n_c = 160); the row equilibration of
-//! `model::track::linalg` uses max(|re|, |im|) per entry instead of a hypot (a hypot took 11 % of
+//! `model::track::dense_lu` uses max(|re|, |im|) per entry instead of a hypot (a hypot took 11 % of
 //! the CPU).
 
 use super::{
@@ -66,7 +66,7 @@ pub struct ReducedOptions {
     /// the reference quadrature's fine panels (min(π/L_s, 0.25) rad/m, 6 Gauss points), so
     /// the cell part of ᾱ uses the reference's own nodes. The fast source term's 0.25 rad/m
     /// panels are 2× too coarse for the CFST cell (L_s = 25.2 m): its wheel forces were 11 %
-    /// off at 63–80 Hz, against 0.3 % with the reference's panels (`tests/model_passage_reduced.rs`).
+    /// off at 63–80 Hz, against 0.3 % with the reference's panels (`tests/it/model_passage_reduced.rs`).
     pub sweep: Option<SweepSettings>,
     /// Slab modes above this are dropped, Hz (None: the site's cutoff, i.e. the reference's
     /// slab; Some(200) is the fast source term's, ≈ 4× cheaper per solve).

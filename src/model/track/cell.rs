@@ -17,8 +17,8 @@
 //! Lateral layout symmetric about the track centre: left rail at x = −x_r, right at +x_r;
 //! a load on the right rail is the mirror image of a load on the left one.
 
+use super::dense_lu::lu_factor;
 use super::error::TrackError;
-use super::linalg::lu_factor;
 use super::plate::PlateRitz;
 use super::rail::{lattice, sgn, Rail};
 use crate::model::C64;

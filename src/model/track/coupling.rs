@@ -11,8 +11,8 @@
 //! N×N complex solve (N = 48 for the six-car train).
 
 use super::cell::Cell;
+use super::dense_lu::lu_factor;
 use super::error::TrackError;
-use super::linalg::lu_factor;
 use super::moving::{moving_receptance, BetaQuadrature, MovingReceptance};
 use crate::model::C64;
 use faer::Mat;
@@ -53,7 +53,7 @@ impl<F: Fn(f64) -> Mat<C64> + Sync> WheelReceptance for F {
 pub struct WheelForces {
     /// Excitation frequencies ω_F > 0, rad/s.
     pub omega_f: Vec<f64>,
-    /// forces[f][k]: complex amplitude of wheel k at ω_F[f], N.
+    /// forces\[f\]\[k\]: complex amplitude of wheel k at ω_F\[f\], N.
     pub forces: Vec<Vec<C64>>,
 }
 
@@ -159,7 +159,7 @@ pub(crate) fn check_excitation(omega_f: f64) -> Result<(), TrackError> {
 }
 
 /// Eq. 14 at each ω_F. `roughness[f][k]` is the complex roughness amplitude of wheel k at
-/// ω_F[f] (m; positive = dip); `hertz_n_m[k]` the linearised contact stiffness k_H of wheel k.
+/// ω_F\[f\] (m; positive = dip); `hertz_n_m[k]` the linearised contact stiffness k_H of wheel k.
 #[allow(clippy::too_many_arguments)]
 pub fn couple(
     cell: &Cell,

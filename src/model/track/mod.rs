@@ -24,11 +24,11 @@
 //!
 //! Measured (release, the project's 2-core VM): the CFST cell has n_c = 160
 //! (N_m = 74 modes below 800 Hz); one solve ≈ 1.3 ms on one core with the sequential LU of
-//! [`linalg`] (faer's nested rayon parallelism made it ≈ 3.5 ms); one ᾱ sweep (≈ 2150 β nodes)
+//! [`dense_lu`] (faer's nested rayon parallelism made it ≈ 3.5 ms); one ᾱ sweep (≈ 2150 β nodes)
 //! ≈ 1.4 s on 2 cores. Memory of a passage: the support spectra and histories above plus the
 //! 48×48 A_rail per line; the cell solve itself is O(n_c²) ≈ 0.4 MB per thread.
 //!
-//! The fast source term ([`sweep`], `model::source_term_fast`) implements the planned
+//! The fast source term ([`sweep`], `model::source_term_swept`) implements the planned
 //! reductions that the maths allows: (i) one β sweep per line serves Eq. 14 and the support
 //! forces (the window's total force is (1/v)·D(β)W(β)F_tot(β) with the Floquet sum D and the
 //! wheel transform W exact, F_tot interpolated between the sweep's cell nodes; the −ω_F line
@@ -89,8 +89,8 @@
 //!
 //! # Validation
 //!
-//! Tests that can fail (`tests/model_track.rs`, `tests/model_vehicle.rs`,
-//! `tests/model_irregularity.rs`, `tests/model_passage.rs`, `tests/model_cli.rs`):
+//! Tests that can fail (`tests/it/model_track.rs`, `tests/it/model_vehicle.rs`,
+//! `tests/it/model_irregularity.rs`, `tests/it/model_passage.rs`, `tests/it/model_cli.rs`):
 //!
 //! * Kelvin-foundation closed form against a wavenumber integral (≤ 1e-7);
 //! * discrete-pad Green's-matrix solve against the Floquet integral (≤ 5e-14);
@@ -120,8 +120,8 @@
 //!
 //! | what | bench | median (range) | target |
 //! |---|---|---|---|
-//! | fast source term, CFST, 1–100 Hz | `source_term_fast_cfst` | 0.416 s (0.397–0.436) | ≤ 0.5 s |
-//! | fast source term, ordinary | `source_term_fast_ordinary` | 0.474 s (0.459–0.49) | ≤ 0.5 s |
+//! | fast source term, CFST, 1–100 Hz | `source_term_swept_cfst` | 0.416 s (0.397–0.436) | ≤ 0.5 s |
+//! | fast source term, ordinary | `source_term_swept_ordinary` | 0.474 s (0.459–0.49) | ≤ 0.5 s |
 //! | full passage, CFST, 1 line/band | `passage_cfst` | 23.3 s (18.9–27.6) | ≤ 30 s |
 //! | reference source term (a dynamic-only passage) | `source_term_cfst` | ≈ the passage | – |
 //!
@@ -134,8 +134,8 @@
 
 pub mod cell;
 pub mod coupling;
+pub mod dense_lu;
 pub mod error;
-pub mod linalg;
 pub mod moving;
 pub mod params;
 pub mod plate;

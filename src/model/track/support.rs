@@ -99,11 +99,11 @@ pub struct SupportForces {
     pub omega: Vec<f64>,
     /// Support points.
     pub points: Vec<SupportPoint>,
-    /// spectra[p][k] = F_p(ω_k).
+    /// spectra\[p\]\[k\] = F_p(ω_k).
     pub spectra: Vec<Vec<C64>>,
     /// Time step, s.
     pub dt_s: f64,
-    /// histories[p][n] = F_p(t_n).
+    /// histories\[p\]\[n\] = F_p(t_n).
     pub histories: Vec<Vec<f64>>,
 }
 

@@ -1,5 +1,5 @@
 //! A reduced β sweep along one excitation line ω = ω_F + βv, shared by Eq. 14 and the total
-//! support force (the fast, calibration-grade source term; `model::source_term_fast`).
+//! support force (the fast, calibration-grade source term; `model::source_term_swept`).
 //!
 //! The full model solves the Floquet cell at every node of the ᾱ quadrature (≈ 2150 per ω_F)
 //! and again on the support-force grid. Here:

@@ -8,8 +8,8 @@
 //! box. A contact force F_j (N, compression) pushes wheel j up, so z_w = −A_V·F with
 //! A_V = [(K − ω²M + iωC)⁻¹]_ww (m/N).
 
+use super::dynamic_stiffness::{point_receptance, undamped_modes};
 use super::error::{non_negative, positive, VehicleError};
-use super::linalg::{point_receptance, undamped_modes};
 use super::params::CarParams;
 use crate::model::C64;
 use faer::Mat;

@@ -58,14 +58,14 @@
 //! validated car), `receptance` (D(ω), A_c, A_wheel), `modal` (free and clamped-wheel modes),
 //! `static_load` (P0), `hertz` (linearised contact stiffness), `half_vehicle` (the independent
 //! 10-DOF check of track-model §5.1), `train` (block-diagonal train and wheel coordinates),
-//! `linalg` (shared LU and eigen steps), `error`.
+//! `dynamic_stiffness` (shared LU and eigen steps), `error`.
 
 mod car;
 mod dof;
+mod dynamic_stiffness;
 mod error;
 mod half_vehicle;
 mod hertz;
-mod linalg;
 mod matrices;
 mod modal;
 mod params;

@@ -10,8 +10,8 @@
 
 use super::car::Car;
 use super::dof::{idx, CarDof, N_CAR_DOF};
+use super::dynamic_stiffness::{undamped_modes, RawMode};
 use super::error::VehicleError;
-use super::linalg::{undamped_modes, RawMode};
 use faer::Mat;
 use std::f64::consts::PI;
 

@@ -10,8 +10,8 @@
 //! 1/ω² as ω → 0.
 
 use super::car::Car;
+use super::dynamic_stiffness::{dynamic_stiffness, point_receptance, solve};
 use super::error::{check_omega, VehicleError};
-use super::linalg::{dynamic_stiffness, point_receptance, solve};
 use crate::model::C64;
 use faer::Mat;
 

@@ -3,7 +3,7 @@
 //! [`super::open_reader`]) and returns plain rows; JSON documents stay JSON.
 
 use super::{sq, StoreError};
-use crate::sink::Notification;
+use crate::alert::Notification;
 use rusqlite::{params, Connection};
 use serde::Serialize;
 use std::collections::BTreeMap;

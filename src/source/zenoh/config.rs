@@ -200,10 +200,14 @@ impl ZenohSourceConfig {
 
     /// The zenoh configuration (mode, endpoints, scouting). Errors name the key that zenoh
     /// rejected.
-    pub fn to_zenoh_config(&self) -> Result<::zenoh::Config, String> {
+    pub fn to_zenoh_config(&self) -> Result<::zenoh::Config, ZenohConfigError> {
         let mut c = ::zenoh::Config::default();
-        let mut set = |key: &str, value: String| {
-            c.insert_json5(key, &value).map_err(|e| format!("zenoh config {key} = {value}: {e}"))
+        let mut set = |key: &'static str, value: String| {
+            c.insert_json5(key, &value).map_err(|e| ZenohConfigError {
+                key,
+                value: value.clone(),
+                reason: e.to_string(),
+            })
         };
         set("mode", format!("{:?}", self.mode.as_str()))?;
         set("listen/endpoints", json_list(&self.listen))?;
@@ -211,6 +215,18 @@ impl ZenohSourceConfig {
         set("scouting/multicast/enabled", self.multicast_scouting.to_string())?;
         Ok(c)
     }
+}
+
+/// A setting that zenoh rejected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("zenoh config {key} = {value}: {reason}")]
+pub struct ZenohConfigError {
+    /// The zenoh configuration key.
+    pub key: &'static str,
+    /// The value (JSON5) metrovib set.
+    pub value: String,
+    /// zenoh's reason.
+    pub reason: String,
 }
 
 fn json_list(v: &[String]) -> String {

@@ -42,7 +42,7 @@
 //! receiving process 0.44 s over 29.9 s = 1.5 % of one core (utime + stime, zenoh's threads
 //! included, the publisher excluded); receive latency (arrival − stamp of the block's last
 //! sample) p50 / p99 / max 1.1 / 11.6 / 71 ms. `cargo bench --bench live_load` runs the same for
-//! 30 s in the release profile. Tests: `tests/zenoh_source.rs` (ports in the 18210–18252 range,
+//! 30 s in the release profile. Tests: `tests/it/zenoh_source.rs` (ports in the 18210–18252 range,
 //! real sessions, the Python publisher).
 
 pub mod config;
@@ -189,7 +189,7 @@ impl ZenohSource {
             connect: cfg.connect.clone(),
             reason,
         };
-        let zc = cfg.to_zenoh_config().map_err(open_err)?;
+        let zc = cfg.to_zenoh_config().map_err(|e| open_err(e.to_string()))?;
         let session = ::zenoh::open(zc).await.map_err(|e| open_err(e.to_string()))?;
 
         let key_expr = cfg.data_key_expr(site);

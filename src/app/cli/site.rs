@@ -1,0 +1,44 @@
+//! `metrovib check-site`: validates a site and prints what it holds (sensors, their criteria,
+//! the analysis settings and the validation warnings).
+
+use super::output::stdout_write;
+use super::DEFAULT_SITE;
+use crate::config::Site;
+use anyhow::Result;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct CheckSiteArgs {
+    /// Site directory or site.toml.
+    #[arg(default_value = DEFAULT_SITE)]
+    pub site: PathBuf,
+}
+
+pub fn run(a: CheckSiteArgs) -> Result<()> {
+    let s = Site::load(&a.site)?;
+    stdout_write(&summary(&s))
+}
+
+/// The summary of a valid site.
+fn summary(s: &Site) -> String {
+    let mut txt = format!(
+        "site {} ({}) from {}: valid\n  analysis: {:?}, window {} s, bands {}–{} Hz, VLz {}\n  sensors:\n",
+        s.id,
+        s.name,
+        s.file.display(),
+        s.analysis.method,
+        s.analysis.window_s,
+        s.analysis.band_lo_hz,
+        s.analysis.band_hi_hz,
+        s.analysis.vlz_weighting.name()
+    );
+    for sen in &s.sensors {
+        let c: Vec<&str> = sen.profile.criteria.iter().map(|c| c.criterion_id.as_str()).collect();
+        txt +=
+            &format!("    {} {} at {:?} m: {}\n", sen.id, sen.topic, sen.position_m, c.join(", "));
+    }
+    for w in &s.warnings {
+        txt += &format!("  warning: {}: {}\n", w.path, w.message);
+    }
+    txt
+}
