@@ -2,10 +2,12 @@
 //! (`criteria::Assessment` for interval values, the report form `doc::Assessment` for
 //! events) and the alert engine's input, so that intervals and events are alerted the same way.
 //! Per-band criteria give one observation per band (or only the worst band when
-//! `per_band = false`); single-number criteria give one.
+//! `per_band = false`); single-number criteria give one. The calibration's drift statuses
+//! enter the same way (criterion `calibration_drift` per band, or `calibration_misfit`).
 
 use crate::alert::Notification;
 use crate::alert::{AlertEngine, Basis, LevelObservation};
+use crate::calibrate::{DriftAlert, DriftKind};
 use crate::criteria::Assessment;
 use crate::doc;
 use crate::units::TimestampNs;
@@ -143,4 +145,40 @@ pub fn on_event(
 ) -> Vec<Notification> {
     let views = assessments.iter().filter_map(from_doc).collect();
     observe(engine, site, sensor, Basis::Event, at, views)
+}
+
+/// The alert criterion and band of a drift status.
+pub fn drift_key(d: &DriftAlert) -> (&'static str, Option<String>) {
+    match d.kind {
+        DriftKind::Roughness { band_hz } => ("calibration_drift", Some(format!("{band_hz}"))),
+        DriftKind::Misfit => ("calibration_misfit", None),
+    }
+}
+
+/// Drift statuses into the alert engine: criterion `calibration_drift` (band) or
+/// `calibration_misfit`, sensor `calibration`, margin = threshold − rise.
+pub fn observe_drift(
+    engine: &mut AlertEngine,
+    site: &str,
+    drift: &[DriftAlert],
+    warning_margin_db: f64,
+) -> Vec<Notification> {
+    let mut out = Vec::new();
+    for d in drift {
+        let (criterion, band) = drift_key(d);
+        out.extend(engine.observe_level(&LevelObservation {
+            site,
+            sensor: "calibration",
+            criterion,
+            band: band.as_deref(),
+            basis: Basis::Event,
+            margin_db: d.limit_db - d.rise_db,
+            warning_margin_db,
+            value: d.rise_db,
+            limit: d.limit_db,
+            unit: "dB",
+            at: TimestampNs(d.at_ns),
+        }));
+    }
+    out
 }

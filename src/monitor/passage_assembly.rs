@@ -5,7 +5,9 @@
 //! entry matches (`source::trains::match_passage`), else the site's speed and tube 0. Pure:
 //! events and train log entries come in as data.
 
-use super::calibration_passages::{observations, BandReading, TRAIN_MATCH_S};
+use super::calibration_passages::{
+    observations, select_bands, BackgroundMode, BandReading, TRAIN_MATCH_S,
+};
 use crate::calibrate::{BandInfo, PassageObs, SpeedSource};
 use crate::source::trains::{match_passage, TrainLog};
 use crate::units::TimestampNs;
@@ -119,4 +121,23 @@ pub fn passage_of(
         event_correction_db: ct(t_event),
         obs,
     })
+}
+
+/// The event as the worker needs it: its calibration bands, selected and background-corrected
+/// as in the batch ingest.
+pub fn event_msg(
+    sensor: &str,
+    start: TimestampNs,
+    end: TimestampNs,
+    bands: &[(f64, f64, bool)],
+    background: Option<&[(f64, f64)]>,
+    margin_db: f64,
+    mode: BackgroundMode,
+) -> EventMsg {
+    EventMsg {
+        sensor: sensor.to_string(),
+        start_ns: start.0,
+        end_ns: end.0,
+        bands: select_bands(bands, background, margin_db, mode),
+    }
 }

@@ -8,10 +8,9 @@ use crate::calibrate_common;
 use calibrate_common as c;
 use metrovib::alert::{AlertEngine, EngineState, HealthRules, LevelRules};
 use metrovib::app::calibration_model::snapshot_files;
-use metrovib::app::serve::calibration::{
-    observe_drift, CalibrationStatus, EventMsg, Worker, WorkerSettings,
-};
+use metrovib::app::serve::calibration::{CalibrationStatus, EventMsg, Worker, WorkerSettings};
 use metrovib::calibrate::*;
+use metrovib::monitor::alert_observations::observe_drift;
 use metrovib::monitor::calibration_passages::{BackgroundMode, BandReading};
 use metrovib::source::trains::TrainLog;
 use std::sync::{Arc, Mutex};

@@ -58,10 +58,10 @@
 
 pub use super::calibration_config::CalibrationConfig;
 use crate::calibrate::{
-    DataWindow, DriftAlert, DriftDetector, DriftKind, DriftOptions, ForwardModel, Kalman,
-    KalmanOptions, NoiseModel, Snapshot, SpeedSource, UpdateOutcome,
+    DataWindow, DriftAlert, DriftDetector, DriftOptions, ForwardModel, Kalman, KalmanOptions,
+    NoiseModel, Snapshot, SpeedSource, UpdateOutcome,
 };
-use crate::monitor::calibration_passages::{select_bands, BackgroundMode};
+use crate::monitor::calibration_passages::BackgroundMode;
 use crate::monitor::passage_assembly::{passage_of, PassageAssembler, PassageContext};
 pub use crate::monitor::passage_assembly::{EventMsg, TRAIN_LOG_KEEP};
 use crate::units::TimestampNs;
@@ -432,14 +432,6 @@ impl Calibrator {
     }
 }
 
-/// The alert criterion and band of a drift status.
-pub fn drift_key(d: &DriftAlert) -> (&'static str, Option<String>) {
-    match d.kind {
-        DriftKind::Roughness { band_hz } => ("calibration_drift", Some(format!("{band_hz}"))),
-        DriftKind::Misfit => ("calibration_misfit", None),
-    }
-}
-
 /// Starts continuous calibration for the site, or says why not (logged; the daemon runs on).
 pub fn start_for(site: &crate::config::Site, cfg: &CalibrationConfig) -> Option<Calibrator> {
     if !cfg.enabled {
@@ -515,51 +507,4 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
     };
     tracing::info!(tables = %path.display(), snapshot = ?snapshot.as_ref().map(|s| &s.0), "continuous calibration on");
     Ok(Worker::new(model, snapshot, s, Arc::new(Mutex::new(CalibrationStatus::default()))))
-}
-
-/// The event as the worker needs it: its calibration bands, selected and background-corrected
-/// as in the batch ingest.
-pub fn event_msg(
-    sensor: &str,
-    start: TimestampNs,
-    end: TimestampNs,
-    bands: &[(f64, f64, bool)],
-    background: Option<&[(f64, f64)]>,
-    margin_db: f64,
-    mode: BackgroundMode,
-) -> EventMsg {
-    EventMsg {
-        sensor: sensor.to_string(),
-        start_ns: start.0,
-        end_ns: end.0,
-        bands: select_bands(bands, background, margin_db, mode),
-    }
-}
-
-/// Drift statuses into the alert engine: criterion `calibration_drift` (band) or
-/// `calibration_misfit`, sensor `calibration`, margin = threshold − rise.
-pub fn observe_drift(
-    engine: &mut crate::alert::AlertEngine,
-    site: &str,
-    drift: &[DriftAlert],
-    warning_margin_db: f64,
-) -> Vec<crate::alert::Notification> {
-    let mut out = Vec::new();
-    for d in drift {
-        let (criterion, band) = drift_key(d);
-        out.extend(engine.observe_level(&crate::alert::LevelObservation {
-            site,
-            sensor: "calibration",
-            criterion,
-            band: band.as_deref(),
-            basis: crate::alert::Basis::Event,
-            margin_db: d.limit_db - d.rise_db,
-            warning_margin_db,
-            value: d.rise_db,
-            limit: d.limit_db,
-            unit: "dB",
-            at: TimestampNs(d.at_ns),
-        }));
-    }
-    out
 }

@@ -236,7 +236,7 @@ impl Pipeline {
 
     fn event(&mut self, mut ev: EventValue, alerts: &[Notification]) {
         if let (Some(c), Some(bands)) = (&self.calibration, &ev.calibration_bands) {
-            c.offer(crate::app::serve::calibration::event_msg(
+            c.offer(crate::monitor::passage_assembly::event_msg(
                 &ev.sensor,
                 ev.start,
                 ev.end,

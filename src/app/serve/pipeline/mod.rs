@@ -349,7 +349,7 @@ impl Pipeline {
             return;
         }
         let site = self.site_id();
-        let ns = super::calibration::observe_drift(
+        let ns = crate::monitor::alert_observations::observe_drift(
             &mut self.engine,
             &site,
             &d,
