@@ -80,9 +80,9 @@ pub enum UpdateOutcome {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Kalman {
     /// State, internal coordinates.
-    pub u: Vec<f64>,
+    pub state: Vec<f64>,
     /// Covariance, row-major n×n.
-    pub p: Vec<f64>,
+    pub covariance: Vec<f64>,
     pub opts: KalmanOptions,
     pub consecutive_rejections: u32,
     pub accepted: u64,
@@ -143,7 +143,7 @@ fn normal_quantile(p: f64) -> f64 {
 }
 
 impl Kalman {
-    /// Starts from the prior (or a snapshot: `u`, `p` given).
+    /// Starts from the prior (or a snapshot: state and covariance given).
     pub fn new(
         model: &ForwardModel,
         state: Option<(Vec<f64>, Vec<f64>)>,
@@ -157,7 +157,14 @@ impl Kalman {
             }
             (model.params.prior_internal(), p)
         });
-        Kalman { u, p, opts, consecutive_rejections: 0, accepted: 0, rejected: 0 }
+        Kalman {
+            state: u,
+            covariance: p,
+            opts,
+            consecutive_rejections: 0,
+            accepted: 0,
+            rejected: 0,
+        }
     }
 
     fn q(&self, kind: &ParamKind) -> f64 {
@@ -198,12 +205,12 @@ impl Kalman {
                 reason: "no usable band levels".into(),
             });
         }
-        let mut pp = self.p.clone();
+        let mut pp = self.covariance.clone();
         for (k, par) in model.params.params.iter().enumerate() {
             pp[k * n + k] += self.q(&par.kind);
         }
         let mut h = Vec::new();
-        let pred = model.predict(&self.u, p, Some(&mut h))?;
+        let pred = model.predict(&self.state, p, Some(&mut h))?;
         let nu: Vec<f64> = p.obs.iter().zip(&pred).map(|(o, y)| o.level_db - y).collect();
         let loading: Vec<f64> =
             p.obs.iter().zip(&pred).map(|(o, y)| o.offset_loading(*y)).collect();
@@ -228,7 +235,7 @@ impl Kalman {
         let d2: f64 = (0..m).map(|i| nu[i] * sol[i * (n + 1)]).sum();
         let limit = chi2_quantile(m, self.opts.gate_probability);
         let mut nrm = Normal::new(n);
-        let fit = nrm.add(model, &self.u, p, noise, false)?;
+        let fit = nrm.add(model, &self.state, p, noise, false)?;
         let offset_limit = self.opts.max_offset_sigma * noise.sigma_offset_db;
         let reason = if d2 > limit {
             let mut z: Vec<(f64, usize)> =
@@ -291,7 +298,7 @@ impl Kalman {
                         | ParamKind::RoughnessShortWave { .. }
                 ) {
                     let v = par.prior_std * par.prior_std;
-                    self.p[k * n + k] = self.p[k * n + k].max(v);
+                    self.covariance[k * n + k] = self.covariance[k * n + k].max(v);
                 }
             }
             self.consecutive_rejections = 0;
@@ -320,7 +327,7 @@ impl Kalman {
         let k_t = super::symmetric::matmul(&sinv_h, &pp, m, n, n); // m×n = (K)ᵀ
         for a in 0..n {
             let du: f64 = (0..m).map(|i| k_t[i * n + a] * nu[i]).sum();
-            self.u[a] = model.params.params[a].clamp_internal(self.u[a] + du);
+            self.state[a] = model.params.params[a].clamp_internal(self.state[a] + du);
         }
         // Joseph form
         let mut ikh = vec![0.0; n * n];
@@ -350,7 +357,7 @@ impl Kalman {
                 newp[b * n + a] = avg;
             }
         }
-        self.p = newp;
+        self.covariance = newp;
         self.accepted += 1;
         Ok(UpdateOutcome::Accepted {
             d2,
@@ -363,7 +370,7 @@ impl Kalman {
 
     /// Posterior std per parameter, internal coordinates.
     pub fn std_internal(&self) -> Vec<f64> {
-        let n = self.u.len();
-        (0..n).map(|k| self.p[k * n + k].max(0.0).sqrt()).collect()
+        let n = self.state.len();
+        (0..n).map(|k| self.covariance[k * n + k].max(0.0).sqrt()).collect()
     }
 }

@@ -206,12 +206,12 @@ fn recursive_filter_agrees_with_the_batch_fit_without_process_noise() {
     }
     let s = kf.std_internal();
     for (k, p) in m.params.params.iter().enumerate() {
-        let d = kf.u[k] - fit.u[k];
+        let d = kf.state[k] - fit.u[k];
         assert!(
             d.abs() < 0.5 * fit.diagnostics.std_internal[k],
             "{}: filter {} batch {} (std {})",
             p.name,
-            kf.u[k],
+            kf.state[k],
             fit.u[k],
             fit.diagnostics.std_internal[k]
         );
@@ -245,14 +245,14 @@ fn recursive_filter_tracks_a_roughness_step_within_25_passages() {
     let mut tracked_at = None;
     for (i, p) in c::passages(&m, &after, 60, &speeds, 2.0, 1.5, 22).iter().enumerate() {
         kf.update(&m, p, &noise).expect("update");
-        if tracked_at.is_none() && short.iter().all(|&k| (kf.u[k] - after[k]).abs() < 1.0) {
+        if tracked_at.is_none() && short.iter().all(|&k| (kf.state[k] - after[k]).abs() < 1.0) {
             tracked_at = Some(i + 1);
         }
     }
     let n = tracked_at.expect("never tracked the step");
     eprintln!("roughness step tracked within 1 dB after {n} passages");
     assert!(n <= 25, "tracked after {n} passages");
-    assert!(short.iter().all(|&k| (kf.u[k] - after[k]).abs() < 1.0));
+    assert!(short.iter().all(|&k| (kf.state[k] - after[k]).abs() < 1.0));
 }
 
 #[test]
@@ -273,7 +273,7 @@ fn outlier_passages_are_rejected_with_their_reason() {
         }
     }
     assert!(false_rejections <= 1);
-    let state = kf.u.clone();
+    let state = kf.state.clone();
     // a sensor fault: receiver 1 reads 15 dB high in every band
     let mut fault = data[40].clone();
     for o in fault.obs.iter_mut().filter(|o| o.receiver == 1) {
@@ -285,7 +285,7 @@ fn outlier_passages_are_rejected_with_their_reason() {
         }
         o => panic!("sensor fault accepted: {o:?}"),
     }
-    assert_eq!(kf.u, state, "a rejected passage must not move the state");
+    assert_eq!(kf.state, state, "a rejected passage must not move the state");
     assert!(matches!(
         kf.update(&m, &data[41], &noise).expect("update"),
         UpdateOutcome::Accepted { .. }

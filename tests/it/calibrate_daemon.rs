@@ -127,7 +127,7 @@ fn worker_tracks_passages_raises_drift_through_the_engine_and_writes_snapshots()
         Arc::new(Mutex::new(CalibrationStatus::default())),
     );
     let (u, _) = snap.state_for(&m).expect("state");
-    assert_eq!(w2.kf.u, u);
+    assert_eq!(w2.kf.state, u);
     let (table, svg) = snapshot_files::history(dir.path()).expect("history");
     assert!(table.lines().count() >= 4, "{table}");
     assert!(svg.contains("<svg"));
@@ -175,7 +175,7 @@ fn worker_takes_speed_and_tube_from_the_train_log() {
             .iter()
             .enumerate()
             .filter(|(_, p)| matches!(p.kind, metrovib::calibrate::ParamKind::RoughnessNode { .. }))
-            .map(|(k, _)| (w.kf.u[k] - truth[k]).abs())
+            .map(|(k, _)| (w.kf.state[k] - truth[k]).abs())
             .fold(0.0, f64::max)
     };
     let (ea, eb) = (node_error(&a), node_error(&b));

@@ -177,8 +177,8 @@ impl Worker {
             .map(|(k, p)| {
                 (
                     p.name.clone(),
-                    p.to_physical(self.kf.u[k]),
-                    p.physical_std(self.kf.u[k], sd[k]),
+                    p.to_physical(self.kf.state[k]),
+                    p.physical_std(self.kf.state[k], sd[k]),
                     p.unit.clone(),
                 )
             })
@@ -260,7 +260,7 @@ impl Worker {
                 // the misfit of rejected passages counts too: a model that no longer fits gets
                 // its passages rejected
                 let rough =
-                    self.model.recovered_roughness_db(&self.kf.u, self.settings.site_speed_m_s);
+                    self.model.recovered_roughness_db(&self.kf.state, self.settings.site_speed_m_s);
                 self.drift.observe(p.time_ns, &rough, misfit_db)
             }
             UpdateOutcome::Accepted { misfit_db, change_assumed, .. } => {
@@ -269,7 +269,7 @@ impl Worker {
                 }
                 self.publish(Some(misfit_db));
                 let rough =
-                    self.model.recovered_roughness_db(&self.kf.u, self.settings.site_speed_m_s);
+                    self.model.recovered_roughness_db(&self.kf.state, self.settings.site_speed_m_s);
                 let st = self.drift.observe(p.time_ns, &rough, misfit_db);
                 self.since_snapshot += 1;
                 if self.settings.snapshot_every > 0
@@ -291,8 +291,8 @@ impl Worker {
             .unwrap_or(0);
         let mut snap = Snapshot::of(
             &self.model,
-            &self.kf.u,
-            &self.kf.p,
+            &self.kf.state,
+            &self.kf.covariance,
             &self.settings.site_id,
             "recursive",
             &self.settings.inputs_hash,
