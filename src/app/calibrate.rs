@@ -1,4 +1,4 @@
-//! `metrovib calibrate`: the batch calibration of the site model on recordings (issue 6 item 6),
+//! `metrovib calibrate`: the batch calibration of the site model on recordings,
 //! and `metrovib calibrate history`. Loads the site and the committed transfer cache, reads
 //! each recording's passages (`ingest`), builds (or loads from its cache) the forward model's
 //! tables (`tables`), fits θ by MAP Levenberg–Marquardt twice (the second pass with the per-band

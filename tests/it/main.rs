@@ -11,6 +11,7 @@ mod alertmanager_common;
 mod calibrate_common;
 mod chain_common;
 mod serve_common;
+mod tools;
 
 mod alert_engine;
 mod calibrate_core;

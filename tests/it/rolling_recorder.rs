@@ -5,7 +5,8 @@
 //! (crash) is readable up to its last flush, and `retain_bytes` deletes the oldest files.
 //!
 //! The Python part needs `python3` with `mcap mcap-ros2-support` (or `$METROVIB_PYTHON`); without
-//! it the test FAILS saying so, unless `METROVIB_SKIP_PYTHON=1` skips that part on purpose.
+//! it the test FAILS saying so, unless `METROVIB_SKIP_PYTHON=1` leaves that part out on
+//! purpose (never under `CI=true`).
 
 #![allow(clippy::unwrap_used)] // test code: a panic is a test failure
 
@@ -29,23 +30,6 @@ fn block(sensor: &str, k: u64) -> SampleBlock {
         y: (0..100).map(|i| i as f32 * -1e-3).collect(),
         z: (0..100).map(|i| 9.81 + (k + i) as f32 * 1e-4).collect(),
         flags: (k % 2) as u32,
-    }
-}
-
-fn python() -> Option<String> {
-    if std::env::var("METROVIB_SKIP_PYTHON").as_deref() == Ok("1") {
-        println!("METROVIB_SKIP_PYTHON=1: Python read-back skipped on purpose");
-        return None;
-    }
-    let py = std::env::var("METROVIB_PYTHON").unwrap_or_else(|_| "python3".into());
-    match Command::new(&py).args(["-c", "import mcap, mcap_ros2"]).output() {
-        Ok(o) if o.status.success() => Some(py),
-        Ok(o) => panic!(
-            "{py} lacks mcap / mcap-ros2-support (pip install mcap mcap-ros2-support), or set \
-             METROVIB_SKIP_PYTHON=1: {}",
-            String::from_utf8_lossy(&o.stderr)
-        ),
-        Err(e) => panic!("cannot run {py} ({e}); install Python 3 or set METROVIB_SKIP_PYTHON=1"),
     }
 }
 
@@ -160,7 +144,9 @@ fn size_and_age_rotation_and_every_file_reads_back_in_rust_and_python() {
     }
 
     // Python read-back of the same files.
-    let Some(py) = python() else { return };
+    let Some(py) = crate::tools::python("mcap, mcap_ros2", "mcap mcap-ros2-support") else {
+        return;
+    };
     let mut py_seen: Vec<(String, u64, Vec<f32>)> = Vec::new();
     for f in &files {
         py_seen.extend(python_read(&py, f));

@@ -23,13 +23,11 @@ use std::time::{Duration, Instant};
 const WAIT: Duration = Duration::from_secs(30);
 
 fn binary() -> Option<PathBuf> {
-    let p = binary_path();
-    if p.exists() {
-        Some(p)
-    } else {
-        println!("SKIPPED: {} not found (Debian package prometheus-alertmanager)", p.display());
-        None
-    }
+    crate::tools::binary_at(
+        "prometheus-alertmanager",
+        &binary_path(),
+        "Debian package prometheus-alertmanager",
+    )
 }
 
 /// The listed alert of `sensor`, if any.

@@ -2,8 +2,8 @@
 //! Python decodes a Rust-written recording, and Rust reads Python-written lz4/zstd recordings.
 //!
 //! Needs `python3` (or `$METROVIB_PYTHON`) with `pip install mcap mcap-ros2-support`. If they are
-//! missing the tests FAIL with a message saying so; set `METROVIB_SKIP_PYTHON=1` to skip them
-//! deliberately (they then print that they were skipped).
+//! missing the tests FAIL with a message saying so; `METROVIB_SKIP_PYTHON=1` leaves them out
+//! deliberately, except under `CI=true` (`tools::python`).
 
 #![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
@@ -15,24 +15,6 @@ use metrovib::source::mcap_write::{RecordingWriter, SensorConstants, WriterOptio
 use metrovib::units::TimestampNs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn python() -> Option<String> {
-    if std::env::var("METROVIB_SKIP_PYTHON").as_deref() == Ok("1") {
-        println!("METROVIB_SKIP_PYTHON=1: Python interop test skipped on purpose");
-        return None;
-    }
-    let py = std::env::var("METROVIB_PYTHON").unwrap_or_else(|_| "python3".into());
-    let probe = Command::new(&py).args(["-c", "import mcap, mcap_ros2"]).output();
-    match probe {
-        Ok(o) if o.status.success() => Some(py),
-        Ok(o) => panic!(
-            "{py} lacks the Python modules (pip install mcap mcap-ros2-support), or set \
-             METROVIB_SKIP_PYTHON=1: {}",
-            String::from_utf8_lossy(&o.stderr)
-        ),
-        Err(e) => panic!("cannot run {py} ({e}); install Python 3 or set METROVIB_SKIP_PYTHON=1"),
-    }
-}
 
 fn script(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py").join(name)
@@ -56,7 +38,9 @@ fn blocks() -> Vec<SampleBlock> {
 
 #[test]
 fn python_reads_rust_recording() {
-    let Some(py) = python() else { return };
+    let Some(py) = crate::tools::python("mcap, mcap_ros2", "mcap mcap-ros2-support") else {
+        return;
+    };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("rust.mcap");
     let mut w = RecordingWriter::create(&path, &WriterOptions::default()).unwrap();
@@ -100,7 +84,9 @@ fn python_reads_rust_recording() {
 
 #[test]
 fn rust_reads_python_lz4_and_zstd_recordings() {
-    let Some(py) = python() else { return };
+    let Some(py) = crate::tools::python("mcap, mcap_ros2", "mcap mcap-ros2-support") else {
+        return;
+    };
     let dir = tempfile::tempdir().unwrap();
     let msgdef = dir.path().join("AccelBlock.msgdef");
     std::fs::write(&msgdef, ACCEL_BLOCK_MSGDEF).unwrap();

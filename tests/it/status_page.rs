@@ -12,10 +12,11 @@ use std::process::Command;
 use std::time::Duration;
 
 fn chromium() -> Option<PathBuf> {
-    ["/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"]
-        .iter()
-        .map(PathBuf::from)
-        .find(|p| p.exists())
+    crate::tools::binary(
+        "chromium",
+        &["/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"],
+        "Debian package chromium",
+    )
 }
 
 fn chrome(
@@ -45,10 +46,7 @@ fn chrome(
 
 #[test]
 fn status_page_renders_in_headless_chromium() {
-    let Some(bin) = chromium() else {
-        eprintln!("SKIP: chromium is not installed (CI installs it)");
-        return;
-    };
+    let Some(bin) = chromium() else { return };
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("synth.mcap");
     write_recording(&rec, &Spec::default());

@@ -8,10 +8,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn analyzer() -> Option<PathBuf> {
-    ["/usr/bin/systemd-analyze", "/bin/systemd-analyze"]
-        .iter()
-        .map(PathBuf::from)
-        .find(|p| p.exists())
+    crate::tools::binary(
+        "systemd-analyze",
+        &["/usr/bin/systemd-analyze", "/bin/systemd-analyze"],
+        "Debian package systemd",
+    )
 }
 
 fn prepared_unit(dir: &Path) -> PathBuf {
@@ -38,10 +39,7 @@ fn prepared_unit(dir: &Path) -> PathBuf {
 
 #[test]
 fn unit_verifies_without_any_output() {
-    let Some(sa) = analyzer() else {
-        eprintln!("SKIP: systemd-analyze is not installed");
-        return;
-    };
+    let Some(sa) = analyzer() else { return };
     let dir = tempfile::tempdir().unwrap();
     let unit = prepared_unit(dir.path());
     let out = Command::new(sa)
@@ -57,10 +55,7 @@ fn unit_verifies_without_any_output() {
 
 #[test]
 fn unit_exposure_is_at_most_2() {
-    let Some(sa) = analyzer() else {
-        eprintln!("SKIP: systemd-analyze is not installed");
-        return;
-    };
+    let Some(sa) = analyzer() else { return };
     let dir = tempfile::tempdir().unwrap();
     let unit = prepared_unit(dir.path());
     let out = Command::new(sa)

@@ -4,7 +4,8 @@
 //!
 //! Ports: 18210–18219 (one per test; the brief's range for fixed ports is 18200–18399).
 //! The Python tests need `python3` with `eclipse-zenoh==1.10.2` (or `$METROVIB_PYTHON`); without
-//! it they FAIL saying so, unless `METROVIB_SKIP_PYTHON=1` skips them on purpose.
+//! it they FAIL saying so, unless `METROVIB_SKIP_PYTHON=1` leaves them out on purpose (never
+//! under `CI=true`).
 
 #![allow(clippy::unwrap_used)] // test code: a panic is a test failure
 
@@ -175,24 +176,6 @@ async fn imu_from_rust_is_assembled_into_blocks() {
     src.close().await;
 }
 
-fn python() -> Option<String> {
-    if std::env::var("METROVIB_SKIP_PYTHON").as_deref() == Ok("1") {
-        println!("METROVIB_SKIP_PYTHON=1: Python zenoh test skipped on purpose");
-        return None;
-    }
-    let py = std::env::var("METROVIB_PYTHON").unwrap_or_else(|_| "python3".into());
-    let o = Command::new(&py).args(["-c", "import zenoh"]).output();
-    match o {
-        Ok(o) if o.status.success() => Some(py),
-        Ok(o) => panic!(
-            "{py} lacks eclipse-zenoh (pip install eclipse-zenoh==1.10.2), or set \
-             METROVIB_SKIP_PYTHON=1: {}",
-            String::from_utf8_lossy(&o.stderr)
-        ),
-        Err(e) => panic!("cannot run {py} ({e}); install Python 3 or set METROVIB_SKIP_PYTHON=1"),
-    }
-}
-
 fn spawn_py(py: &str, args: &[&str]) -> std::process::Child {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/zenoh_pub.py");
     Command::new(py)
@@ -221,7 +204,7 @@ async fn wait_py(child: std::process::Child) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn python_accel_block_publisher() {
-    let Some(py) = python() else { return };
+    let Some(py) = crate::tools::python("zenoh", "eclipse-zenoh==1.10.2") else { return };
     let src = ZenohSource::open(&source_cfg(&[18211], &[]), SITE).await.unwrap();
     let key = format!("vib/{SITE}/py1/accel");
     let child = spawn_py(&py, &["accel", &ep(18211), &key, &format!("{SITE}/py1"), "12"]);
@@ -250,7 +233,7 @@ async fn python_accel_block_publisher() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn python_imu_publisher() {
-    let Some(py) = python() else { return };
+    let Some(py) = crate::tools::python("zenoh", "eclipse-zenoh==1.10.2") else { return };
     let src = ZenohSource::open(&source_cfg(&[18212], &[]), SITE).await.unwrap();
     let key = format!("vib/{SITE}/pyimu/imu");
     let child = spawn_py(&py, &["imu", &ep(18212), &key, "imu_link", "250"]);

@@ -238,7 +238,7 @@ pub fn params_with(
     Ok(default_params(&spec, nominal, free_eta, free_fst, free_fastener))
 }
 
-/// The site's transfer source: the committed transfer cache of the full chain (issue 5),
+/// The site's transfer source: the committed transfer cache of the full chain,
 /// default band range 1–50 Hz.
 pub fn load_transfer(site: &Site) -> Result<Box<dyn TransferSource>> {
     let (lo, hi) = chain_transfer::DEFAULT_BAND_RANGE_HZ;

@@ -1,4 +1,4 @@
-//! `predict ground --snapshot latest|FILE` (issue 6 item 7): a what-if prediction with the
+//! `predict ground --snapshot latest|FILE`: a what-if prediction with the
 //! calibrated θ of a snapshot. What carries over, and how:
 //!
 //! * **Irregularity** ΔL_R(λ) (nodes, or level + short-wave slope): a property of the site's

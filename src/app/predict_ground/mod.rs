@@ -38,7 +38,7 @@ pub struct GroundPredictOptions {
     pub build: bool,
     /// The barrier model of the pile scenarios.
     pub barrier: BarrierSettings,
-    /// A calibration snapshot whose θ the prediction uses (issue 6 item 7).
+    /// A calibration snapshot whose θ the prediction uses.
     pub snapshot: Option<calibrated::SnapshotChoice>,
 }
 

@@ -1,4 +1,4 @@
-//! The pile-barrier part of `metrovib predict ground` (issue 7 item 5): the scenario names
+//! The pile-barrier part of `metrovib predict ground`: the scenario names
 //! (`<track>[+piles|+hollow-piles]`), the barrier of the site's `[model.piles]` on the
 //! transfer table's solve frequencies ([`crate::model::chain::pile_transmission`]), its JSON section
 //! and its band diagram for the report. App wiring (anyhow).

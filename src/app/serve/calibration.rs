@@ -1,4 +1,4 @@
-//! Continuous calibration in the daemon (issue 6 item 5): every detected pass-by feeds the
+//! Continuous calibration in the daemon: every detected pass-by feeds the
 //! recursive estimator, which runs on a dedicated thread off the async runtime.
 //!
 //! * **Channel policy.** The pipeline hands each analysed event to the worker with `try_send`

@@ -1,10 +1,10 @@
-//! `[calibration]` of the serve configuration (continuous calibration, issue 6): the keys, their
+//! `[calibration]` of the serve configuration (continuous calibration): the keys, their
 //! defaults and their checks; `app::serve::calibration` runs it.
 
 use crate::calibrate::{DriftOptions, KalmanOptions};
 use crate::monitor::calibration_passages::BackgroundMode;
 
-/// `[calibration]` of the serve configuration: continuous calibration (issue 6). Off unless
+/// `[calibration]` of the serve configuration: continuous calibration. Off unless
 /// `enabled`; needs the forward tables a `metrovib calibrate` run cached under the site
 /// directory (`calibration-cache/`), else the daemon logs why and runs without it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -48,7 +48,7 @@ pub struct ServeConfig {
     pub retention: RetentionConfig,
     pub events: EventsConfig,
     pub sinks: SinksConfig,
-    /// `[calibration]`: continuous calibration (issue 6; `app::serve::calibration`).
+    /// `[calibration]`: continuous calibration (`app::serve::calibration`).
     pub calibration: super::calibration::CalibrationConfig,
 }
 

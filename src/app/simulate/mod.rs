@@ -1,4 +1,4 @@
-//! `metrovib simulate`: synthetic site recordings from the full-chain model (issue 5 item 7).
+//! `metrovib simulate`: synthetic site recordings from the full-chain model.
 //!
 //! Resolves the options against the site (receivers, variant, speed, band range) and the
 //! transfer cache, plans the timetable (`model::sim::timetable`), builds the ground truth
