@@ -44,8 +44,9 @@
 //!   cache, reading with progress), and `app::serve`, the daemon's tasks, channels, threads,
 //!   HTTP and systemd integration. The binary `main.rs` holds the subcommand list and the exit
 //!   codes.
-//! - `config`: the serde schema of `site.toml` resolved once into a validated `Site`, every
-//!   problem reported at once with its key path. (The daemon's `serve.toml` schema is
+//! - `config`: the serde schema of `site.toml` resolved once into a validated `Site` (the
+//!   `[model]` part into `model::site::ModelSite`), every problem reported at once with its key
+//!   path. (The daemon's `serve.toml` schema is
 //!   `app::serve::config`.)
 //! - `report`: renderers of documents: the terminal tables and summaries, the self-contained
 //!   HTML reports, SVG plots. Text in, text out; no document type lives here.
@@ -65,7 +66,8 @@
 //! - `criteria`: the catalogue of limit curves and single-number limits, and the assessment of a
 //!   measured spectrum.
 //! - `detect`: the streaming pass-by detector.
-//! - `model` (pure): irregularity spectra and synthesis, the vehicle, the floating-slab track,
+//! - `model` (pure): the site description it takes (`model::site`), irregularity spectra and
+//!   synthesis, the vehicle, the floating-slab track,
 //!   the train passage (full and reduced solvers), the source term, the pile-lattice band gaps
 //!   and finite-row barriers, the 2.5D FE ground model, the full chain (transfer tables, their
 //!   synthesis and coupling), and the simulator's pure generators.
@@ -107,9 +109,13 @@
 //!    change (sinks may see a notification twice and de-duplicate by `seq`).
 //! 8. Matrices: faer owns the large and the complex dense solves: the 2.5D ground model's
 //!    supernodal LDLᵀ, the track model's cell and wheel–rail solves (`model::track::dense_lu`),
-//!    the vehicle's and the band-gap cell's eigenproblems. The estimators' small real matrices
-//!    (tens of parameters: normal equations, Kalman covariances) are row-major `Vec<f64>`
-//!    n×n, with faer's symmetric decompositions behind `calibrate::symmetric`.
+//!    the vehicle's and the band-gap cell's eigenproblems. nalgebra owns the estimators' small
+//!    real matrices (`DMatrix`: tens of parameters, a few hundred band levels per passage): the
+//!    normal equations, the Kalman covariance and gain, the posterior covariance and its
+//!    eigen-decomposition (`calibrate::symmetric`). Documents write them row-major.
+//! 9. `model` owns its parameter types (`model::site`, plain data without serde) and does not
+//!    import `config`; `config` reads the site file into raw serde twins, checks them and
+//!    converts them into those types once, at load.
 
 pub mod alert;
 pub mod app;

@@ -5,14 +5,14 @@
 //! plus a small catalogue. Prints the ranked candidates with their gaps and the pile-length
 //! rule, and writes a `metrovib.design-piles/1` JSON document. App wiring (anyhow).
 
-use crate::config::piles::MaterialReading;
 use crate::config::Site;
-use crate::model::bandgap::from_config::{site_cell_checked, PileKind};
+use crate::model::bandgap::from_site::{site_cell_checked, PileKind};
 use crate::model::bandgap::pile_search::{
     search, Candidate, DesignOptions, DesignSpace, SleeveMaterial,
 };
 use crate::model::bandgap::{Elastic, Fill};
 use crate::model::passage::{track_model, TrackVariant};
+use crate::model::site::piles::MaterialReading;
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
 

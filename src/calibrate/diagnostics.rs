@@ -16,6 +16,7 @@
 use super::params::ParamSet;
 use super::symmetric::{sym_eigen, sym_inverse};
 use super::CalibError;
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// Thresholds of the identifiability checks.
@@ -35,12 +36,14 @@ impl Default for DiagnosticsOptions {
 /// The diagnostics of a fit (or of a filter state).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Diagnostics {
-    /// Posterior covariance in internal coordinates, row-major n×n.
-    pub covariance: Vec<f64>,
+    /// Posterior covariance in internal coordinates, n×n (written row-major).
+    #[serde(with = "super::row_major")]
+    pub covariance: DMatrix<f64>,
     /// Posterior std, internal coordinates.
     pub std_internal: Vec<f64>,
-    /// Posterior correlation matrix, row-major n×n.
-    pub correlation: Vec<f64>,
+    /// Posterior correlation matrix, n×n (written row-major).
+    #[serde(with = "super::row_major")]
+    pub correlation: DMatrix<f64>,
     /// cond of the prior-scaled data Fisher information (≤ 1e16).
     pub condition_number: f64,
     /// False when confounded parameters were found (cond or correlation).
@@ -56,35 +59,38 @@ pub struct Diagnostics {
 /// Diagnoses a problem from the data part of the normal matrix `h_data` (n×n).
 pub fn diagnose(
     params: &ParamSet,
-    h_data: &[f64],
+    h_data: &DMatrix<f64>,
     opts: &DiagnosticsOptions,
 ) -> Result<Diagnostics, CalibError> {
     let n = params.len();
     let s: Vec<f64> = params.params.iter().map(|p| p.prior_std).collect();
-    let mut post = h_data.to_vec();
+    let mut post = h_data.clone();
     for i in 0..n {
-        post[i * n + i] += 1.0 / (s[i] * s[i]);
+        post[(i, i)] += 1.0 / (s[i] * s[i]);
     }
-    let cov = sym_inverse(&post, n, 1e-300)?;
-    let std: Vec<f64> = (0..n).map(|i| cov[i * n + i].max(0.0).sqrt()).collect();
-    let mut corr = vec![0.0; n * n];
-    for i in 0..n {
-        for j in 0..n {
-            let d = std[i] * std[j];
-            corr[i * n + j] = if d > 0.0 { cov[i * n + j] / d } else { 0.0 };
+    let cov = sym_inverse(&post, 1e-300)?;
+    let std: Vec<f64> = (0..n).map(|i| cov[(i, i)].max(0.0).sqrt()).collect();
+    let corr = DMatrix::from_fn(n, n, |i, j| {
+        let d = std[i] * std[j];
+        if d > 0.0 {
+            cov[(i, j)] / d
+        } else {
+            0.0
         }
-    }
-    let scaled: Vec<f64> = (0..n * n).map(|k| s[k / n] * h_data[k] * s[k % n]).collect();
-    let (vals, vecs) = if n > 0 { sym_eigen(&scaled, n)? } else { (vec![], vec![]) };
-    let top = vals.last().copied().unwrap_or(0.0);
-    let low = vals.first().copied().unwrap_or(0.0);
+    });
+    let prior_std = DMatrix::from_diagonal(&DVector::from_column_slice(&s));
+    let scaled = &prior_std * h_data * &prior_std;
+    let (vals, vecs) =
+        if n > 0 { sym_eigen(&scaled)? } else { (DVector::zeros(0), DMatrix::zeros(0, 0)) };
+    let top = vals.iter().next_back().copied().unwrap_or(0.0);
+    let low = vals.iter().next().copied().unwrap_or(0.0);
     let condition_number = if top <= 0.0 { 1e16 } else { (top / low.max(top * 1e-16)).min(1e16) };
     let mut warnings = Vec::new();
     let mut confounded = Vec::new();
     let names: Vec<&str> = params.params.iter().map(|p| p.name.as_str()).collect();
     if n > 0 && condition_number > opts.cond_limit {
         let mut comps: Vec<(usize, f64)> =
-            (0..n).map(|i| (i, vecs[i * n])).filter(|(_, v)| v.abs() >= 0.25).collect();
+            (0..n).map(|i| (i, vecs[(i, 0)])).filter(|(_, v)| v.abs() >= 0.25).collect();
         comps.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
         let group: Vec<String> = comps.iter().map(|(i, _)| names[*i].to_string()).collect();
         let combo: Vec<String> =
@@ -99,7 +105,7 @@ pub fn diagnose(
     }
     for i in 0..n {
         for j in (i + 1)..n {
-            let r = corr[i * n + j];
+            let r = corr[(i, j)];
             if r.abs() > opts.corr_limit {
                 warnings.push(format!(
                     "confounded: {} and {} have posterior correlation {r:+.3}",

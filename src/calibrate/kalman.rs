@@ -20,8 +20,9 @@
 use super::forward::{ForwardModel, PassageObs};
 use super::normal::{passage_covariance, NoiseModel, Normal};
 use super::params::ParamKind;
-use super::symmetric::chol_solve_multi;
+use super::symmetric::chol_solve;
 use super::CalibError;
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 /// Settings of the filter.
@@ -77,12 +78,12 @@ pub enum UpdateOutcome {
 }
 
 /// The filter state.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Kalman {
     /// State, internal coordinates.
     pub state: Vec<f64>,
-    /// Covariance, row-major n×n.
-    pub covariance: Vec<f64>,
+    /// Covariance of the state, n×n.
+    pub covariance: DMatrix<f64>,
     pub opts: KalmanOptions,
     pub consecutive_rejections: u32,
     pub accepted: u64,
@@ -146,15 +147,13 @@ impl Kalman {
     /// Starts from the prior (or a snapshot: state and covariance given).
     pub fn new(
         model: &ForwardModel,
-        state: Option<(Vec<f64>, Vec<f64>)>,
+        state: Option<(Vec<f64>, DMatrix<f64>)>,
         opts: KalmanOptions,
     ) -> Kalman {
-        let n = model.n_params();
         let (u, p) = state.unwrap_or_else(|| {
-            let mut p = vec![0.0; n * n];
-            for (k, par) in model.params.params.iter().enumerate() {
-                p[k * n + k] = par.prior_std * par.prior_std;
-            }
+            let var = model.params.params.iter().map(|par| par.prior_std * par.prior_std);
+            let p =
+                DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(model.n_params(), var));
             (model.params.prior_internal(), p)
         });
         Kalman {
@@ -207,39 +206,33 @@ impl Kalman {
         }
         let mut pp = self.covariance.clone();
         for (k, par) in model.params.params.iter().enumerate() {
-            pp[k * n + k] += self.q(&par.kind);
+            pp[(k, k)] += self.q(&par.kind);
         }
-        let mut h = Vec::new();
-        let pred = model.predict(&self.state, p, Some(&mut h))?;
-        let nu: Vec<f64> = p.obs.iter().zip(&pred).map(|(o, y)| o.level_db - y).collect();
+        let mut jac = Vec::new();
+        let pred = model.predict(&self.state, p, Some(&mut jac))?;
+        let h = DMatrix::from_row_slice(m, n, &jac);
+        let nu = nalgebra::DVector::from_iterator(
+            m,
+            p.obs.iter().zip(&pred).map(|(o, y)| o.level_db - y),
+        );
         let loading: Vec<f64> =
             p.obs.iter().zip(&pred).map(|(o, y)| o.offset_loading(*y)).collect();
         let r = passage_covariance(p, noise, &loading);
-        // S = H P Hᵀ + R
-        let hp = super::symmetric::matmul(&h, &pp, m, n, n);
-        let mut s = r.clone();
-        for i in 0..m {
-            for j in 0..m {
-                s[i * m + j] += (0..n).map(|k| hp[i * n + k] * h[j * n + k]).sum::<f64>();
-            }
-        }
+        let s = &h * &pp * h.transpose() + &r;
         // [S⁻¹ν | S⁻¹H]
-        let mut rhs = vec![0.0; m * (n + 1)];
-        for i in 0..m {
-            rhs[i * (n + 1)] = nu[i];
-            rhs[i * (n + 1) + 1..(i + 1) * (n + 1)].copy_from_slice(&h[i * n..(i + 1) * n]);
-        }
-        let sol = chol_solve_multi(&s, m, &rhs, n + 1).ok_or_else(|| {
+        let mut rhs = DMatrix::zeros(m, n + 1);
+        rhs.set_column(0, &nu);
+        rhs.columns_mut(1, n).copy_from(&h);
+        let sol = chol_solve(s.clone(), &rhs).ok_or_else(|| {
             CalibError::Numerical("innovation covariance S is not positive definite".into())
         })?;
-        let d2: f64 = (0..m).map(|i| nu[i] * sol[i * (n + 1)]).sum();
+        let d2 = nu.dot(&sol.column(0));
         let limit = chi2_quantile(m, self.opts.gate_probability);
         let mut nrm = Normal::new(n);
         let fit = nrm.add(model, &self.state, p, noise, false)?;
         let offset_limit = self.opts.max_offset_sigma * noise.sigma_offset_db;
         let reason = if d2 > limit {
-            let mut z: Vec<(f64, usize)> =
-                (0..m).map(|i| (nu[i] / s[i * m + i].sqrt(), i)).collect();
+            let mut z: Vec<(f64, usize)> = (0..m).map(|i| (nu[i] / s[(i, i)].sqrt(), i)).collect();
             z.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
             let worst: Vec<String> = z
                 .iter()
@@ -298,7 +291,7 @@ impl Kalman {
                         | ParamKind::RoughnessShortWave { .. }
                 ) {
                     let v = par.prior_std * par.prior_std;
-                    self.covariance[k * n + k] = self.covariance[k * n + k].max(v);
+                    self.covariance[(k, k)] = self.covariance[(k, k)].max(v);
                 }
             }
             self.consecutive_rejections = 0;
@@ -320,43 +313,15 @@ impl Kalman {
         }
         self.consecutive_rejections = 0;
         // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ  (P symmetric)
-        let mut sinv_h = vec![0.0; m * n];
-        for i in 0..m {
-            sinv_h[i * n..(i + 1) * n].copy_from_slice(&sol[i * (n + 1) + 1..(i + 1) * (n + 1)]);
-        }
-        let k_t = super::symmetric::matmul(&sinv_h, &pp, m, n, n); // m×n = (K)ᵀ
+        let k = (sol.columns(1, n) * &pp).transpose();
+        let du = &k * &nu;
         for a in 0..n {
-            let du: f64 = (0..m).map(|i| k_t[i * n + a] * nu[i]).sum();
-            self.state[a] = model.params.params[a].clamp_internal(self.state[a] + du);
+            self.state[a] = model.params.params[a].clamp_internal(self.state[a] + du[a]);
         }
-        // Joseph form
-        let mut ikh = vec![0.0; n * n];
-        for a in 0..n {
-            for b in 0..n {
-                let kh: f64 = (0..m).map(|i| k_t[i * n + a] * h[i * n + b]).sum();
-                ikh[a * n + b] = if a == b { 1.0 } else { 0.0 } - kh;
-            }
-        }
-        let t1 = super::symmetric::matmul(&ikh, &pp, n, n, n);
-        let mut newp = vec![0.0; n * n];
-        for a in 0..n {
-            for b in 0..n {
-                newp[a * n + b] = (0..n).map(|c| t1[a * n + c] * ikh[b * n + c]).sum();
-            }
-        }
-        let rk = super::symmetric::matmul(&r, &k_t, m, m, n); // m×n = R Kᵀ
-        for a in 0..n {
-            for b in 0..n {
-                newp[a * n + b] += (0..m).map(|i| k_t[i * n + a] * rk[i * n + b]).sum::<f64>();
-            }
-        }
-        for a in 0..n {
-            for b in 0..a {
-                let avg = 0.5 * (newp[a * n + b] + newp[b * n + a]);
-                newp[a * n + b] = avg;
-                newp[b * n + a] = avg;
-            }
-        }
+        // Joseph form, symmetrised against rounding
+        let ikh = DMatrix::identity(n, n) - &k * &h;
+        let newp = &ikh * &pp * ikh.transpose() + &k * &r * k.transpose();
+        let newp = (&newp + newp.transpose()) * 0.5;
         self.covariance = newp;
         self.accepted += 1;
         Ok(UpdateOutcome::Accepted {
@@ -370,7 +335,6 @@ impl Kalman {
 
     /// Posterior std per parameter, internal coordinates.
     pub fn std_internal(&self) -> Vec<f64> {
-        let n = self.state.len();
-        (0..n).map(|k| self.covariance[k * n + k].max(0.0).sqrt()).collect()
+        self.covariance.diagonal().iter().map(|v| v.max(0.0).sqrt()).collect()
     }
 }

@@ -13,6 +13,7 @@ use super::forward::{ForwardModel, PassageObs};
 use super::normal::{NoiseModel, Normal, PassageFit};
 use super::symmetric::chol_solve;
 use super::CalibError;
+use nalgebra::{DMatrix, DVector};
 
 /// Settings of the fit.
 #[derive(Debug, Clone, PartialEq)]
@@ -120,15 +121,15 @@ pub fn fit_batch(
         let mut h = nrm.h.clone();
         let mut g = nrm.g.clone();
         for k in 0..n {
-            h[k * n + k] += 1.0 / prior_var[k];
+            h[(k, k)] += 1.0 / prior_var[k];
             g[k] += (u[k] - u0[k]) / prior_var[k];
         }
         let mut damped = h.clone();
         for k in 0..n {
-            damped[k * n + k] += mu * h[k * n + k].max(1e-12);
+            damped[(k, k)] += mu * h[(k, k)].max(1e-12);
         }
-        let neg_g: Vec<f64> = g.iter().map(|x| -x).collect();
-        let Some(delta) = chol_solve(&damped, n, &neg_g) else {
+        let neg_g = DMatrix::from_iterator(n, 1, g.iter().map(|x| -x));
+        let Some(delta) = chol_solve(damped, &neg_g) else {
             mu *= 10.0;
             continue;
         };
@@ -139,14 +140,12 @@ pub fn fit_batch(
             .enumerate()
             .map(|(k, p)| p.clamp_internal(u[k] + delta[k]))
             .collect();
-        let step: Vec<f64> = trial.iter().zip(&u).map(|(a, b)| a - b).collect();
-        let step_norm = step.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let step = DVector::from_iterator(n, trial.iter().zip(&u).map(|(a, b)| a - b));
+        let step_norm = step.norm();
         let (tn, _) = accumulate(model, &trial, passages, noise, true)?;
         let tcost = tn.chi2 + prior_cost(model, &trial, &u0);
         // predicted reduction of the quadratic model: −(2gᵀδ + δᵀHδ)
-        let hd: f64 =
-            (0..n).map(|a| step[a] * (0..n).map(|b| h[a * n + b] * step[b]).sum::<f64>()).sum();
-        let pred = -(2.0 * g.iter().zip(&step).map(|(a, b)| a * b).sum::<f64>() + hd);
+        let pred = -(2.0 * g.dot(&step) + step.dot(&(&h * &step)));
         let rho = if pred > 0.0 { (cost - tcost) / pred } else { -1.0 };
         if rho > 0.0 && tcost <= cost {
             let rel = (cost - tcost) / cost.max(1e-300);

@@ -219,6 +219,7 @@ mod kalman;
 mod lm;
 mod normal;
 mod params;
+mod row_major;
 mod snapshot;
 mod symmetric;
 

@@ -12,6 +12,7 @@
 
 use super::forward::{ForwardModel, PassageObs};
 use super::{invalid, CalibError};
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// Standard deviations of the measurement model.
@@ -44,8 +45,10 @@ pub struct PassageFit {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Normal {
     pub n: usize,
-    pub h: Vec<f64>,
-    pub g: Vec<f64>,
+    /// H = Σ JᵀWJ, n×n.
+    pub h: DMatrix<f64>,
+    /// g = Σ JᵀW(h − y).
+    pub g: DVector<f64>,
     pub chi2: f64,
     pub n_obs: usize,
     /// Σ (y − h − ô)², dB².
@@ -54,7 +57,14 @@ pub struct Normal {
 
 impl Normal {
     pub fn new(n: usize) -> Normal {
-        Normal { n, h: vec![0.0; n * n], g: vec![0.0; n], chi2: 0.0, n_obs: 0, sum_sq: 0.0 }
+        Normal {
+            n,
+            h: DMatrix::zeros(n, n),
+            g: DVector::zeros(n),
+            chi2: 0.0,
+            n_obs: 0,
+            sum_sq: 0.0,
+        }
     }
 
     pub fn rms_db(&self) -> f64 {
@@ -99,29 +109,14 @@ impl Normal {
         self.sum_sq += ss;
         self.n_obs += res.len();
         if with_jacobian {
-            // e = h − y = −res
-            let mut jd = vec![0.0; n];
-            for (i, &di) in d.iter().enumerate() {
-                let row = &jac[i * n..(i + 1) * n];
-                for k in 0..n {
-                    jd[k] += row[k] * da[i];
-                    self.g[k] += row[k] * di * (-res[i]);
-                }
-                for (a, &ja) in row.iter().enumerate() {
-                    let ra = ja * di;
-                    if ra != 0.0 {
-                        for (hb, &jb) in self.h[a * n..(a + 1) * n].iter_mut().zip(row) {
-                            *hb += ra * jb;
-                        }
-                    }
-                }
-            }
-            for k in 0..n {
-                self.g[k] -= jd[k] * (-sdr) / denom;
-                for b in 0..n {
-                    self.h[k * n + b] -= jd[k] * jd[b] / denom;
-                }
-            }
+            // e = h − y = −res; W = D − (Da)(Da)ᵀ/denom (Sherman–Morrison)
+            let m = res.len();
+            let j = DMatrix::from_row_slice(m, n, &jac);
+            let dj = DMatrix::from_fn(m, n, |i, k| d[i] * j[(i, k)]);
+            let e = DVector::from_iterator(m, res.iter().map(|r| -r));
+            let jda = j.transpose() * DVector::from_vec(da);
+            self.h += j.transpose() * &dj - &jda * jda.transpose() / denom;
+            self.g += dj.transpose() * e - jda * (-sdr / denom);
         }
         Ok(PassageFit {
             offset_db: offset,
@@ -131,22 +126,16 @@ impl Normal {
     }
 }
 
-/// The full-rank covariance R = D + σ_o²·aaᵀ of one passage's observations (row-major m×m),
+/// The full-rank covariance R = D + σ_o²·aaᵀ of one passage's observations (m×m),
 /// `loading` = a (one per observation; `Obs::offset_loading` at the predicted levels).
-pub fn passage_covariance(p: &PassageObs, noise: &NoiseModel, loading: &[f64]) -> Vec<f64> {
+pub fn passage_covariance(p: &PassageObs, noise: &NoiseModel, loading: &[f64]) -> DMatrix<f64> {
     let m = p.obs.len();
     let so2 = noise.sigma_offset_db * noise.sigma_offset_db;
-    let mut r = vec![0.0; m * m];
-    for i in 0..m {
-        for j in 0..m {
-            let (ai, aj) =
-                (loading.get(i).copied().unwrap_or(1.0), loading.get(j).copied().unwrap_or(1.0));
-            r[i * m + j] = so2 * ai * aj;
-        }
-    }
+    let a = |i: usize| loading.get(i).copied().unwrap_or(1.0);
+    let mut r = DMatrix::from_fn(m, m, |i, j| so2 * a(i) * a(j));
     for (i, o) in p.obs.iter().enumerate() {
         let s = noise.sigma_db.get(o.band).copied().unwrap_or(3.0);
-        r[i * m + i] += s * s;
+        r[(i, i)] += s * s;
     }
     r
 }

@@ -9,6 +9,7 @@
 use super::forward::ForwardModel;
 use super::params::{ParamKind, Transform};
 use super::CalibError;
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 /// Schema id and version of the snapshot document.
@@ -67,12 +68,12 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
-    /// A snapshot of state `u` (internal) with covariance `p` (row-major) of `model`.
+    /// A snapshot of state `u` (internal) with covariance `p` of `model`.
     #[allow(clippy::too_many_arguments)]
     pub fn of(
         model: &ForwardModel,
         u: &[f64],
-        p: &[f64],
+        p: &DMatrix<f64>,
         site_id: &str,
         estimator: &str,
         inputs_hash: &str,
@@ -81,7 +82,6 @@ impl Snapshot {
         condition_number: f64,
         window: DataWindow,
     ) -> Snapshot {
-        let n = u.len();
         Snapshot {
             schema: SNAPSHOT_SCHEMA.into(),
             created_utc: created_utc.into(),
@@ -103,11 +103,11 @@ impl Snapshot {
                     unit: par.unit.clone(),
                     transform: par.transform,
                     value: par.to_physical(u[k]),
-                    std: par.physical_std(u[k], p[k * n + k].max(0.0).sqrt()),
+                    std: par.physical_std(u[k], p[(k, k)].max(0.0).sqrt()),
                     internal: u[k],
                 })
                 .collect(),
-            covariance: (0..n).map(|i| p[i * n..(i + 1) * n].to_vec()).collect(),
+            covariance: p.row_iter().map(|r| r.iter().copied().collect()).collect(),
             variant: None,
         }
     }
@@ -134,10 +134,10 @@ impl Snapshot {
 
     /// The state (internal) and covariance for `model`'s parameters, matched by name; a
     /// parameter of the model missing from the snapshot keeps its prior (mean and variance).
-    pub fn state_for(&self, model: &ForwardModel) -> Result<(Vec<f64>, Vec<f64>), CalibError> {
+    pub fn state_for(&self, model: &ForwardModel) -> Result<(Vec<f64>, DMatrix<f64>), CalibError> {
         let n = model.n_params();
         let mut u = model.params.prior_internal();
-        let mut p = vec![0.0; n * n];
+        let mut p = DMatrix::zeros(n, n);
         let idx: Vec<Option<usize>> = model
             .params
             .params
@@ -157,11 +157,11 @@ impl Snapshot {
                     u[k] = sp.internal;
                     for (l, j) in idx.iter().enumerate() {
                         if let Some(j) = j {
-                            p[k * n + l] = self.covariance[i][*j];
+                            p[(k, l)] = self.covariance[i][*j];
                         }
                     }
                 }
-                None => p[k * n + k] = par.prior_std * par.prior_std,
+                None => p[(k, k)] = par.prior_std * par.prior_std,
             }
         }
         Ok((u, p))

@@ -2,53 +2,28 @@
 //! FE model settings (size, mesh, time integration, Rayleigh damping, boundary; §2.2, §3.1,
 //! Table 2), with their range and consistency checks.
 //!
-//! Plain SI data; these structs deserialize directly (deny unknown keys) because they need no
-//! derivation, and only [`Site::load`](super::Site::load) hands them out, after validation.
+//! The raw serde schema (`Raw*`, unknown keys denied), converted into `model::site` and checked;
+//! only [`Site::load`](super::Site::load) hands the result out, after validation.
 
-use super::material::{check_elastic, ElasticInput, Material};
+use super::material::{check_elastic, check_material, ElasticInput, RawMaterial};
 use super::problem::Checker;
-use serde::{Deserialize, Serialize};
+use crate::model::site::{
+    Boundary, BoundaryCoefficients, DepthReference, FeModel, Rayleigh, Soil, SoilLayer, Tunnel,
+};
+use serde::Deserialize;
 
 /// The layered soil, top down.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Soil {
+pub struct RawSoil {
     /// Layers from the surface down (Table 1).
-    pub layers: Vec<SoilLayer>,
-}
-
-/// One horizontal soil layer. (E, ν, ρ) are primary; Vs and G are "as given" and checked. A
-/// layer given by (Vs, Vp, ρ) alone gets (E, ν) from them when it is read.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(from = "RawSoilLayer")]
-pub struct SoilLayer {
-    /// Soil type, e.g. "silty clay".
-    pub name: String,
-    /// Layer thickness, m (> 0).
-    pub thickness_m: f64,
-    /// Density ρ, kg/m³.
-    pub density_kg_m3: f64,
-    /// Young's modulus E, Pa.
-    pub youngs_modulus_pa: f64,
-    /// Poisson's ratio ν, in (0, 0.5).
-    pub poisson_ratio: f64,
-    /// Shear-wave speed as printed, m/s (checked against (E, ν, ρ)).
-    #[serde(default)]
-    pub shear_wave_velocity_m_s: Option<f64>,
-    /// P-wave speed as printed, m/s (checked).
-    #[serde(default)]
-    pub p_wave_velocity_m_s: Option<f64>,
-    /// Shear modulus as printed, Pa (checked against E/(2(1+ν))).
-    #[serde(default)]
-    pub shear_modulus_pa: Option<f64>,
-    /// Material damping ratio ζ (hysteretic loss factor η = 2ζ), in [0, 1).
-    pub damping_ratio: f64,
+    pub layers: Vec<RawSoilLayer>,
 }
 
 /// A soil layer as written: either pair of elastic constants may be missing.
-#[derive(Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawSoilLayer {
+pub struct RawSoilLayer {
     name: String,
     thickness_m: f64,
     density_kg_m3: f64,
@@ -86,23 +61,10 @@ impl From<RawSoilLayer> for SoilLayer {
     }
 }
 
-impl SoilLayer {
-    /// The layer's elastic material (primaries only).
-    pub fn material(&self) -> Material {
-        Material {
-            youngs_modulus_pa: self.youngs_modulus_pa,
-            poisson_ratio: self.poisson_ratio,
-            density_kg_m3: self.density_kg_m3,
-            shear_wave_velocity_m_s: None,
-            p_wave_velocity_m_s: None,
-        }
-    }
-}
-
 /// Which point the tunnel's buried depth is measured to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum DepthReference {
+pub enum RawDepthReference {
     /// Depth of the crown (top of the lining), i.e. the cover.
     Crown,
     /// Depth of the tunnel axis.
@@ -110,9 +72,9 @@ pub enum DepthReference {
 }
 
 /// The twin-bore shield tunnel.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Tunnel {
+pub struct RawTunnel {
     /// Construction type; only `double_hole_shield` is known.
     pub kind: String,
     /// Outer diameter of each tube, m.
@@ -122,33 +84,19 @@ pub struct Tunnel {
     /// Buried depth as stated, m; see `buried_depth_to`.
     pub buried_depth_m: f64,
     /// What `buried_depth_m` is measured to.
-    pub buried_depth_to: DepthReference,
+    pub buried_depth_to: RawDepthReference,
     /// Centre-to-centre distance of the two tubes, m (not stated in the paper).
     pub tube_spacing_m: f64,
     /// Reinforced-concrete lining.
-    pub lining: Material,
+    pub lining: RawMaterial,
     /// Foundation backfill and roadbed plate.
-    pub track_bed: Material,
-}
-
-impl Tunnel {
-    /// Depth of the tube axis below the surface, m.
-    pub fn axis_depth_m(&self) -> f64 {
-        match self.buried_depth_to {
-            DepthReference::Crown => self.buried_depth_m + self.outer_diameter_m / 2.0,
-            DepthReference::Axis => self.buried_depth_m,
-        }
-    }
-    /// Depth of the invert (bottom of the lining), m.
-    pub fn invert_depth_m(&self) -> f64 {
-        self.axis_depth_m() + self.outer_diameter_m / 2.0
-    }
+    pub track_bed: RawMaterial,
 }
 
 /// FE model of the track bed–tunnel–soil system.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FeModel {
+pub struct RawFeModel {
     /// Model length along the track, m.
     pub length_m: f64,
     /// Model width (lateral), m.
@@ -168,15 +116,15 @@ pub struct FeModel {
     /// Response duration, s.
     pub duration_s: f64,
     /// Rayleigh damping as used by the paper.
-    pub rayleigh: Rayleigh,
+    pub rayleigh: RawRayleigh,
     /// Absorbing boundary.
-    pub boundary: Boundary,
+    pub boundary: RawBoundary,
 }
 
 /// Rayleigh damping C = αM + βK, two-point fit of ζ at f1 and f2.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Rayleigh {
+pub struct RawRayleigh {
     /// Target damping ratio ζ at f1 and f2.
     pub damping_ratio: f64,
     /// Lower fit frequency, Hz.
@@ -189,18 +137,10 @@ pub struct Rayleigh {
     pub beta_s: f64,
 }
 
-impl Rayleigh {
-    /// ζ(f) = α/(2ω) + βω/2.
-    pub fn damping_at(&self, f_hz: f64) -> f64 {
-        let w = 2.0 * std::f64::consts::PI * f_hz;
-        self.alpha_per_s / (2.0 * w) + self.beta_s * w / 2.0
-    }
-}
-
 /// Absorbing-boundary settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Boundary {
+pub struct RawBoundary {
     /// `liu_viscous_spring` (K = α·G/R, c = ρc) or `midas_compat` (use `paper_table2`).
     pub method: String,
     /// Liu normal spring factor α_N.
@@ -209,13 +149,13 @@ pub struct Boundary {
     pub alpha_tangential: f64,
     /// Table 2 as printed (SI), one entry per layer.
     #[serde(default)]
-    pub paper_table2: Vec<BoundaryCoefficients>,
+    pub paper_table2: Vec<RawBoundaryCoefficients>,
 }
 
 /// One row of Table 2, converted to SI (N/m³, N·s/m³).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct BoundaryCoefficients {
+pub struct RawBoundaryCoefficients {
     /// Stratum number (1-based, as in Table 1).
     pub layer: u32,
     /// Spring coefficient k_x, N/m³.
@@ -275,8 +215,8 @@ pub(crate) fn check_tunnel(t: &Tunnel, ck: &mut Checker) {
     if t.buried_depth_to == DepthReference::Axis && t.buried_depth_m <= t.outer_diameter_m / 2.0 {
         ck.err(&format!("{p}.buried_depth_m"), "axis depth leaves no cover above the crown");
     }
-    t.lining.check(&format!("{p}.lining"), ck);
-    t.track_bed.check(&format!("{p}.track_bed"), ck);
+    check_material(&t.lining, &format!("{p}.lining"), ck);
+    check_material(&t.track_bed, &format!("{p}.track_bed"), ck);
 }
 
 pub(crate) fn check_fe(fe: &FeModel, soil: &Soil, tunnel: &Tunnel, ck: &mut Checker) {
@@ -348,5 +288,89 @@ pub(crate) fn check_fe(fe: &FeModel, soil: &Soil, tunnel: &Tunnel, ck: &mut Chec
     }
     if b.method == "midas_compat" && b.paper_table2.len() != soil.layers.len() {
         ck.err(&format!("{bp}.paper_table2"), "midas_compat needs one row per soil layer");
+    }
+}
+
+impl From<RawSoil> for Soil {
+    fn from(r: RawSoil) -> Soil {
+        Soil { layers: r.layers.into_iter().map(Into::into).collect() }
+    }
+}
+
+impl From<RawDepthReference> for DepthReference {
+    fn from(r: RawDepthReference) -> DepthReference {
+        match r {
+            RawDepthReference::Crown => DepthReference::Crown,
+            RawDepthReference::Axis => DepthReference::Axis,
+        }
+    }
+}
+
+impl From<RawTunnel> for Tunnel {
+    fn from(r: RawTunnel) -> Tunnel {
+        Tunnel {
+            kind: r.kind,
+            outer_diameter_m: r.outer_diameter_m,
+            lining_thickness_m: r.lining_thickness_m,
+            buried_depth_m: r.buried_depth_m,
+            buried_depth_to: r.buried_depth_to.into(),
+            tube_spacing_m: r.tube_spacing_m,
+            lining: r.lining.into(),
+            track_bed: r.track_bed.into(),
+        }
+    }
+}
+
+impl From<RawFeModel> for FeModel {
+    fn from(r: RawFeModel) -> FeModel {
+        FeModel {
+            length_m: r.length_m,
+            width_m: r.width_m,
+            height_m: r.height_m,
+            mesh_near_field_m: r.mesh_near_field_m,
+            mesh_far_field_m: r.mesh_far_field_m,
+            mesh_bottom_layer_m: r.mesh_bottom_layer_m,
+            n_elements: r.n_elements,
+            time_step_s: r.time_step_s,
+            duration_s: r.duration_s,
+            rayleigh: r.rayleigh.into(),
+            boundary: r.boundary.into(),
+        }
+    }
+}
+
+impl From<RawRayleigh> for Rayleigh {
+    fn from(r: RawRayleigh) -> Rayleigh {
+        Rayleigh {
+            damping_ratio: r.damping_ratio,
+            f1_hz: r.f1_hz,
+            f2_hz: r.f2_hz,
+            alpha_per_s: r.alpha_per_s,
+            beta_s: r.beta_s,
+        }
+    }
+}
+
+impl From<RawBoundary> for Boundary {
+    fn from(r: RawBoundary) -> Boundary {
+        Boundary {
+            method: r.method,
+            alpha_normal: r.alpha_normal,
+            alpha_tangential: r.alpha_tangential,
+            paper_table2: r.paper_table2.into_iter().map(Into::into).collect(),
+        }
+    }
+}
+
+impl From<RawBoundaryCoefficients> for BoundaryCoefficients {
+    fn from(r: RawBoundaryCoefficients) -> BoundaryCoefficients {
+        BoundaryCoefficients {
+            layer: r.layer,
+            k_x_n_m3: r.k_x_n_m3,
+            k_y_n_m3: r.k_y_n_m3,
+            k_z_n_m3: r.k_z_n_m3,
+            c_p_n_s_m3: r.c_p_n_s_m3,
+            c_s_n_s_m3: r.c_s_n_s_m3,
+        }
     }
 }

@@ -1,20 +1,22 @@
 //! Track irregularity excitation (§2.1, Eqs. 8–9): the FRA PSD class, its constants, the
 //! synthesised wavelength band, the number of components, the phase model and the RNG seed.
 //!
-//! Plain SI data, deserialized directly and validated by `Site::load`. The paper gives only
+//! The raw serde schema (`Raw*`, unknown keys denied), converted into `model::site` and checked
+//! by `Site::load`. The paper gives only
 //! "the sixth order spectrum of the US track spectrum"; the band [Ω1, Ω_NR], N_R and the seed are
 //! not stated and are parameters here (track-model §2, §7.5).
 
 use super::problem::Checker;
-use serde::{Deserialize, Serialize};
+use crate::model::site::{Irregularity, PhaseModel, RoughnessBand};
+use serde::Deserialize;
 
 /// The FRA fits are defined for 1.524–304.8 m (track-model §2.1); shorter is extrapolation.
 pub const FRA_MIN_WAVELENGTH_M: f64 = 1.524;
 
 /// Per-wheel phase model for the random-phase synthesis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum PhaseModel {
+pub enum RawPhaseModel {
     /// Independent phase per wheel and component (Eq. 8 as written).
     Independent,
     /// One phase per rail and component, lagged by Ω·y_k per wheel.
@@ -29,9 +31,9 @@ pub const LONG_WAVE_SPECTRA: [&str; 3] = ["fra_vertical", "german_low", "german_
 
 /// One measured roughness band: a one-third-octave wavelength band (ISO 3095 / EN 15610),
 /// its centre wavelength (snapped to the exact band centre) and level in dB re 1 µm.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RoughnessBand {
+pub struct RawRoughnessBand {
     /// Band centre wavelength, m.
     pub wavelength_m: f64,
     /// Level 20·lg(r_rms/1 µm), dB re 1 µm.
@@ -42,9 +44,9 @@ pub struct RoughnessBand {
 /// the class and constants below, m²/(rad/m), one-sided), `german_low` / `german_high`
 /// (track-model §2.3), `measured` (the `measured_roughness` bands only) or `combined`
 /// (`long_wave` above `switch_wavelength_m`, the measured roughness below).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Irregularity {
+pub struct RawIrregularity {
     /// Spectrum name, one of [`SPECTRA`].
     pub spectrum: String,
     /// FRA class (1–6); 6 in the paper.
@@ -62,7 +64,7 @@ pub struct Irregularity {
     /// Number of equal sub-intervals N_R.
     pub n_components: u32,
     /// Phase model.
-    pub phase_model: PhaseModel,
+    pub phase_model: RawPhaseModel,
     /// RNG seed for the random phases (reproducibility).
     pub seed: u64,
     /// Long-wave spectrum of `combined`, one of [`LONG_WAVE_SPECTRA`] (default `fra_vertical`).
@@ -73,7 +75,7 @@ pub struct Irregularity {
     pub switch_wavelength_m: Option<f64>,
     /// Measured short-wave roughness (for `measured` and `combined`).
     #[serde(default)]
-    pub measured_roughness: Vec<RoughnessBand>,
+    pub measured_roughness: Vec<RawRoughnessBand>,
 }
 
 pub(crate) fn check_irregularity(r: &Irregularity, ck: &mut Checker) {
@@ -126,5 +128,40 @@ pub(crate) fn check_irregularity(r: &Irregularity, ck: &mut Checker) {
                 r.wavelength_min_m
             ),
         );
+    }
+}
+
+impl From<RawPhaseModel> for PhaseModel {
+    fn from(r: RawPhaseModel) -> PhaseModel {
+        match r {
+            RawPhaseModel::Independent => PhaseModel::Independent,
+            RawPhaseModel::SameRail => PhaseModel::SameRail,
+        }
+    }
+}
+
+impl From<RawRoughnessBand> for RoughnessBand {
+    fn from(r: RawRoughnessBand) -> RoughnessBand {
+        RoughnessBand { wavelength_m: r.wavelength_m, level_db: r.level_db }
+    }
+}
+
+impl From<RawIrregularity> for Irregularity {
+    fn from(r: RawIrregularity) -> Irregularity {
+        Irregularity {
+            spectrum: r.spectrum,
+            fra_class: r.fra_class,
+            k: r.k,
+            a_v_m2_rad_m: r.a_v_m2_rad_m,
+            omega_c_rad_m: r.omega_c_rad_m,
+            wavelength_min_m: r.wavelength_min_m,
+            wavelength_max_m: r.wavelength_max_m,
+            n_components: r.n_components,
+            phase_model: r.phase_model.into(),
+            seed: r.seed,
+            long_wave: r.long_wave,
+            switch_wavelength_m: r.switch_wavelength_m,
+            measured_roughness: r.measured_roughness.into_iter().map(Into::into).collect(),
+        }
     }
 }

@@ -8,34 +8,17 @@
 //! neither pair completely is a validation problem naming both.
 
 use super::problem::Checker;
-use serde::{Deserialize, Serialize};
+pub use crate::model::site::material::{constrained_modulus, e_nu_from_velocities, shear_modulus};
+use crate::model::site::Material;
+use serde::Deserialize;
 
 /// Relative tolerance for given-vs-implied wave speeds and moduli (ground-and-piles §2.2).
 pub const CONSISTENCY_TOLERANCE: f64 = 0.02;
 
-/// A linear-elastic isotropic material. Read from (E, ν, ρ), or from (Vs, Vp, ρ) when E and ν
-/// are both absent (a missing primary is NaN until validation reports it).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(from = "RawMaterial")]
-pub struct Material {
-    /// Young's modulus E, Pa.
-    pub youngs_modulus_pa: f64,
-    /// Poisson's ratio ν, in (0, 0.5).
-    pub poisson_ratio: f64,
-    /// Density ρ, kg/m³.
-    pub density_kg_m3: f64,
-    /// Shear-wave speed as printed in the source, m/s (checked only).
-    #[serde(default)]
-    pub shear_wave_velocity_m_s: Option<f64>,
-    /// P-wave speed as printed in the source, m/s (checked only).
-    #[serde(default)]
-    pub p_wave_velocity_m_s: Option<f64>,
-}
-
 /// A material as written: either pair of constants may be missing.
-#[derive(Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawMaterial {
+pub struct RawMaterial {
     youngs_modulus_pa: Option<f64>,
     poisson_ratio: Option<f64>,
     density_kg_m3: f64,
@@ -79,59 +62,27 @@ pub(crate) fn primaries(
     }
 }
 
-/// (E, ν) from (Vs, Vp, ρ): G = ρ·Vs², ν = (Vp² − 2Vs²)/(2(Vp² − Vs²)), E = 2G(1 + ν).
-/// Non-physical speeds (Vp ≤ √2·Vs gives ν ≤ 0) come out as such and fail validation.
-pub fn e_nu_from_velocities(vs: f64, vp: f64, rho: f64) -> (f64, f64) {
-    let (s2, p2) = (vs * vs, vp * vp);
-    let nu = (p2 - 2.0 * s2) / (2.0 * (p2 - s2));
-    (2.0 * rho * s2 * (1.0 + nu), nu)
+/// Validates a material alone: (problems, warnings), each naming `path`'s keys and the
+/// disagreeing numbers (for unit-cell files outside a site).
+pub fn validate_material(m: &Material, path: &str) -> (Vec<super::Problem>, Vec<super::Problem>) {
+    let mut ck = Checker::default();
+    check_material(m, path, &mut ck);
+    (ck.problems, ck.warnings)
 }
 
-impl Material {
-    /// Shear modulus G = E/(2(1+ν)), Pa.
-    pub fn shear_modulus_pa(&self) -> f64 {
-        shear_modulus(self.youngs_modulus_pa, self.poisson_ratio)
-    }
-    /// Shear-wave speed from (E, ν, ρ), m/s.
-    pub fn vs_m_s(&self) -> f64 {
-        (self.shear_modulus_pa() / self.density_kg_m3).sqrt()
-    }
-    /// P-wave speed from (E, ν, ρ), m/s.
-    pub fn vp_m_s(&self) -> f64 {
-        (constrained_modulus(self.youngs_modulus_pa, self.poisson_ratio) / self.density_kg_m3)
-            .sqrt()
-    }
-    /// Validates the material alone: (problems, warnings), each naming `path`'s keys and the
-    /// disagreeing numbers (for unit-cell files outside a site).
-    pub fn validate(&self, path: &str) -> (Vec<super::Problem>, Vec<super::Problem>) {
-        let mut ck = Checker::default();
-        self.check(path, &mut ck);
-        (ck.problems, ck.warnings)
-    }
-    pub(crate) fn check(&self, path: &str, ck: &mut Checker) {
-        check_elastic(
-            path,
-            ElasticInput {
-                e: self.youngs_modulus_pa,
-                nu: self.poisson_ratio,
-                rho: self.density_kg_m3,
-                vs: self.shear_wave_velocity_m_s,
-                vp: self.p_wave_velocity_m_s,
-                g: None,
-            },
-            ck,
-        );
-    }
-}
-
-/// G = E/(2(1+ν)).
-pub fn shear_modulus(e: f64, nu: f64) -> f64 {
-    e / (2.0 * (1.0 + nu))
-}
-
-/// M = E(1−ν)/((1+ν)(1−2ν)), the P-wave (constrained) modulus.
-pub fn constrained_modulus(e: f64, nu: f64) -> f64 {
-    e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
+pub(crate) fn check_material(m: &Material, path: &str, ck: &mut Checker) {
+    check_elastic(
+        path,
+        ElasticInput {
+            e: m.youngs_modulus_pa,
+            nu: m.poisson_ratio,
+            rho: m.density_kg_m3,
+            vs: m.shear_wave_velocity_m_s,
+            vp: m.p_wave_velocity_m_s,
+            g: None,
+        },
+        ck,
+    );
 }
 
 pub(crate) struct ElasticInput {
@@ -200,7 +151,7 @@ mod tests {
         };
         assert!((m.vs_m_s() - 345.03).abs() < 0.01);
         let mut ck = Checker::default();
-        m.check("x", &mut ck);
+        check_material(&m, "x", &mut ck);
         assert!(ck.problems.is_empty());
         assert_eq!(ck.warnings.len(), 1);
         assert_eq!(ck.warnings[0].path, "x.shear_wave_velocity_m_s");
@@ -214,20 +165,24 @@ mod tests {
         };
         assert!((r.vs_m_s() - 8.88).abs() < 0.01 && (r.vp_m_s() - 33.83).abs() < 0.01);
         // (Vs, Vp, ρ) alone: the paper's rubber under its printed speeds, ν = 0.4992.
-        let v: Material = toml::from_str(
+        let v: Material = toml::from_str::<RawMaterial>(
             "density_kg_m3 = 1300.0\nshear_wave_velocity_m_s = 39.0\np_wave_velocity_m_s = 969.0",
         )
-        .unwrap();
+        .unwrap()
+        .into();
         assert!((v.poisson_ratio - 0.49919).abs() < 1e-5, "{}", v.poisson_ratio);
         assert!((v.vs_m_s() - 39.0).abs() < 1e-9 && (v.vp_m_s() - 969.0).abs() < 1e-9);
-        assert!(v.validate("v").0.is_empty() && v.validate("v").1.is_empty());
-        let half: Material = toml::from_str("density_kg_m3 = 1300.0\npoisson_ratio = 0.3").unwrap();
-        let (problems, _) = half.validate("h");
+        assert!(validate_material(&v, "v").0.is_empty() && validate_material(&v, "v").1.is_empty());
+        let half: Material =
+            toml::from_str::<RawMaterial>("density_kg_m3 = 1300.0\npoisson_ratio = 0.3")
+                .unwrap()
+                .into();
+        let (problems, _) = validate_material(&half, "h");
         assert_eq!(problems.len(), 1);
         assert!(problems[0].to_string().contains("or shear_wave_velocity_m_s"), "{}", problems[0]);
         let bad = Material { poisson_ratio: 0.5, ..r };
         let mut ck = Checker::default();
-        bad.check("y", &mut ck);
+        check_material(&bad, "y", &mut ck);
         assert_eq!(ck.problems.len(), 1);
         assert_eq!(ck.problems[0].to_string(), "y.poisson_ratio: 0.5 is outside (0, 0.5)");
     }

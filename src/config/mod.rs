@@ -6,6 +6,8 @@
 //! but usable inputs (the paper's Table 1 layer 3 Vs, the rubber Vs/Vp, …) are warnings in
 //! [`Site::warnings`]. Files: `problem` (errors), `site` (loading, `Site`), `settings`
 //! (analysis, detection), `sensor`, `material`, `ground`, `train`, `track`, `irregularity`, `piles`, `model`.
+//! The `[model]` files hold the raw serde twins (`RawModelSite`, `RawTrack`, …) of the model's own
+//! parameter types in `model::site`, their checks, and the conversions into them.
 //! Everything here is plain data; only `Site::load` touches the file system.
 
 pub mod ground;
@@ -20,7 +22,6 @@ pub mod site;
 pub mod track;
 pub mod train;
 
-pub use model::ModelSite;
 pub use problem::{ConfigError, Problem};
 pub use sensor::{Axis, CriterionAssignment, Sensor, SensorProfile};
 pub use settings::{AnalysisMethod, AnalysisSettings, DetectionSettings, VlzWeighting};

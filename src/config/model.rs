@@ -11,41 +11,35 @@
 //! `plate_basis_converged_for_slab_on_springs`), not site data. A site that still has the
 //! section is rejected as an unknown key.
 
-use super::ground::{self, FeModel, Soil, Tunnel};
-use super::irregularity::{self, Irregularity};
-use super::piles::{self, Piles};
+use super::ground::{self, RawFeModel, RawSoil, RawTunnel};
+use super::irregularity::{self, RawIrregularity};
+use super::piles::{self, RawPiles};
 use super::problem::Checker;
-use super::track::{self, FstVariant, Track};
-use super::train::{self, Train};
-use serde::{Deserialize, Serialize};
+use super::track::{self, RawFstVariant, RawTrack};
+use super::train::{self, RawTrain};
+use crate::model::site::ModelSite;
+use serde::Deserialize;
 
-/// Everything the model needs about the site, in SI units.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `[model]` as written: everything the prediction model needs about the site, in SI units.
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ModelSite {
+pub struct RawModelSite {
     /// Layered soil (Table 1).
-    pub soil: Soil,
+    pub soil: RawSoil,
     /// Twin shield tunnel (§2.2).
-    pub tunnel: Tunnel,
+    pub tunnel: RawTunnel,
     /// FE model settings (§2.2, §3.1, Table 2).
-    pub fe: FeModel,
+    pub fe: RawFeModel,
     /// Train (Table 3).
-    pub train: Train,
+    pub train: RawTrain,
     /// Ordinary track (Table 3).
-    pub track: Track,
+    pub track: RawTrack,
     /// Track irregularity excitation (§2.1).
-    pub irregularity: Irregularity,
+    pub irregularity: RawIrregularity,
     /// Floating-slab variants (Table 4), by id.
-    pub fst: Vec<FstVariant>,
+    pub fst: Vec<RawFstVariant>,
     /// Row piles (§4.2–4.3).
-    pub piles: Piles,
-}
-
-impl ModelSite {
-    /// The FST variant with this id.
-    pub fn fst_variant(&self, id: &str) -> Option<&FstVariant> {
-        self.fst.iter().find(|v| v.id == id)
-    }
+    pub piles: RawPiles,
 }
 
 pub(crate) fn check_model(m: &ModelSite, ck: &mut Checker) {
@@ -64,6 +58,21 @@ pub(crate) fn check_model(m: &ModelSite, ck: &mut Checker) {
                 "model.piles.matrix_layer",
                 format!("{i} is not a soil layer index (the site has {})", m.soil.layers.len()),
             );
+        }
+    }
+}
+
+impl From<RawModelSite> for ModelSite {
+    fn from(r: RawModelSite) -> ModelSite {
+        ModelSite {
+            soil: r.soil.into(),
+            tunnel: r.tunnel.into(),
+            fe: r.fe.into(),
+            train: r.train.into(),
+            track: r.track.into(),
+            irregularity: r.irregularity.into(),
+            fst: r.fst.into_iter().map(Into::into).collect(),
+            piles: r.piles.into(),
         }
     }
 }

@@ -1,17 +1,19 @@
 //! The periodic row-pile barrier of §4.2–4.3: lattice, rows, length and target band gap, the
 //! local-resonance pile (concrete core in a rubber sleeve) and the hollow pipe-pile variant.
 //!
-//! Plain SI data, deserialized directly and validated by `Site::load`. Material inconsistencies
+//! The raw serde schema (`Raw*`, unknown keys denied), converted into `model::site` and checked
+//! by `Site::load`. Material inconsistencies
 //! of the paper (rubber and concrete Vs/Vp against E, ν, ρ) surface as warnings.
 
-use super::material::Material;
+use super::material::{check_material, RawMaterial};
 use super::problem::Checker;
-use serde::{Deserialize, Serialize};
+use crate::model::site::{LocalResonancePile, MaterialReading, Piles, PipePile};
+use serde::Deserialize;
 
 /// The pile barrier.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Piles {
+pub struct RawPiles {
     /// Lattice type: `square` or `triangular` (band structure only; finite rows need square).
     pub lattice: String,
     /// Lattice (period) constant a, m.
@@ -27,14 +29,14 @@ pub struct Piles {
     /// Lateral distance of the first row from the line centreline, m (not in the paper).
     pub distance_from_centreline_m: f64,
     /// Local-resonance pile.
-    pub local_resonance: LocalResonancePile,
+    pub local_resonance: RawLocalResonancePile,
     /// Hollow pipe pile.
-    pub pipe: PipePile,
+    pub pipe: RawPipePile,
     /// Which constants of the pile materials the band-structure model uses when both (E, ν)
     /// and (Vs, Vp) are given: `e_nu` (default: only it reproduces the paper's 7–9 Hz gap,
     /// ground-and-piles §4.3) or `velocities`.
     #[serde(default)]
-    pub material_reading: MaterialReading,
+    pub material_reading: RawMaterialReading,
     /// Index (0-based) of the soil layer used as the lattice matrix. Default: the layer with the
     /// largest overlap with the pile length (silty clay for the paper's 24 m piles).
     #[serde(default)]
@@ -42,9 +44,9 @@ pub struct Piles {
 }
 
 /// Which pair of elastic constants is primary for a material given both ways.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
-pub enum MaterialReading {
+pub enum RawMaterialReading {
     /// Young's modulus and Poisson's ratio (with ρ).
     #[default]
     ENu,
@@ -53,29 +55,29 @@ pub enum MaterialReading {
 }
 
 /// Concrete core of radius r1 in a rubber sleeve to radius r2.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct LocalResonancePile {
+pub struct RawLocalResonancePile {
     /// Core radius r1, m.
     pub core_radius_m: f64,
     /// Sleeve outer radius r2, m.
     pub sleeve_outer_radius_m: f64,
     /// Core material (concrete).
-    pub core: Material,
+    pub core: RawMaterial,
     /// Sleeve material (rubber).
-    pub sleeve: Material,
+    pub sleeve: RawMaterial,
 }
 
 /// A hollow tube of wall material between two radii.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PipePile {
+pub struct RawPipePile {
     /// Inner (hollow) radius, m.
     pub inner_radius_m: f64,
     /// Outer radius, m.
     pub outer_radius_m: f64,
     /// Wall material.
-    pub wall: Material,
+    pub wall: RawMaterial,
 }
 
 pub(crate) fn check_piles(p: &Piles, first_layer_vs_m_s: Option<f64>, ck: &mut Checker) {
@@ -99,8 +101,8 @@ pub(crate) fn check_piles(p: &Piles, first_layer_vs_m_s: Option<f64>, ck: &mut C
     if 2.0 * lr.sleeve_outer_radius_m >= p.lattice_constant_m {
         ck.err(&format!("{lp}.sleeve_outer_radius_m"), "neighbouring piles overlap (2·r2 ≥ a)");
     }
-    lr.core.check(&format!("{lp}.core"), ck);
-    lr.sleeve.check(&format!("{lp}.sleeve"), ck);
+    check_material(&lr.core, &format!("{lp}.core"), ck);
+    check_material(&lr.sleeve, &format!("{lp}.sleeve"), ck);
     let pp = format!("{b}.pipe");
     ck.positive(&format!("{pp}.inner_radius_m"), p.pipe.inner_radius_m);
     let (ri, ro) = (p.pipe.inner_radius_m, p.pipe.outer_radius_m);
@@ -108,7 +110,7 @@ pub(crate) fn check_piles(p: &Piles, first_layer_vs_m_s: Option<f64>, ck: &mut C
     if 2.0 * p.pipe.outer_radius_m >= p.lattice_constant_m {
         ck.err(&format!("{pp}.outer_radius_m"), "neighbouring piles overlap (2·r ≥ a)");
     }
-    p.pipe.wall.check(&format!("{pp}.wall"), ck);
+    check_material(&p.pipe.wall, &format!("{pp}.wall"), ck);
     if p.material_reading == MaterialReading::Velocities {
         for (path, m) in [
             (format!("{lp}.core"), &lr.core),
@@ -139,6 +141,54 @@ pub(crate) fn check_piles(p: &Piles, first_layer_vs_m_s: Option<f64>, ck: &mut C
                     p.length_m
                 ),
             );
+        }
+    }
+}
+
+impl From<RawPiles> for Piles {
+    fn from(r: RawPiles) -> Piles {
+        Piles {
+            lattice: r.lattice,
+            lattice_constant_m: r.lattice_constant_m,
+            n_rows: r.n_rows,
+            length_m: r.length_m,
+            target_band_gap_hz: r.target_band_gap_hz,
+            mesh_size_m: r.mesh_size_m,
+            distance_from_centreline_m: r.distance_from_centreline_m,
+            local_resonance: r.local_resonance.into(),
+            pipe: r.pipe.into(),
+            material_reading: r.material_reading.into(),
+            matrix_layer: r.matrix_layer,
+        }
+    }
+}
+
+impl From<RawMaterialReading> for MaterialReading {
+    fn from(r: RawMaterialReading) -> MaterialReading {
+        match r {
+            RawMaterialReading::ENu => MaterialReading::ENu,
+            RawMaterialReading::Velocities => MaterialReading::Velocities,
+        }
+    }
+}
+
+impl From<RawLocalResonancePile> for LocalResonancePile {
+    fn from(r: RawLocalResonancePile) -> LocalResonancePile {
+        LocalResonancePile {
+            core_radius_m: r.core_radius_m,
+            sleeve_outer_radius_m: r.sleeve_outer_radius_m,
+            core: r.core.into(),
+            sleeve: r.sleeve.into(),
+        }
+    }
+}
+
+impl From<RawPipePile> for PipePile {
+    fn from(r: RawPipePile) -> PipePile {
+        PipePile {
+            inner_radius_m: r.inner_radius_m,
+            outer_radius_m: r.outer_radius_m,
+            wall: r.wall.into(),
         }
     }
 }

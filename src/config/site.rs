@@ -8,12 +8,13 @@
 //!    that all unknown keys are reported at once and semantic checks still run.
 //! 3. Semantics: ranges, cross-references (criterion ids, Nyquist), consistency warnings.
 
-use super::model::{check_model, ModelSite};
+use super::model::{check_model, RawModelSite};
 use super::problem::{Checker, ConfigError, Problem};
 use super::sensor::{self, RawProfile, RawSensor, Sensor, SensorProfile};
 use super::settings::{self, AnalysisSettings, DetectionSettings, RawAnalysis, RawDetection};
+use crate::model::site::ModelSite;
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The file name looked up when `Site::load` is given a directory.
@@ -26,7 +27,7 @@ pub const SCHEMA_VERSION: u32 = 1;
 pub const DEFAULT_WARNING_MARGIN_DB: f64 = 3.0;
 
 /// A validated site.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Site {
     /// Site id, e.g. `tianjin-line3`.
     pub id: String,
@@ -96,7 +97,8 @@ impl Site {
         let default_sensor =
             sensor::default_profile(&raw.default_sensor, analysis.as_ref(), margin, &mut ck);
         let sensors = sensor::sensors(raw.sensors, analysis.as_ref(), margin, &mut ck);
-        check_model(&raw.model, &mut ck);
+        let model = ModelSite::from(raw.model);
+        check_model(&model, &mut ck);
         match (analysis, detection) {
             (Some(analysis), Some(detection)) if ck.problems.is_empty() => {
                 let mut warnings = ck.warnings;
@@ -110,7 +112,7 @@ impl Site {
                     default_sensor,
                     analysis,
                     detection,
-                    model: raw.model,
+                    model,
                     warnings,
                 })
             }
@@ -144,7 +146,7 @@ struct RawSiteFile {
     default_sensor: RawProfile,
     #[serde(default)]
     sensors: Vec<RawSensor>,
-    model: ModelSite,
+    model: RawModelSite,
 }
 
 #[derive(Debug, Deserialize)]

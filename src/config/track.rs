@@ -1,21 +1,23 @@
 //! The track: ordinary (fastened) track of Table 3, and the floating-slab variants CFST and SFST
 //! (Table 4 with Table 3's slab values), with their checks.
 //!
-//! Plain SI data, deserialized directly and validated by `Site::load`. For each slab variant the
+//! The raw serde schema (`Raw*`, unknown keys denied), converted into `model::site` and checked
+//! by `Site::load`. For each slab variant the
 //! rigid-slab natural frequency f0 = √(2k/d / (ρ·B·h))/2π is compared with the stated one
 //! (track-model §8): beyond 15 % it is a warning, which also guards the density reading of
 //! Table 3's "m_s = 2500 kg/m".
 
 use super::problem::Checker;
-use serde::{Deserialize, Serialize};
+use crate::model::site::{FstVariant, Track};
+use serde::Deserialize;
 
 /// Relative tolerance between computed and stated slab natural frequency.
 pub const NATURAL_FREQUENCY_TOLERANCE: f64 = 0.15;
 
 /// Ordinary track: rails on discrete fasteners (Table 3).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Track {
+pub struct RawTrack {
     /// Rail mass per metre m, kg/m.
     pub rail_mass_kg_m: f64,
     /// Rail bending stiffness EI, N·m².
@@ -37,9 +39,9 @@ pub struct Track {
 }
 
 /// One floating-slab track variant.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FstVariant {
+pub struct RawFstVariant {
     /// Short id (`cfst`, `sfst`).
     pub id: String,
     /// Description.
@@ -69,15 +71,6 @@ pub struct FstVariant {
     /// Natural frequency stated by the paper, Hz, if any.
     #[serde(default)]
     pub stated_natural_frequency_hz: Option<f64>,
-}
-
-impl FstVariant {
-    /// Rigid-slab natural frequency f0 = √(K/m)/2π with K = 2k/d, m = ρ·B·h, Hz.
-    pub fn natural_frequency_hz(&self) -> f64 {
-        let k = 2.0 * self.isolator_stiffness_n_m / self.isolator_spacing_m;
-        let m = self.slab_density_kg_m3 * self.slab_width_m * self.slab_thickness_m;
-        (k / m).sqrt() / (2.0 * std::f64::consts::PI)
-    }
 }
 
 pub(crate) fn check_track(t: &Track, ck: &mut Checker) {
@@ -154,6 +147,43 @@ pub(crate) fn check_fst(variants: &[FstVariant], ck: &mut Checker) {
                 NATURAL_FREQUENCY_TOLERANCE,
                 "the rigid-slab model √(2k/d/(ρBh))/2π",
             );
+        }
+    }
+}
+
+impl From<RawTrack> for Track {
+    fn from(r: RawTrack) -> Track {
+        Track {
+            rail_mass_kg_m: r.rail_mass_kg_m,
+            rail_bending_stiffness_n_m2: r.rail_bending_stiffness_n_m2,
+            rail_loss_factor: r.rail_loss_factor,
+            fastener_stiffness_n_m: r.fastener_stiffness_n_m,
+            fastener_damping_n_s_m: r.fastener_damping_n_s_m,
+            fastener_spacing_m: r.fastener_spacing_m,
+            rail_gauge_m: r.rail_gauge_m,
+            contact_half_spacing_m: r.contact_half_spacing_m,
+            ordinary_track_spring_stiffness_n_m: r.ordinary_track_spring_stiffness_n_m,
+        }
+    }
+}
+
+impl From<RawFstVariant> for FstVariant {
+    fn from(r: RawFstVariant) -> FstVariant {
+        FstVariant {
+            id: r.id,
+            name: r.name,
+            slab_thickness_m: r.slab_thickness_m,
+            slab_length_m: r.slab_length_m,
+            slab_width_m: r.slab_width_m,
+            slab_density_kg_m3: r.slab_density_kg_m3,
+            slab_youngs_modulus_pa: r.slab_youngs_modulus_pa,
+            slab_poisson_ratio: r.slab_poisson_ratio,
+            slab_loss_factor: r.slab_loss_factor,
+            isolator_stiffness_n_m: r.isolator_stiffness_n_m,
+            isolator_damping_n_s_m: r.isolator_damping_n_s_m,
+            isolator_spacing_m: r.isolator_spacing_m,
+            isolator_lateral_offset_m: r.isolator_lateral_offset_m,
+            stated_natural_frequency_hz: r.stated_natural_frequency_hz,
         }
     }
 }

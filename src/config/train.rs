@@ -1,20 +1,19 @@
 //! The metro train (§2.1, Table 3, §3.1): six identical cars of one body, two bogies and four
 //! wheelsets, with suspension, inertias, geometry, contact constant and speed.
 //!
-//! Plain SI data, deserialized directly and validated by `Site::load`. Checks: positive masses,
+//! The raw serde schema (`Raw*`, unknown keys denied), converted into `model::site` and checked
+//! by `Site::load`. Checks: positive masses,
 //! stiffnesses and lengths, wheelbase inside the bogie spacing inside the car, and the static
 //! check M·g/8 ≈ P0 (track-model §7.6), reported as a warning beyond 5 %.
 
 use super::problem::Checker;
-use serde::{Deserialize, Serialize};
-
-/// Standard gravity, m/s².
-const G_N: f64 = 9.81;
+use crate::model::site::{InertiaLabelReading, Train};
+use serde::Deserialize;
 
 /// How Table 3's contradictory inertia labels were read (track-model §7.4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum InertiaLabelReading {
+pub enum RawInertiaLabelReading {
     /// Trust the words "around x/y/z-axis" (x lateral, y along track, z up).
     AxisWords,
     /// Trust the symbol subscripts.
@@ -22,9 +21,9 @@ pub enum InertiaLabelReading {
 }
 
 /// The train.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Train {
+pub struct RawTrain {
     /// Number of cars (6 in the paper).
     pub n_cars: u32,
     /// Running speed, km/h (54 at the measurement).
@@ -46,7 +45,7 @@ pub struct Train {
     /// Hertz contact constant G, m/N^(2/3).
     pub wheel_rail_contact_constant_m_n23: f64,
     /// Which reading of the inertia labels the values below follow.
-    pub inertia_label_reading: InertiaLabelReading,
+    pub inertia_label_reading: RawInertiaLabelReading,
     /// Car-body pitch inertia, kg·m².
     pub car_body_pitch_inertia_kg_m2: f64,
     /// Car-body roll inertia, kg·m².
@@ -69,21 +68,6 @@ pub struct Train {
     pub primary_stiffness_n_m: f64,
     /// Primary suspension damping c_w, N·s/m.
     pub primary_damping_n_s_m: f64,
-}
-
-impl Train {
-    /// Speed, m/s.
-    pub fn speed_m_s(&self) -> f64 {
-        self.speed_km_h / 3.6
-    }
-    /// Mass of one car, kg.
-    pub fn car_mass_kg(&self) -> f64 {
-        self.car_body_mass_kg + 2.0 * self.bogie_mass_kg + 4.0 * self.wheelset_mass_kg
-    }
-    /// Linearised Hertz stiffness k_H = 3·P0^(1/3)/(2G), N/m.
-    pub fn hertz_stiffness_n_m(&self) -> f64 {
-        1.5 * self.static_wheel_load_n.cbrt() / self.wheel_rail_contact_constant_m_n23
-    }
 }
 
 pub(crate) fn check_train(t: &Train, ck: &mut Checker) {
@@ -132,3 +116,44 @@ pub(crate) fn check_train(t: &Train, ck: &mut Checker) {
         );
     }
 }
+
+impl From<RawInertiaLabelReading> for InertiaLabelReading {
+    fn from(r: RawInertiaLabelReading) -> InertiaLabelReading {
+        match r {
+            RawInertiaLabelReading::AxisWords => InertiaLabelReading::AxisWords,
+            RawInertiaLabelReading::Subscripts => InertiaLabelReading::Subscripts,
+        }
+    }
+}
+
+impl From<RawTrain> for Train {
+    fn from(r: RawTrain) -> Train {
+        Train {
+            n_cars: r.n_cars,
+            speed_km_h: r.speed_km_h,
+            car_length_m: r.car_length_m,
+            half_bogie_spacing_m: r.half_bogie_spacing_m,
+            half_wheelbase_m: r.half_wheelbase_m,
+            car_body_mass_kg: r.car_body_mass_kg,
+            bogie_mass_kg: r.bogie_mass_kg,
+            wheelset_mass_kg: r.wheelset_mass_kg,
+            static_wheel_load_n: r.static_wheel_load_n,
+            wheel_rail_contact_constant_m_n23: r.wheel_rail_contact_constant_m_n23,
+            inertia_label_reading: r.inertia_label_reading.into(),
+            car_body_pitch_inertia_kg_m2: r.car_body_pitch_inertia_kg_m2,
+            car_body_roll_inertia_kg_m2: r.car_body_roll_inertia_kg_m2,
+            car_body_yaw_inertia_kg_m2: r.car_body_yaw_inertia_kg_m2,
+            bogie_pitch_inertia_kg_m2: r.bogie_pitch_inertia_kg_m2,
+            bogie_roll_inertia_kg_m2: r.bogie_roll_inertia_kg_m2,
+            bogie_yaw_inertia_kg_m2: r.bogie_yaw_inertia_kg_m2,
+            wheelset_roll_inertia_kg_m2: r.wheelset_roll_inertia_kg_m2,
+            secondary_stiffness_n_m: r.secondary_stiffness_n_m,
+            secondary_damping_n_s_m: r.secondary_damping_n_s_m,
+            primary_stiffness_n_m: r.primary_stiffness_n_m,
+            primary_damping_n_s_m: r.primary_damping_n_s_m,
+        }
+    }
+}
+
+/// Standard gravity, m/s².
+const G_N: f64 = 9.81;

@@ -8,6 +8,8 @@
 //! positive in compression, wheel displacement positive downward, rail displacement positive
 //! downward under a positive force, positive roughness is a dip in the rail.
 //!
+//! * `site`: the physical description of a site the model takes (soil, tunnel, FE settings,
+//!   train, track, slab variants, irregularity, piles), plain SI data without serde.
 //! * `irregularity`: track irregularity spectra (FRA, German, measured roughness), their
 //!   combination, temporal PSD at speed v, and seeded synthesis (paper Eqs. 8–9).
 //! * `vehicle`: the multi-body car and the six-car train as receptances at the wheels.
@@ -27,6 +29,7 @@ pub mod ground;
 pub mod irregularity;
 pub mod passage;
 pub mod sim;
+pub mod site;
 pub mod source_term;
 pub mod source_term_swept;
 pub mod track;

@@ -12,8 +12,8 @@
 
 use super::irregularity::frequency_band_rms;
 use super::passage::{simulate, site_spectrum, PassageError, PassageOptions, TrackVariant};
-use crate::config::ModelSite;
 use crate::dsp::octave::Band;
+use crate::model::site::ModelSite;
 
 /// T_b per band for one variant and speed.
 #[derive(Debug, Clone, PartialEq)]

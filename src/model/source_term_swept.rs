@@ -42,8 +42,8 @@ use super::track::support::window_points;
 use super::track::sweep::{LineSweep, SweepSettings};
 use super::track::{TrackModel, TrackWindow};
 use super::C64;
-use crate::config::ModelSite;
 use crate::dsp::octave::Band;
+use crate::model::site::ModelSite;
 use std::f64::consts::PI;
 
 /// Settings of the reduction.

@@ -2,11 +2,11 @@
 //! cases: the empty lattice, the 1D bilayer (Rytov), the lumped local-resonance estimate, mesh
 //! convergence, Hermitian structure and symmetry; and the paper's cell (computed, not pinned).
 
-use metrovib::config::piles::MaterialReading;
 use metrovib::model::bandgap::{
     self, cell_material::CONSISTENCY_TOLERANCE, lumped::lumped_gap, BandOptions, BlochSystem,
     Elastic, Fill, Lattice, MaterialSpec, Mesh, MeshOptions, Polarisation, UnitCell,
 };
+use metrovib::model::site::MaterialReading;
 use std::f64::consts::PI;
 
 fn soil() -> Elastic {
@@ -238,7 +238,7 @@ fn site_material_checks_flag_the_rubber_and_soil_layer_3() {
         "/calibration/tianjin-line3"
     )))
     .expect("site");
-    let checks = bandgap::from_config::site_material_checks(&site.model, MaterialReading::ENu)
+    let checks = bandgap::from_site::site_material_checks(&site.model, MaterialReading::ENu)
         .expect("checks");
     let keys: Vec<&str> = checks.iter().map(|c| c.key.as_str()).collect();
     for k in [

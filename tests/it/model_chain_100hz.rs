@@ -24,7 +24,7 @@ fn committed() -> (Site, TransferTable) {
     let t = transfer_cache::load(&dir, &site, &spec).unwrap_or_else(|e| {
         panic!("{e:#}\n(the site or the builder changed: rebuild the cache with `metrovib transfer build --band-hi {CACHE_HI_HZ}` and re-pin the golden values)")
     });
-    assert_eq!(t.input_hash(), input_hash(&site, &spec).expect("hash"), "rebuild the cache");
+    assert_eq!(t.input_hash(), input_hash(&site.model, &spec).expect("hash"), "rebuild the cache");
     (site, t)
 }
 
@@ -33,7 +33,7 @@ fn scenario(site: &Site, t: &TransferTable, v: TrackVariant) -> ScenarioPredicti
 }
 
 fn scenario_on(
-    model: &metrovib::config::ModelSite,
+    model: &metrovib::model::site::ModelSite,
     t: &TransferTable,
     v: TrackVariant,
 ) -> ScenarioPrediction {

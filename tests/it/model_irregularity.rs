@@ -3,9 +3,9 @@
 //! levels, the SBB Niederwangen roughness (bundled CC0 copy), the combined spectrum, and the
 //! Eq. 8–9 synthesis (variance Σ S ΔΩ, determinism, phase models), and the error values.
 
-use metrovib::config::irregularity::{Irregularity, PhaseModel as ConfigPhaseModel};
 use metrovib::dsp::Band;
 use metrovib::model::irregularity::*;
+use metrovib::model::site::irregularity::{Irregularity, PhaseModel as ConfigPhaseModel};
 use std::f64::consts::TAU;
 
 const SRNI: &str = include_str!("../data/sbb-niederwangen-roughness/SRni.csv");
@@ -533,7 +533,7 @@ fn config(class: u32, a_v: f64) -> Irregularity {
 }
 
 #[test]
-fn from_config() {
+fn from_site() {
     let s = SynthesisSettings::try_from(&config(6, 3.39e-6)).expect("settings");
     assert_eq!(s.spectrum, SpectrumModel::Fra(class6()));
     assert_eq!(s.band, SynthesisBand::new(0.15, 304.8, 2000).expect("band"));
@@ -599,11 +599,11 @@ fn combined_spectrum_per_frequency_band_and_synthesis() {
 }
 
 /// Contiguous measured bands 0.5 m … 0.1 m (centres snapped to the exact 1/3-octave centres).
-fn measured_bands() -> Vec<metrovib::config::irregularity::RoughnessBand> {
+fn measured_bands() -> Vec<metrovib::model::site::irregularity::RoughnessBand> {
     [0.5, 0.4, 0.315, 0.25, 0.2, 0.16, 0.125, 0.1]
         .iter()
         .enumerate()
-        .map(|(i, &w)| metrovib::config::irregularity::RoughnessBand {
+        .map(|(i, &w)| metrovib::model::site::irregularity::RoughnessBand {
             wavelength_m: w,
             level_db: 5.0 - i as f64,
         })

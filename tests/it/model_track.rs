@@ -4,7 +4,7 @@
 
 use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::Mat;
-use metrovib::config::track::{FstVariant, Track};
+use metrovib::model::site::track::{FstVariant, Track};
 use metrovib::model::track::moving::{moving_harmonic, BetaQuadrature};
 use metrovib::model::track::plate::free_square_plate_lambdas;
 use metrovib::model::track::quad::{composite, composite_breaks};

@@ -19,7 +19,7 @@ fn configured_train_is_the_paper_train() {
     let (train_cfg, track_cfg) = (&site.model.train, &site.model.track);
     let car = CarParams::from((train_cfg, track_cfg));
     assert_eq!(car, CarParams::paper(InertiaLabelReading::AxisWords));
-    let train = TrainModel::from_config(train_cfg, track_cfg).expect("valid train");
+    let train = TrainModel::from_site(train_cfg, track_cfg).expect("valid train");
     assert_eq!(train.n_wheels(), 48);
     let p0 = train.static_wheel_loads_n(GRAVITY_M_S2).expect("g > 0");
     assert!(p0.iter().all(|&p| (p - train_cfg.static_wheel_load_n).abs() < 0.002 * 7.0e4));

@@ -3,9 +3,10 @@
 //! (Vs, Vp, ρ), resolved under the file's (or the command's) reading with the consistency
 //! warnings. App wiring (anyhow).
 
-use crate::config::piles::MaterialReading;
+use crate::config::piles::RawMaterialReading;
 use crate::model::bandgap::cell_material::{MaterialSpec, CONSISTENCY_TOLERANCE};
 use crate::model::bandgap::{Fill, Lattice, Ring, UnitCell};
+use crate::model::site::MaterialReading;
 use anyhow::{bail, Context, Result};
 use serde::Deserialize;
 use std::path::Path;
@@ -21,7 +22,7 @@ pub struct CellFile {
     #[serde(default)]
     pub lattice: Option<String>,
     #[serde(default)]
-    pub material_reading: MaterialReading,
+    pub material_reading: RawMaterialReading,
     /// The matrix (soil).
     pub matrix: MaterialSpec,
     /// Rings from the centre out.
@@ -48,7 +49,7 @@ pub(super) fn load_cell_file(
     let de = toml::Deserializer::new(&text);
     let f: CellFile = serde_path_to_error::deserialize(de)
         .map_err(|e| anyhow::anyhow!("{}: {}: {}", path.display(), e.path(), e.inner()))?;
-    let reading = reading.unwrap_or(f.material_reading);
+    let reading = reading.unwrap_or(f.material_reading.into());
     let mut warnings = Vec::new();
     let mut problems = Vec::new();
     let tol = CONSISTENCY_TOLERANCE;

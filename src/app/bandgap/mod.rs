@@ -3,12 +3,12 @@
 //! diagram SVG, plus the paper's pile-length rule with its numbers; with `--rows N` also the
 //! insertion-loss spectrum of N finite rows (`insertion_loss[]`, an IL SVG). App wiring (anyhow).
 
-use crate::config::piles::MaterialReading;
 use crate::config::Site;
-use crate::model::bandgap::from_config::{matrix_layer, site_cell, site_material_checks, PileKind};
+use crate::model::bandgap::from_site::{matrix_layer, site_cell, site_material_checks, PileKind};
 use crate::model::bandgap::lumped::lumped_gap;
 use crate::model::bandgap::pile_search::pile_length;
 use crate::model::bandgap::{self, BandOptions, Bands, Fill, Polarisation, UnitCell};
+use crate::model::site::piles::MaterialReading;
 use crate::report::bandplot::{diagram, diagram_f_max};
 use anyhow::Result;
 use serde::Serialize;

@@ -19,9 +19,10 @@
 //! and T_b's damping dependence (one realisation, the site's seed) only enters as a difference.
 
 use crate::calibrate::{BandInfo, GridTable, Tables};
-use crate::config::{ModelSite, Site};
+use crate::config::Site;
 use crate::dsp::octave::{band_range, bands};
 use crate::model::passage::{PassageOptions, TrackVariant};
+use crate::model::site::ModelSite;
 use crate::model::source_term::irregularity_levels;
 use crate::model::source_term_swept::{source_term_swept, SweptOptions};
 use anyhow::{anyhow, Context, Result};

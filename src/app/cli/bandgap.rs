@@ -7,7 +7,7 @@ use crate::app::bandgap::{
     frequency_grid, parse_hz_range, run as bandgap_run, BandgapRun, BarrierRun, CellSource,
 };
 use crate::model::bandgap::finite_rows::BarrierOptions;
-use crate::model::bandgap::from_config::PileKind;
+use crate::model::bandgap::from_site::PileKind;
 use crate::model::bandgap::{BandOptions, MeshOptions, Polarisation};
 use anyhow::Result;
 use clap::ValueEnum;

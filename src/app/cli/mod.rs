@@ -34,11 +34,11 @@ pub enum ReadingArg {
     Velocities,
 }
 
-impl From<ReadingArg> for crate::config::piles::MaterialReading {
+impl From<ReadingArg> for crate::model::site::piles::MaterialReading {
     fn from(r: ReadingArg) -> Self {
         match r {
-            ReadingArg::ENu => crate::config::piles::MaterialReading::ENu,
-            ReadingArg::Velocities => crate::config::piles::MaterialReading::Velocities,
+            ReadingArg::ENu => crate::model::site::piles::MaterialReading::ENu,
+            ReadingArg::Velocities => crate::model::site::piles::MaterialReading::Velocities,
         }
     }
 }

@@ -138,9 +138,9 @@ impl Calibrated {
     /// the snapshot's variant.
     pub fn model_for(
         &self,
-        site: &crate::config::ModelSite,
+        site: &crate::model::site::ModelSite,
         track: TrackVariant,
-    ) -> crate::config::ModelSite {
+    ) -> crate::model::site::ModelSite {
         let mut m = site.clone();
         if self.doc.variant.as_deref() == Some(track.name()) {
             if let Some(c) = self.fastener_damping_n_s_m {

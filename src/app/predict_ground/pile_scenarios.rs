@@ -5,7 +5,7 @@
 
 use crate::config::Site;
 use crate::doc::predict_ground::{BarrierBand, BarrierDoc, BarrierGap};
-use crate::model::bandgap::from_config::{matrix_layer, site_cell, PileKind};
+use crate::model::bandgap::from_site::{matrix_layer, site_cell, PileKind};
 use crate::model::bandgap::{band_structure, BandOptions, Polarisation};
 use crate::model::chain::pile_transmission::{
     barrier_factors, BarrierFactors, BarrierSpec, BeyondCone, DepthLeak,

@@ -12,10 +12,10 @@
 
 use super::engine::{PassageModel, ReceiverRecord};
 use super::truth::{FstTruth, ModelTruth, SoilTruth};
-use crate::config::ModelSite;
 use crate::model::chain::{predict_passage, TransferTable};
 use crate::model::passage::{PassageOptions, PassageSolver, TrackVariant};
 use crate::model::sim::timetable::PlannedPassage;
+use crate::model::site::ModelSite;
 use crate::model::vehicle::TrainModel;
 use anyhow::{anyhow, Context, Result};
 
@@ -46,7 +46,7 @@ impl<'a> ChainModel<'a> {
             solver,
             ..PassageOptions::default()
         };
-        let train = TrainModel::from_config(&site.train, &site.track).context("train")?;
+        let train = TrainModel::from_site(&site.train, &site.track).context("train")?;
         let ys: Vec<f64> = train.wheels().iter().map(|w| w.y_m).collect();
         let (lo, hi) =
             ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| (a.min(y), b.max(y)));

@@ -12,7 +12,7 @@
 
 use super::cell::Elastic;
 use super::BandgapError;
-use crate::config::piles::MaterialReading;
+use crate::model::site::piles::MaterialReading;
 use serde::Deserialize;
 
 /// Relative tolerance of the printed-vs-implied wave-speed check (ground-and-piles §2.2).

@@ -118,7 +118,7 @@ pub mod cell_material;
 pub mod cell_mesh;
 pub mod element;
 pub mod finite_rows;
-pub mod from_config;
+pub mod from_site;
 pub mod lumped;
 pub mod path;
 pub mod pile_search;

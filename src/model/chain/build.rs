@@ -12,9 +12,9 @@ use super::table::{
     TransferTable,
 };
 use super::ChainError;
-use crate::config::Site;
 use crate::dsp::octave::Band;
 use crate::model::ground::{Direction, GroundModel, Load, Receiver};
+use crate::model::site::ModelSite;
 use crate::model::C64;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
@@ -60,7 +60,7 @@ const CHUNK: usize = 4;
 
 /// Builds the table for `site` with `spec`; `progress` is called after every chunk.
 pub fn build_table(
-    site: &Site,
+    site: &ModelSite,
     spec: &TableSpec,
     progress: &(dyn Fn(&BuildProgress) + Sync),
 ) -> Result<TransferTable, ChainError> {

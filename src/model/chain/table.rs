@@ -7,8 +7,8 @@
 
 use super::grid::GridRules;
 use super::ChainError;
-use crate::config::Site;
 use crate::model::ground::{GroundOptions, Section, SparseSolver};
+use crate::model::site::ModelSite;
 use crate::model::C64;
 
 /// Version of the table's content rules (grid rules, load layout, ground-model revision):
@@ -61,7 +61,7 @@ impl TableSpec {
     }
 
     /// The ground options of band `n`'s mesh.
-    pub fn band_options(&self, site: &Site, n: i32) -> GroundOptions {
+    pub fn band_options(&self, site: &ModelSite, n: i32) -> GroundOptions {
         let b = crate::dsp::octave::Band::new(n);
         GroundOptions::for_site(site, self.mesh_factor * b.upper_hz)
     }
@@ -200,9 +200,9 @@ impl TransferTable {
 
 /// The lateral offsets (from the track centre) of every support the site's track variants
 /// have: ± the rail (fastener) half spacing and ± each FST's isolator offset, sorted, distinct.
-pub fn load_offsets(site: &Site) -> Vec<f64> {
-    let mut v = vec![site.model.track.contact_half_spacing_m];
-    for f in &site.model.fst {
+pub fn load_offsets(site: &ModelSite) -> Vec<f64> {
+    let mut v = vec![site.track.contact_half_spacing_m];
+    for f in &site.fst {
         v.push(f.isolator_lateral_offset_m);
     }
     let mut out: Vec<f64> = v.iter().flat_map(|x| [-x.abs(), x.abs()]).collect();
@@ -213,10 +213,10 @@ pub fn load_offsets(site: &Site) -> Vec<f64> {
 
 /// The canonical description of every input that affects G (the ground-relevant site
 /// sections, the spec, each band's ground options, the load points, the revision).
-pub fn hash_input(site: &Site, spec: &TableSpec, loads: &[LoadPoint]) -> String {
+pub fn hash_input(site: &ModelSite, spec: &TableSpec, loads: &[LoadPoint]) -> String {
     let mut s = format!(
         "metrovib transfer table rev {TABLE_REVISION}\nsoil {:?}\ntunnel {:?}\nfe {:?}\nspec {:?}\nloads {:?}\n",
-        site.model.soil, site.model.tunnel, site.model.fe, spec, loads
+        site.soil, site.tunnel, site.fe, spec, loads
     );
     if let Ok((a, b)) = spec.band_numbers() {
         for n in a..=b {
@@ -244,14 +244,14 @@ pub fn fnv128_hex(text: &str) -> String {
 }
 
 /// The input hash of a table built from `site` with `spec`.
-pub fn input_hash(site: &Site, spec: &TableSpec) -> Result<String, ChainError> {
+pub fn input_hash(site: &ModelSite, spec: &TableSpec) -> Result<String, ChainError> {
     let loads = load_points(site, spec)?;
     Ok(fnv128_hex(&hash_input(site, spec, &loads)))
 }
 
 /// The unit-load points: every tube × every [`load_offsets`] offset, on the support level (the
 /// flat top of the invert fill), in tube-then-offset order.
-pub fn load_points(site: &Site, spec: &TableSpec) -> Result<Vec<LoadPoint>, ChainError> {
+pub fn load_points(site: &ModelSite, spec: &TableSpec) -> Result<Vec<LoadPoint>, ChainError> {
     let (n_lo, _) = spec.band_numbers()?;
     let fill = spec.band_options(site, n_lo).fill_depth_m;
     let section = Section::from_site(site, fill)?;

@@ -9,7 +9,7 @@
 //! its transfer û(x, z; ω, k_y) is in m²/N, and u(y) = (1/2π)∫û dk_y in m/N. z is depth
 //! (positive downward), x lateral from the line centreline.
 //!
-//! * `section`: the physical cross-section (layers, tubes, media) from a `config::Site`.
+//! * `section`: the physical cross-section (layers, tubes, media) from a `model::site::ModelSite`.
 //! * `options`: resolution, domain, PML or Liu boundary, damping model.
 //! * `section_mesh`, `builder`, `ogrid`, `shape`: the body-fitted Q8 mesh.
 //! * `element`, `pml`, `assembly`: 2.5D element matrices, PML stretching, the fixed sparse
@@ -24,7 +24,7 @@
 //!
 //! # Geometry
 //!
-//! From `config::Site`. The three Table 1 layers (3 / 20 m, then silt); the site's "layer 3
+//! From `model::site::ModelSite`. The three Table 1 layers (3 / 20 m, then silt); the site's "layer 3
 //! truncated at the model bottom" is read as silt continuing below the 40 m physical box into the
 //! bottom PML, i.e. a half-space of silt below 23 m. Twin shield tubes: outer diameter 6 m, lining
 //! 0.3 m, crown at 15 m (axis 18 m, the site's `buried_depth_to = "crown"` reading), at

@@ -5,7 +5,7 @@
 use super::factor::SparseSolver;
 use super::section::DEFAULT_FILL_DEPTH_M;
 use super::GroundError;
-use crate::config::Site;
+use crate::model::site::ModelSite;
 
 /// Which speed sets the PML amplitude σ0 = (m+1)·c·ln(1/R)/(2L).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -124,19 +124,19 @@ pub const CONVERGED_MESH_FACTOR: f64 = 1.25;
 
 impl GroundOptions {
     /// Defaults for a site at `f_max_hz`: depth from `model.fe.height_m`.
-    pub fn for_site(site: &Site, f_max_hz: f64) -> GroundOptions {
-        GroundOptions { f_max_hz, depth_m: site.model.fe.height_m, ..GroundOptions::default() }
+    pub fn for_site(site: &ModelSite, f_max_hz: f64) -> GroundOptions {
+        GroundOptions { f_max_hz, depth_m: site.fe.height_m, ..GroundOptions::default() }
     }
 
     /// Defaults for a site whose mesh serves frequencies up to `upper_edge_hz` (a band's upper
     /// edge) with the converged-mesh margin [`CONVERGED_MESH_FACTOR`].
-    pub fn for_band(site: &Site, upper_edge_hz: f64) -> GroundOptions {
+    pub fn for_band(site: &ModelSite, upper_edge_hz: f64) -> GroundOptions {
         GroundOptions::for_site(site, CONVERGED_MESH_FACTOR * upper_edge_hz)
     }
 
     /// The paper's Rayleigh damping (site `[model.fe.rayleigh]`) instead of hysteretic.
-    pub fn with_site_rayleigh(self, site: &Site) -> GroundOptions {
-        let r = &site.model.fe.rayleigh;
+    pub fn with_site_rayleigh(self, site: &ModelSite) -> GroundOptions {
+        let r = &site.fe.rayleigh;
         GroundOptions {
             damping: Damping::Rayleigh { alpha_per_s: r.alpha_per_s, beta_s: r.beta_s },
             ..self

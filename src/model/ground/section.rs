@@ -1,14 +1,14 @@
 //! The physical cross-section the 2.5D model discretises: horizontal soil layers, circular
 //! lined tubes with a flat-topped invert fill, and the materials, all in SI units, with the
 //! checks that make a mesh possible (positive thicknesses, ν < 0.5, tubes that neither overlap
-//! nor leave the ground). Built from a validated `config::Site` by [`Section::from_site`], or
+//! nor leave the ground). Built from a [`ModelSite`](crate::model::site::ModelSite) by [`Section::from_site`], or
 //! by hand for validation cases (homogeneous full space and half-space).
 //!
 //! Coordinates: x lateral (m, 0 = line centreline, midway between the tubes), z depth (m,
 //! positive downward, 0 = ground surface), y along the track (the transformed direction).
 
 use super::GroundError;
-use crate::config::Site;
+use crate::model::site::ModelSite;
 
 /// An isotropic, hysteretically damped medium.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -141,8 +141,8 @@ impl Section {
     /// the twin tubes at ±spacing/2 with the site's buried-depth reading, lining and track bed
     /// from `[model.tunnel]`. Concrete has no damping in the site file: it gets the paper's
     /// Rayleigh target ζ (`model.fe.rayleigh.damping_ratio`, 0.03) as a hysteretic ratio.
-    pub fn from_site(site: &Site, fill_depth_m: f64) -> Result<Section, GroundError> {
-        let m = &site.model;
+    pub fn from_site(site: &ModelSite, fill_depth_m: f64) -> Result<Section, GroundError> {
+        let m = site;
         let layers = m
             .soil
             .layers
@@ -160,7 +160,7 @@ impl Section {
             .collect();
         let t = &m.tunnel;
         let zeta = m.fe.rayleigh.damping_ratio;
-        let concrete = |c: &crate::config::material::Material| Medium {
+        let concrete = |c: &crate::model::site::material::Material| Medium {
             youngs_modulus_pa: c.youngs_modulus_pa,
             poisson_ratio: c.poisson_ratio,
             density_kg_m3: c.density_kg_m3,

@@ -20,7 +20,7 @@ use super::section::Section;
 use super::section_mesh::{build_mesh, Mesh};
 use super::solver_error::SolverError;
 use super::GroundError;
-use crate::config::Site;
+use crate::model::site::ModelSite;
 use crate::model::C64;
 use faer::Mat;
 use rayon::prelude::*;
@@ -105,7 +105,7 @@ pub struct GroundModel {
 
 impl GroundModel {
     /// The site's model (section from `[model.soil]`, `[model.tunnel]`).
-    pub fn new(site: &Site, opts: &GroundOptions) -> Result<GroundModel, GroundError> {
+    pub fn new(site: &ModelSite, opts: &GroundOptions) -> Result<GroundModel, GroundError> {
         GroundModel::from_section(Section::from_site(site, opts.fill_depth_m)?, *opts)
     }
 

@@ -15,7 +15,7 @@
 //! * `bands`: wavelength bands, band levels, RMS per frequency band at speed v.
 //! * `quadrature`: ∫S dΩ, split at discontinuities.
 //! * `synthesis`: Eq. 8–9 components, phase models, wheel profiles and amplitudes.
-//! * `from_config`: conversions from `config::irregularity`.
+//! * `from_site`: conversions from `model::site::Irregularity` (the site description).
 //! * `error`: [`IrregularityError`].
 //!
 //! Selection in the site (`[model.irregularity].spectrum`): `fra_vertical` (class 1–6, the
@@ -31,7 +31,7 @@ mod combined;
 mod correction;
 mod error;
 mod fra;
-mod from_config;
+mod from_site;
 mod german;
 mod measured;
 mod quadrature;
@@ -52,7 +52,7 @@ pub use fra::{
     fra_class_row, FraClassRow, FraVertical, CM2_TO_M2, FRA_K, FRA_MAX_WAVELENGTH_M,
     FRA_MIN_WAVELENGTH_M, FRA_TABLE,
 };
-pub use from_config::SynthesisSettings;
+pub use from_site::SynthesisSettings;
 pub use german::{GermanLevel, GermanVertical, GERMAN_OMEGA_C_RAD_M, GERMAN_OMEGA_R_RAD_M};
 pub use measured::MeasuredRoughness;
 pub use spectrum::{Spectrum, SpectrumModel};

@@ -26,8 +26,8 @@ use super::track::{
 };
 use super::vehicle::{self, TrainModel, VehicleError};
 use super::C64;
-use crate::config::ModelSite;
 use crate::dsp::octave::Band;
+use crate::model::site::ModelSite;
 use faer::Mat;
 use std::f64::consts::PI;
 
@@ -232,7 +232,7 @@ pub(crate) fn prepare(
         Some(t) => t,
         None => track_model(site, variant)?,
     };
-    let train = TrainModel::from_config(&site.train, &site.track)?;
+    let train = TrainModel::from_site(&site.train, &site.track)?;
     let coords = train.wheels();
     // The train's leading wheel starts one window half-length (plus a car) before the receiver
     // at y = 0, so the whole passage lies inside the record.

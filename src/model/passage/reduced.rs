@@ -51,7 +51,7 @@ use super::{
     check_cell_limit, cut_slab_modes, finish, passage_grid, prepare, support_kind, track_params,
     Passage, PassageError, PassageOptions, TrackVariant,
 };
-use crate::config::ModelSite;
+use crate::model::site::ModelSite;
 use crate::model::track::coupling::{
     check_excitation, check_hertz, rail_matrix_from, solve_line, wheel_offsets,
 };

@@ -1,5 +1,5 @@
 //! Parameters of the track model (SI, per the paper's Tables 3–4) and their validation, plus
-//! conversions from the project configuration (`config::track::{Track, FstVariant}`).
+//! conversions from the site description (`model::site::{Track, FstVariant}`).
 //!
 //! Decisions where the paper is silent (track-model §7.5), all explicit fields with defaults:
 //! the cell is one slab plus one joint gap, L_s = slab length + gap (default 25.0 + 0.2 = 25.2 m,
@@ -11,7 +11,7 @@
 
 use super::error::{non_negative, positive, TrackError};
 use super::rail::Rail;
-use crate::config::track::{FstVariant, Track};
+use crate::model::site::track::{FstVariant, Track};
 
 /// Rail and fastener data (Table 3).
 #[derive(Debug, Clone, PartialEq)]
@@ -129,7 +129,7 @@ pub const DEFAULT_JOINT_GAP_M: f64 = 0.2;
 
 impl RailParams {
     /// From the project's `[model.track]`.
-    pub fn from_config(t: &Track) -> Self {
+    pub fn from_site(t: &Track) -> Self {
         RailParams {
             mass_kg_m: t.rail_mass_kg_m,
             bending_stiffness_n_m2: t.rail_bending_stiffness_n_m2,
@@ -173,7 +173,7 @@ impl RailParams {
 
 impl SlabParams {
     /// From a `[[model.fst]]` variant, with the documented layout defaults.
-    pub fn from_config(v: &FstVariant) -> Self {
+    pub fn from_site(v: &FstVariant) -> Self {
         SlabParams {
             length_m: v.slab_length_m,
             joint_gap_m: DEFAULT_JOINT_GAP_M,
@@ -314,14 +314,14 @@ fn integer_ratio(a: f64, b: f64) -> Option<usize> {
 impl TrackParams {
     /// Ordinary track on a rigid base (the direct check of the stiff-spring limit).
     pub fn rigid_base(track: &Track) -> Self {
-        TrackParams { rail: RailParams::from_config(track), support: Support::RigidBase }
+        TrackParams { rail: RailParams::from_site(track), support: Support::RigidBase }
     }
 
     /// A floating-slab variant (CFST, SFST) from the configuration.
     pub fn floating_slab(track: &Track, fst: &FstVariant) -> Self {
         TrackParams {
-            rail: RailParams::from_config(track),
-            support: Support::FloatingSlab(SlabParams::from_config(fst)),
+            rail: RailParams::from_site(track),
+            support: Support::FloatingSlab(SlabParams::from_site(fst)),
         }
     }
 

@@ -14,7 +14,7 @@
 //!   unverified). They only affect the roll (antisymmetric) part of the receptance.
 
 use super::error::{non_negative, positive, VehicleError};
-pub use crate::config::train::InertiaLabelReading;
+pub use crate::model::site::train::InertiaLabelReading;
 use serde::{Deserialize, Serialize};
 
 /// Default half lateral spacing of the two wheel–rail contact points b0, m (standard gauge,
@@ -155,11 +155,11 @@ impl Default for CarParams {
     }
 }
 
-impl From<&crate::config::train::Train> for CarParams {
+impl From<&crate::model::site::train::Train> for CarParams {
     /// Takes the configured values as they stand (the configuration has already applied its
     /// inertia-label reading) and the default lateral spacings, which the configuration lacks.
     /// Yaw inertias are not used: yaw decouples under vertical contact (see the module docs).
-    fn from(t: &crate::config::train::Train) -> Self {
+    fn from(t: &crate::model::site::train::Train) -> Self {
         Self {
             car_length_m: t.car_length_m,
             half_bogie_spacing_m: t.half_bogie_spacing_m,
@@ -183,9 +183,11 @@ impl From<&crate::config::train::Train> for CarParams {
     }
 }
 
-impl From<(&crate::config::train::Train, &crate::config::track::Track)> for CarParams {
+impl From<(&crate::model::site::train::Train, &crate::model::site::track::Track)> for CarParams {
     /// As `From<&Train>`, with the contact half-spacing b0 taken from the configured track.
-    fn from((train, track): (&crate::config::train::Train, &crate::config::track::Track)) -> Self {
+    fn from(
+        (train, track): (&crate::model::site::train::Train, &crate::model::site::track::Track),
+    ) -> Self {
         Self { contact_half_spacing_m: track.contact_half_spacing_m, ..Self::from(train) }
     }
 }

@@ -77,9 +77,9 @@ impl TrainModel {
 
     /// The configured train: `n_cars` identical cars from the train and track configuration
     /// (lateral spring spacings at their defaults, b0 from the track).
-    pub fn from_config(
-        train: &crate::config::train::Train,
-        track: &crate::config::track::Track,
+    pub fn from_site(
+        train: &crate::model::site::train::Train,
+        track: &crate::model::site::track::Track,
     ) -> Result<Self, VehicleError> {
         let n = usize::try_from(train.n_cars).map_err(|_| VehicleError::Geometry {
             parameter: "n_cars",

@@ -1,4 +1,4 @@
-//! Conversions from the `[model.irregularity]` configuration (`config::irregularity`) into
+//! Conversions from the site's `[model.irregularity]` description (`model::site::Irregularity`) into
 //! this module's types. The FRA constants written in the configuration must agree with the
 //! class table (0.1 %), so that `fra_class` and `a_v_m2_rad_m` cannot silently diverge; k is
 //! taken from the configuration. `spectrum` selects the [`SpectrumModel`]: `fra_vertical`,
@@ -13,7 +13,7 @@ use super::german::{GermanLevel, GermanVertical};
 use super::measured::MeasuredRoughness;
 use super::spectrum::SpectrumModel;
 use super::synthesis::{PhaseModel, SynthesisBand};
-use crate::config::irregularity::{Irregularity, PhaseModel as ConfigPhaseModel};
+use crate::model::site::irregularity::{Irregularity, PhaseModel as ConfigPhaseModel};
 
 const MATCH_TOLERANCE: f64 = 1e-3;
 

@@ -5,10 +5,10 @@
 use super::cell::{Elastic, Fill, Lattice, UnitCell};
 use super::cell_material::{MaterialSpec, MaterialWarning, Resolved, CONSISTENCY_TOLERANCE};
 use super::BandgapError;
-use crate::config::ground::SoilLayer;
-use crate::config::material::Material;
-use crate::config::piles::MaterialReading;
-use crate::config::ModelSite;
+use crate::model::site::ground::SoilLayer;
+use crate::model::site::material::Material;
+use crate::model::site::piles::MaterialReading;
+use crate::model::site::ModelSite;
 
 /// Which pile of the site.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
