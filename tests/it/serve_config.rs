@@ -4,6 +4,7 @@
 
 use crate::serve_common;
 use metrovib::app::serve::config::ServeConfig;
+use metrovib::app::serve::settings::{Pacing, ServeSettings};
 use nix::sys::signal::Signal;
 use serve_common::*;
 use std::path::Path;
@@ -39,18 +40,22 @@ fn example_config_passes_check_config_and_prints_the_effective_config() {
     // The effective config parses again to the same value.
     let body: String = stdout.lines().skip(1).collect::<Vec<_>>().join("\n");
     let again = ServeConfig::parse(&body, Path::new("effective")).unwrap();
-    let first = ServeConfig::load(&root().join("systemd/metrovib.toml.example")).unwrap();
-    assert_eq!(again, first);
+    let first = ServeSettings::load(&root().join("systemd/metrovib.toml.example")).unwrap();
+    assert_eq!(again, first.file);
 }
 
 #[test]
 fn the_bundled_default_is_valid() {
-    let c = ServeConfig::bundled().unwrap();
-    assert_eq!(c.sources.replay.len(), 1);
-    assert!(c.sources.replay[0].path.ends_with("recordings/tianjin-line3-synthetic.mcap"));
+    let c = ServeSettings::bundled().unwrap();
+    assert_eq!(c.replay.len(), 1);
+    assert!(c.replay[0].path.ends_with("recordings/tianjin-line3-synthetic.mcap"));
+    assert_eq!(c.replay[0].pacing, Pacing::Realtime { speed: 1.0 });
     assert!(c.calibration.enabled);
     assert_eq!(c.calibration.variant, "ordinary");
-    assert_eq!(c.listen().ip().to_string(), "127.0.0.1");
+    assert_eq!(c.listen.ip().to_string(), "127.0.0.1");
+    assert_eq!(c.grace, std::time::Duration::from_secs(10));
+    assert_eq!(c.check_every, std::time::Duration::from_secs(1));
+    assert_eq!(c.events_dir, Some(c.state_dir.join("events")));
 }
 
 #[test]

@@ -486,7 +486,7 @@ fn live_config_problems_are_reported_with_their_key_paths() {
     )
     .unwrap();
     assert!(ok.sources.zenoh.is_some() && ok.sinks.zenoh.is_some());
-    let again = ServeConfig::parse(&ok.to_toml(), Path::new("again")).unwrap();
+    let again = ServeConfig::parse(&ok.to_toml().unwrap(), Path::new("again")).unwrap();
     assert_eq!(again, ok);
 }
 

@@ -4,9 +4,10 @@
 #![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 use crate::serve_common;
-use metrovib::app::serve::config::{AtEnd, PacingMode, ReplayConfig};
+use metrovib::app::serve::config::{AtEnd, PacingMode};
 use metrovib::app::serve::pacing::Pacer;
 use metrovib::app::serve::replay_source::{run_replay, SourceItem};
+use metrovib::app::serve::settings::{Pacing, ReplaySource};
 use metrovib::source::live::LiveEvent;
 use metrovib::units::TimestampNs;
 use serve_common::*;
@@ -34,7 +35,11 @@ async fn replay(
     at_end: AtEnd,
     cap: usize,
 ) -> (Vec<SourceItem>, Duration) {
-    let cfg = ReplayConfig { path, pacing, speed, at_end };
+    let pacing = match pacing {
+        PacingMode::Fast => Pacing::Fast,
+        PacingMode::Realtime => Pacing::Realtime { speed },
+    };
+    let cfg = ReplaySource { path, pacing, at_end };
     let (tx, mut rx) = mpsc::channel(cap);
     let cancel = CancellationToken::new();
     let start = Instant::now();

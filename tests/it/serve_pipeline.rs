@@ -7,6 +7,7 @@ use metrovib::alert::EngineState;
 use metrovib::app::serve::config::ServeConfig;
 use metrovib::app::serve::pipeline::{self, Pipeline};
 use metrovib::app::serve::replay_source::SourceItem;
+use metrovib::app::serve::settings::ServeSettings;
 use metrovib::app::serve::status::DaemonStatus;
 use metrovib::config::Site;
 use metrovib::sample::SampleBlock;
@@ -65,7 +66,10 @@ fn start(extra: &str) -> Rig {
         root().join("calibration/tianjin-line3").display().to_string(),
         dir.path().display().to_string()
     );
-    let cfg = ServeConfig::parse(&text, std::path::Path::new("t.toml")).unwrap();
+    let cfg = ServeSettings::resolve(
+        ServeConfig::parse(&text, std::path::Path::new("t.toml")).unwrap(),
+        std::path::Path::new(""),
+    );
     let site = Arc::new(Site::load(&cfg.site).unwrap());
     let db = dir.path().join("m.sqlite");
     let store = Store::open(&db).unwrap();

@@ -2,7 +2,7 @@
 //! effective configuration printed by `check-config`.
 
 use super::output::stdout_write;
-use crate::app::serve::{self, config::Pacing, ServeOptions};
+use crate::app::serve::{self, settings::Pacing, ServeOptions};
 use anyhow::Result;
 use std::path::PathBuf;
 

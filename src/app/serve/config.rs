@@ -1,11 +1,10 @@
-//! The `metrovib serve` configuration: TOML schema (every table `deny_unknown_fields`, every key
-//! optional with a documented default), validation that reports every problem at once with its
-//! key path (the same collector as `site.toml`), and the resolved form the daemon runs with.
+//! The `metrovib serve` configuration file: its TOML schema (every table `deny_unknown_fields`,
+//! every key optional with a documented default) and its validation, which reports every
+//! problem at once with its key path (the same collector as `site.toml`). The daemon runs with
+//! the resolved form, [`ServeSettings`](super::settings::ServeSettings).
 //!
-//! Relative paths are resolved against the directory of the config file (the bundled default:
-//! the working directory). `state_dir` defaults to `$STATE_DIRECTORY` (set by systemd's
-//! `StateDirectory=`), else `./state`. Sources and sinks are tables of their own so that further
-//! kinds (`[sources.zenoh]`, `[sinks.alertmanager]`, `[sinks.zenoh]`) slot in beside them.
+//! Sources and sinks are tables of their own so that further kinds (`[sources.zenoh]`,
+//! `[sinks.alertmanager]`, `[sinks.zenoh]`) slot in beside them.
 //!
 //! # Configuration
 //!
@@ -403,15 +402,6 @@ pub enum ServeConfigError {
     Invalid { path: PathBuf, problems: Vec<Problem> },
 }
 
-/// Replay pacing.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Pacing {
-    /// Log time × speed.
-    Realtime { speed: f64 },
-    /// As fast as the pipeline takes blocks.
-    Fast,
-}
-
 impl ServeConfig {
     /// Parses and validates `text`; `file` names it in messages.
     pub fn parse(text: &str, file: &Path) -> Result<ServeConfig, ServeConfigError> {
@@ -428,46 +418,6 @@ impl ServeConfig {
             Some(c) if ck.problems.is_empty() => Ok(c),
             _ => Err(ServeConfigError::Invalid { path: file.to_path_buf(), problems: ck.problems }),
         }
-    }
-
-    /// Reads, parses and validates a file; relative paths are resolved against its directory.
-    pub fn load(path: &Path) -> Result<ServeConfig, ServeConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ServeConfigError::Io { path: path.to_path_buf(), source })?;
-        let cfg = ServeConfig::parse(&text, path)?;
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Ok(cfg.resolved(&base))
-    }
-
-    /// The bundled default, with paths relative to the working directory.
-    pub fn bundled() -> Result<ServeConfig, ServeConfigError> {
-        Ok(ServeConfig::parse(DEFAULT_CONFIG, Path::new("<bundled serve.toml>"))?
-            .resolved(Path::new("")))
-    }
-
-    /// Relative paths joined to `base`; the state directory filled in from the environment.
-    pub fn resolved(mut self, base: &Path) -> ServeConfig {
-        let join = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { base.join(p) };
-        self.site = join(&self.site);
-        self.state_dir = Some(match &self.state_dir {
-            Some(d) => join(d),
-            None => std::env::var_os("STATE_DIRECTORY")
-                .map(|s| {
-                    // systemd may pass several colon-separated directories; the first is ours.
-                    let s = s.to_string_lossy().to_string();
-                    PathBuf::from(s.split(':').next().unwrap_or_default())
-                })
-                .unwrap_or_else(|| PathBuf::from("state")),
-        });
-        for r in &mut self.sources.replay {
-            r.path = join(&r.path);
-        }
-        if let Some(rec) = self.sources.zenoh.as_mut().and_then(|z| z.recording.as_mut()) {
-            if let Some(d) = &rec.dir {
-                rec.dir = Some(join(d));
-            }
-        }
-        self
     }
 
     fn check(&self, ck: &mut Checker) {
@@ -531,51 +481,9 @@ impl ServeConfig {
         }
     }
 
-    /// The state directory (always set after [`ServeConfig::resolved`]).
-    pub fn state_dir(&self) -> PathBuf {
-        self.state_dir.clone().unwrap_or_else(|| PathBuf::from("state"))
-    }
-
-    /// The listen address.
-    pub fn listen(&self) -> SocketAddr {
-        self.http.listen
-    }
-
-    pub fn level_rules(&self) -> LevelRules {
-        LevelRules {
-            hysteresis_db: self.alerts.hysteresis_db,
-            hold_s: self.alerts.hold_s,
-            on_intervals: self.alerts.on_intervals,
-            on_events: self.alerts.on_events,
-            per_band: self.alerts.per_band,
-        }
-    }
-
-    pub fn health_rules(&self) -> HealthRules {
-        HealthRules {
-            offline_s: self.health.offline_s,
-            clear_after_s: self.health.clear_after_s,
-            disk_min_free_bytes: (self.health.disk_min_free_mb * 1048576.0) as u64,
-            lag_max_s: self.health.lag_max_s,
-        }
-    }
-
-    /// Overrides the pacing of every replay source (`--speed N`, `--as-fast-as-possible`).
-    pub fn override_pacing(&mut self, p: Pacing) {
-        for r in &mut self.sources.replay {
-            match p {
-                Pacing::Fast => r.pacing = PacingMode::Fast,
-                Pacing::Realtime { speed } => {
-                    r.pacing = PacingMode::Realtime;
-                    r.speed = speed;
-                }
-            }
-        }
-    }
-
     /// The effective configuration as TOML (defaults filled in).
-    pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# cannot render: {e}\n"))
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        toml::to_string_pretty(self)
     }
 }
 
@@ -586,14 +494,5 @@ fn report(ck: &mut Checker, prefix: &str, problems: Vec<String>) {
         let (key, msg) = p.split_once(": ").unwrap_or((prefix.trim_end_matches('.'), &p));
         let key = if key.starts_with(prefix) { key.to_string() } else { format!("{prefix}{key}") };
         ck.err(&key, msg.to_string());
-    }
-}
-
-impl ReplayConfig {
-    pub fn pacing(&self) -> Pacing {
-        match self.pacing {
-            PacingMode::Fast => Pacing::Fast,
-            PacingMode::Realtime => Pacing::Realtime { speed: self.speed },
-        }
     }
 }

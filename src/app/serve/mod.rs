@@ -85,6 +85,7 @@ pub mod page;
 pub mod pipeline;
 pub mod recorder;
 pub mod replay_source;
+pub mod settings;
 pub mod status;
 
 use crate::alert::EngineState;
@@ -100,7 +101,7 @@ use crate::sink::AlertSink;
 use crate::source::rolling::RollingRecorder;
 use crate::source::zenoh::ZenohSource;
 use anyhow::{Context, Result};
-use config::{Pacing, ServeConfig};
+use settings::{Pacing, ServeSettings, ZenohSinkSession};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -122,10 +123,10 @@ pub struct ServeOptions {
 }
 
 /// Loads the configuration the options name.
-pub fn load_config(opts: &ServeOptions) -> Result<ServeConfig> {
+pub fn load_config(opts: &ServeOptions) -> Result<ServeSettings> {
     let mut cfg = match &opts.config {
-        Some(p) => ServeConfig::load(p)?,
-        None => ServeConfig::bundled()?,
+        Some(p) => ServeSettings::load(p)?,
+        None => ServeSettings::bundled()?,
     };
     if let Some(p) = opts.pacing {
         cfg.override_pacing(p);
@@ -136,13 +137,13 @@ pub fn load_config(opts: &ServeOptions) -> Result<ServeConfig> {
 /// `metrovib check-config FILE`: validates and returns the effective configuration as TOML.
 /// The site is loaded too, so a bad site path or site file fails here as well.
 pub fn check_config(path: &std::path::Path) -> Result<String> {
-    let cfg = ServeConfig::load(path)?;
+    let cfg = ServeSettings::load(path)?;
     Site::load(&cfg.site).with_context(|| format!("site {} (key `site`)", cfg.site.display()))?;
-    for (i, r) in cfg.sources.replay.iter().enumerate() {
+    for (i, r) in cfg.replay.iter().enumerate() {
         replay_source::replay_files(&r.path)
             .with_context(|| format!("sources.replay[{i}].path"))?;
     }
-    Ok(cfg.to_toml())
+    cfg.file.to_toml().context("rendering the effective configuration")
 }
 
 /// Runs the daemon on a multi-thread tokio runtime until it is told to stop.
@@ -162,12 +163,12 @@ pub fn run(opts: ServeOptions) -> Result<()> {
 /// The configured sinks. Blocking (the Alertmanager sink starts its re-send thread, the zenoh
 /// sink declares its publisher): call it in `spawn_blocking`.
 fn sinks(
-    cfg: &ServeConfig,
+    cfg: &ServeSettings,
     site: &str,
     zenoh: Option<::zenoh::Session>,
 ) -> Result<Vec<Box<dyn AlertSink>>> {
     let mut v: Vec<Box<dyn AlertSink>> = Vec::new();
-    if cfg.sinks.log.enabled {
+    if cfg.sinks.log {
         v.push(Box::new(LogSink::new()));
     }
     if let Some(am) = &cfg.sinks.alertmanager {
@@ -189,16 +190,16 @@ struct ZenohParts {
 }
 
 impl ZenohParts {
-    async fn open(cfg: &ServeConfig, site: &str) -> Result<ZenohParts> {
-        let source = match &cfg.sources.zenoh {
+    async fn open(cfg: &ServeSettings, site: &str) -> Result<ZenohParts> {
+        let source = match &cfg.zenoh {
             Some(z) => {
-                Some(Arc::new(ZenohSource::open(&z.source(), site).await.context("sources.zenoh")?))
+                Some(Arc::new(ZenohSource::open(&z.session, site).await.context("sources.zenoh")?))
             }
             None => None,
         };
-        let own_session = match cfg.sinks.zenoh.as_ref().filter(|z| z.enabled) {
-            Some(zs) if source.is_none() => {
-                let zc = zs.own_session().to_zenoh_config().context("sinks.zenoh")?;
+        let own_session = match &cfg.sinks.zenoh {
+            Some(ZenohSinkSession::Own(own)) => {
+                let zc = own.to_zenoh_config().context("sinks.zenoh")?;
                 Some(
                     ::zenoh::open(zc)
                         .await
@@ -211,8 +212,8 @@ impl ZenohParts {
     }
 
     /// The session the zenoh alert sink publishes through, if that sink is enabled.
-    fn sink_session(&self, cfg: &ServeConfig) -> Option<::zenoh::Session> {
-        cfg.sinks.zenoh.as_ref().filter(|z| z.enabled)?;
+    fn sink_session(&self, cfg: &ServeSettings) -> Option<::zenoh::Session> {
+        cfg.sinks.zenoh.as_ref()?;
         match (&self.source, &self.own_session) {
             (Some(s), _) => Some(s.session()),
             (None, Some(s)) => Some(s.clone()),
@@ -247,7 +248,7 @@ async fn close_session(session: &::zenoh::Session, whose: &str) {
 /// The running daemon: every task, thread, channel end and token that `serve` started, and
 /// who holds the other ends. `shutdown` stops them in dependency order.
 struct Daemon {
-    cfg: ServeConfig,
+    cfg: ServeSettings,
     /// Status shared with the HTTP handlers, the metrics and the watchdog.
     shared: Arc<status::DaemonStatus>,
     /// The replay sources' tasks and the live forwarder; each ends when `src_cancel` fires or
@@ -266,7 +267,7 @@ struct Daemon {
     pipe: JoinHandle<pipeline::Pipeline>,
     pipe_cancel: CancellationToken,
     /// Validated reloaded configurations (SIGHUP) for the pipeline, which holds the receiver.
-    reload_tx: watch::Sender<Arc<ServeConfig>>,
+    reload_tx: watch::Sender<Arc<ServeSettings>>,
     /// Commands to the SQLite writer thread. The pipeline's event-recording stage and the
     /// dispatcher's delivery callback hold clones; the writer ends when every sender is gone.
     wtx: mpsc::Sender<WriterCmd>,
@@ -319,7 +320,7 @@ async fn start(opts: &ServeOptions) -> Result<Daemon> {
     let site = Arc::new(
         Site::load(&cfg.site).with_context(|| format!("loading site {}", cfg.site.display()))?,
     );
-    let state_dir = cfg.state_dir();
+    let state_dir = cfg.state_dir.clone();
     std::fs::create_dir_all(&state_dir)
         .with_context(|| format!("creating state directory {}", state_dir.display()))?;
     let db = state_dir.join(DB_FILE);
@@ -356,9 +357,9 @@ async fn start(opts: &ServeOptions) -> Result<Daemon> {
         *s = dispatcher.stats();
     }
 
-    let listener = tokio::net::TcpListener::bind(cfg.listen())
+    let listener = tokio::net::TcpListener::bind(cfg.listen)
         .await
-        .with_context(|| format!("binding http.listen {}", cfg.listen()))?;
+        .with_context(|| format!("binding http.listen {}", cfg.listen))?;
     let addr = listener.local_addr()?;
     std::fs::write(state_dir.join("http.addr"), format!("{addr}\n"))
         .with_context(|| format!("writing {}", state_dir.join("http.addr").display()))?;
@@ -369,7 +370,7 @@ async fn start(opts: &ServeOptions) -> Result<Daemon> {
     let (stx, srx) = mpsc::channel(replay_source::SOURCE_QUEUE);
     let src_cancel = CancellationToken::new();
     let sources = TaskTracker::new();
-    for r in cfg.sources.replay.clone() {
+    for r in cfg.replay.clone() {
         let tx = stx.clone();
         let c = src_cancel.clone();
         let path = r.path.clone();
@@ -383,11 +384,10 @@ async fn start(opts: &ServeOptions) -> Result<Daemon> {
         });
     }
     let mut live = None;
-    if let (Some(src), Some(z)) = (&zenoh.source, &cfg.sources.zenoh) {
-        let recorder = match z.recording.as_ref().filter(|r| r.is_enabled()) {
-            Some(r) => {
-                let rc = r.rolling(&state_dir);
-                let rec = RollingRecorder::new(&rc, &site.id)
+    if let (Some(src), Some(z)) = (&zenoh.source, &cfg.zenoh) {
+        let recorder = match &z.recording {
+            Some(rc) => {
+                let rec = RollingRecorder::new(rc, &site.id)
                     .with_context(|| format!("sources.zenoh.recording ({})", rc.dir.display()))?;
                 tracing::info!(dir = %rc.dir.display(), "rolling recording of live data");
                 Some(rec)
@@ -424,7 +424,7 @@ async fn start(opts: &ServeOptions) -> Result<Daemon> {
     let wd_cancel = CancellationToken::new();
     let wd = tokio::spawn(notify::watchdog(shared.clone(), wd_cancel.clone()));
     notify::ready(&format!("serving {} on {addr}", site.id));
-    tracing::info!(site = %site.id, sources = cfg.sources.replay.len(),
+    tracing::info!(site = %site.id, sources = cfg.replay.len(),
         zenoh = zenoh.source.is_some(), "ready");
 
     Ok(Daemon {
@@ -497,9 +497,9 @@ impl Daemon {
             http,
             http_cancel,
         } = self;
-        let grace = Duration::from_secs_f64(cfg.grace_s);
+        let grace = cfg.grace;
         let deadline = Instant::now() + grace;
-        tracing::info!(reason, grace_s = cfg.grace_s, "shutting down");
+        tracing::info!(reason, grace_s = cfg.grace.as_secs_f64(), "shutting down");
         notify::stopping();
         src_cancel.cancel();
         let left = |d: Instant| d.saturating_duration_since(Instant::now());
@@ -574,19 +574,15 @@ impl Daemon {
 }
 
 /// SIGHUP: re-read and validate the config; swap it in only if valid.
-fn reload(opts: &ServeOptions, running: &ServeConfig, tx: &watch::Sender<Arc<ServeConfig>>) {
+fn reload(opts: &ServeOptions, running: &ServeSettings, tx: &watch::Sender<Arc<ServeSettings>>) {
     match load_config(opts) {
         Ok(new) => {
-            if new.site != running.site
-                || new.sources != running.sources
-                || new.http != running.http
-                || new.state_dir != running.state_dir
-                || new.interval_s != running.interval_s
-                || new.sinks != running.sinks
-            {
+            let ignored = new.restart_only_changes(running);
+            if !ignored.is_empty() {
                 tracing::warn!(
-                    "site, sources, sinks, http, state_dir and interval_s changes \
-                    take effect only after a restart"
+                    keys = ignored.join(", "),
+                    "changes of site, sources, sinks, http, state_dir and interval_s take \
+                    effect only after a restart"
                 );
             }
             if tx.send(Arc::new(new)).is_err() {

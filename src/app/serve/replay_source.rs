@@ -11,8 +11,9 @@
 //! Channel policy: the source → pipeline channel holds [`SOURCE_QUEUE`] items and a replay
 //! **blocks** when it is full (nothing is dropped; the replay simply slows down).
 
-use super::config::{AtEnd, ReplayConfig};
+use super::config::AtEnd;
 use super::pacing::Pacer;
+use super::settings::{Pacing, ReplaySource};
 use crate::source::live::LiveEvent;
 use crate::source::mcap_read::BlockStream;
 use crate::units::TimestampNs;
@@ -67,14 +68,14 @@ pub fn replay_files(path: &Path) -> Result<Vec<PathBuf>> {
 
 /// Runs one replay source until it ends (`at_end = "stop"`) or `cancel` fires.
 pub async fn run_replay(
-    cfg: ReplayConfig,
+    cfg: ReplaySource,
     tx: mpsc::Sender<SourceItem>,
     cancel: CancellationToken,
 ) -> Result<ReplayStats> {
     let files = replay_files(&cfg.path)?;
-    let speed = match cfg.pacing() {
-        super::config::Pacing::Fast => None,
-        super::config::Pacing::Realtime { speed } => Some(speed),
+    let speed = match cfg.pacing {
+        Pacing::Fast => None,
+        Pacing::Realtime { speed } => Some(speed),
     };
     let mut pacer = Pacer::new(speed);
     let mut stats = ReplayStats { files: files.len(), ..ReplayStats::default() };

@@ -1,7 +1,7 @@
 //! The physical cross-section the 2.5D model discretises: horizontal soil layers, circular
 //! lined tubes with a flat-topped invert fill, and the materials, all in SI units, with the
 //! checks that make a mesh possible (positive thicknesses, ν < 0.5, tubes that neither overlap
-//! nor leave the ground). Built from a [`ModelSite`](crate::model::site::ModelSite) by [`Section::from_site`], or
+//! nor leave the ground). Built from a [`ModelSite`] by [`Section::from_site`], or
 //! by hand for validation cases (homogeneous full space and half-space).
 //!
 //! Coordinates: x lateral (m, 0 = line centreline, midway between the tubes), z depth (m,

@@ -27,7 +27,7 @@ pub struct RoughnessBand {
 /// (`long_wave` above `switch_wavelength_m`, the measured roughness below).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Irregularity {
-    /// Spectrum name, one of [`SPECTRA`].
+    /// Spectrum name: `fra_vertical`, `german_low`, `german_high`, `measured` or `combined`.
     pub spectrum: String,
     /// FRA class (1–6); 6 in the paper.
     pub fra_class: u32,
@@ -47,7 +47,7 @@ pub struct Irregularity {
     pub phase_model: PhaseModel,
     /// RNG seed for the random phases (reproducibility).
     pub seed: u64,
-    /// Long-wave spectrum of `combined`, one of [`LONG_WAVE_SPECTRA`] (default `fra_vertical`).
+    /// Long-wave spectrum of `combined`: `fra_vertical` (default), `german_low` or `german_high`.
     pub long_wave: Option<String>,
     /// Switch-over wavelength of `combined`, m: long-wave spectrum above, measured below.
     pub switch_wavelength_m: Option<f64>,

@@ -40,9 +40,9 @@
 //! online (test `serve_pipeline::a_sensor_with_a_lagging_clock_is_not_offline_while_it_delivers`,
 //! 40 s behind). Tick conditions (`offline`, `disk`, `lag`) run every `check_every_s`.
 
-use super::config::ServeConfig;
 use super::recorder::{PendingFile, Recorder, StageCmd};
 use super::replay_source::SourceItem;
+use super::settings::ServeSettings;
 use super::status::DaemonStatus;
 use crate::alert::{AlertEngine, EngineState, Notification};
 use crate::config::Site;
@@ -93,21 +93,14 @@ pub struct PipelineSettings {
 }
 
 impl PipelineSettings {
-    pub fn from_config(c: &ServeConfig) -> PipelineSettings {
-        let day = 86_400e9;
-        let state_dir = c.state_dir();
+    pub fn from_settings(c: &ServeSettings) -> PipelineSettings {
         PipelineSettings {
-            interval_s: c.interval_s,
-            events_dir: c.events.record_mcap.then(|| state_dir.join("events")),
-            state_cap_bytes: c.health.state_cap_mb.map(|m| (m * 1048576.0) as u64),
-            state_dir,
-            retention: Retention {
-                intervals_ns: (c.retention.intervals_days * day) as i64,
-                events_ns: (c.retention.events_days * day) as i64,
-                alerts_ns: (c.retention.alerts_days * day) as i64,
-                health_ns: (c.retention.health_days * day) as i64,
-            },
-            check_every: Duration::from_secs_f64(c.health.check_every_s),
+            interval_s: c.interval_s(),
+            events_dir: c.events_dir.clone(),
+            state_cap_bytes: c.state_cap_bytes,
+            state_dir: c.state_dir.clone(),
+            retention: c.retention,
+            check_every: c.check_every,
         }
     }
 }
@@ -165,14 +158,15 @@ impl Pipeline {
     /// the event-recording stage's thread cannot be started.
     pub fn new(
         site: Arc<Site>,
-        cfg: &ServeConfig,
+        cfg: &ServeSettings,
         engine_state: EngineState,
         resume: ResumePoints,
         shared: Arc<DaemonStatus>,
         writer: mpsc::Sender<WriterCmd>,
     ) -> std::io::Result<Pipeline> {
         let stage = Recorder::spawn(writer, shared.clone())?;
-        let engine = AlertEngine::new(engine_state, cfg.level_rules(), cfg.health_rules());
+        let engine =
+            AlertEngine::new(engine_state, cfg.level_rules.clone(), cfg.health_rules.clone());
         let site_ref = site.clone();
         let calibration = super::calibration::start_for(&site_ref, &cfg.calibration);
         if let (Some(c), Ok(mut slot)) = (&calibration, shared.calibration.lock()) {
@@ -184,7 +178,7 @@ impl Pipeline {
         }
         Ok(Pipeline {
             site,
-            settings: PipelineSettings::from_config(cfg),
+            settings: PipelineSettings::from_settings(cfg),
             analyzers: BTreeMap::new(),
             engine,
             shared,
@@ -208,10 +202,10 @@ impl Pipeline {
 
     /// Applies a reloaded configuration: alert and health thresholds, retention, checks. The
     /// alert state, the analysers and the sources are kept.
-    pub fn reload(&mut self, cfg: &ServeConfig) {
-        self.engine.set_rules(cfg.level_rules(), cfg.health_rules());
+    pub fn reload(&mut self, cfg: &ServeSettings) {
+        self.engine.set_rules(cfg.level_rules.clone(), cfg.health_rules.clone());
         let interval_s = self.settings.interval_s;
-        self.settings = PipelineSettings { interval_s, ..PipelineSettings::from_config(cfg) };
+        self.settings = PipelineSettings { interval_s, ..PipelineSettings::from_settings(cfg) };
         self.shared.lock().reloads += 1;
     }
 
@@ -429,7 +423,7 @@ impl Pipeline {
 pub async fn run(
     mut p: Pipeline,
     mut rx: mpsc::Receiver<SourceItem>,
-    mut reload: watch::Receiver<Arc<ServeConfig>>,
+    mut reload: watch::Receiver<Arc<ServeSettings>>,
     cancel: CancellationToken,
 ) -> Pipeline {
     let mut tick = tokio::time::interval(p.settings.check_every);
