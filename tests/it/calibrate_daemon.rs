@@ -248,3 +248,32 @@ fn calibration_section_of_the_serve_config_parses_and_names_bad_keys() {
     }
     assert!(ServeConfig::parse("[calibration]\nunknown_key = 1\n", p).is_err());
 }
+
+#[test]
+fn an_update_over_its_time_limit_is_rolled_back_and_counted() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let speeds = [15.0];
+    let m = c::model(&[5.0, 25.0, 45.0], c::band_params(&speeds, false, false, false));
+    let nb = m.tables.bands.len();
+    let status = Arc::new(Mutex::new(CalibrationStatus::default()));
+    // A zero limit: every update takes longer, so every one is discarded.
+    let s = WorkerSettings { time_limit: Duration::ZERO, ..settings(dir.path(), nb) };
+    let mut w = Worker::new(m.clone(), None, s, status.clone());
+    let (state0, cov0) = (w.kf.state.clone(), w.kf.covariance.clone());
+    let truth = c::truth(&m, c::ETA0, c::C_FST0, c::C_R0);
+    for i in 0..3usize {
+        let mut p = c::passages(&m, &truth, 1, &speeds, 2.0, 1.5, 7 + i as u64).remove(0);
+        p.time_ns = i as i64 * 300_000_000_000;
+        for e in events(&m, &p) {
+            w.on_event(e);
+        }
+    }
+    w.flush();
+    let st = status.lock().unwrap().clone();
+    assert_eq!(st.overruns, 3, "{st:?}");
+    assert_eq!((st.accepted, st.rejected), (0, 0), "{st:?}");
+    assert!(st.last_rejection.as_deref().is_some_and(|r| r.contains("discarded")), "{st:?}");
+    assert_eq!(w.kf.state, state0, "the state before the update is kept");
+    assert_eq!(w.kf.covariance, cov0);
+    assert_eq!((w.kf.accepted, w.kf.rejected), (0, 0));
+}
