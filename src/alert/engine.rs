@@ -8,7 +8,7 @@
 //! nothing).
 
 use super::health::HealthCondition;
-use super::notification::{AlertStatus, Notification, Severity};
+use super::notification::{AlertStatus, AlertSubject, Notification, Severity};
 use super::rules::{HealthRules, LevelRules};
 use crate::units::TimestampNs;
 use serde::{Deserialize, Serialize};
@@ -38,7 +38,8 @@ impl Basis {
 pub struct LevelObservation<'a> {
     pub site: &'a str,
     pub sensor: &'a str,
-    pub criterion: &'a str,
+    /// A criterion, or the calibration drift and misfit.
+    pub criterion: &'a AlertSubject,
     /// Nominal band label (`"8"`) for per-band criteria.
     pub band: Option<&'a str>,
     pub basis: Basis,
@@ -153,7 +154,7 @@ struct Draft {
     key: String,
     site: String,
     sensor: String,
-    criterion: String,
+    criterion: AlertSubject,
     band: Option<String>,
     severity: Severity,
     value: f64,
@@ -232,7 +233,7 @@ impl AlertEngine {
                 key,
                 site: o.site.to_string(),
                 sensor: o.sensor.to_string(),
-                criterion: o.criterion.to_string(),
+                criterion: o.criterion.clone(),
                 band: o.band.map(str::to_string),
                 severity,
                 value: o.value,
@@ -279,7 +280,7 @@ impl AlertEngine {
             key,
             site: o.site.to_string(),
             sensor: o.sensor.to_string(),
-            criterion: o.condition.as_str().to_string(),
+            criterion: AlertSubject::Health(o.condition),
             band: None,
             severity: Severity::Health,
             value: o.value,
@@ -338,7 +339,7 @@ impl AlertEngine {
             let mut labels = d.labels;
             labels.insert("site".into(), d.site.clone());
             labels.insert("sensor".into(), d.sensor.clone());
-            labels.insert("criterion".into(), d.criterion.clone());
+            labels.insert("criterion".into(), d.criterion.to_string());
             labels.insert("severity".into(), d.severity.as_str().into());
             if let Some(b) = &d.band {
                 labels.insert("band".into(), b.clone());

@@ -58,6 +58,14 @@ impl HealthCondition {
         }
     }
 
+    /// The condition named `name` (its serde form), if any.
+    pub fn from_name(name: &str) -> Option<HealthCondition> {
+        use HealthCondition::*;
+        [Offline, Gap, NonFinite, Clipping, Clock, Selftest, Disk, Lag, Malformed, Dropped]
+            .into_iter()
+            .find(|c| c.as_str() == name)
+    }
+
     /// Whether the periodic check evaluates it (once per check, not per block or message).
     pub fn is_tick(self) -> bool {
         matches!(self, HealthCondition::Offline | HealthCondition::Disk | HealthCondition::Lag)

@@ -31,5 +31,5 @@ pub mod rules;
 
 pub use engine::{AlertEngine, Basis, EngineState, HealthObservation, KeyState, LevelObservation};
 pub use health::HealthCondition;
-pub use notification::{AlertStatus, Notification, Severity};
+pub use notification::{AlertStatus, AlertSubject, Notification, Severity};
 pub use rules::{HealthRules, LevelRules};

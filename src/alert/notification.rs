@@ -3,8 +3,10 @@
 //! as it is, and the SQLite outbox stores it, so its serde form is the alert document of the
 //! zenoh sink and the `/api/alerts` answers.
 
+use super::health::HealthCondition;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::fmt;
 
 /// How severe an alert is. Ordered: `Warning < Alarm`; `Health` is a system-health alert.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -36,6 +38,74 @@ pub enum AlertStatus {
     Cleared,
 }
 
+/// What an alert is about. Written as one name: the criterion id (`vc-d`, `gb10070-…`), the
+/// health condition (`offline`, `gap`, …) or `calibration_drift` / `calibration_misfit`. No
+/// criterion of the catalogue has one of the other names (a test checks it), so a name reads
+/// back as what was written.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(into = "String", from = "String")]
+pub enum AlertSubject {
+    /// A criterion of the catalogue, by id.
+    Criterion(String),
+    /// A system-health condition.
+    Health(HealthCondition),
+    /// The recovered irregularity of a band drifted (calibration, per band).
+    CalibrationDrift,
+    /// The calibrated model's misfit rose.
+    CalibrationMisfit,
+}
+
+impl AlertSubject {
+    /// Reads a name written by [`AlertSubject`]'s `Display`: a health condition or calibration
+    /// name, else a criterion id.
+    pub fn from_name(name: &str) -> AlertSubject {
+        match name {
+            "calibration_drift" => AlertSubject::CalibrationDrift,
+            "calibration_misfit" => AlertSubject::CalibrationMisfit,
+            other => match HealthCondition::from_name(other) {
+                Some(c) => AlertSubject::Health(c),
+                None => AlertSubject::Criterion(other.to_string()),
+            },
+        }
+    }
+}
+
+impl AlertSubject {
+    /// The name it is written as.
+    pub fn name(&self) -> &str {
+        match self {
+            AlertSubject::Criterion(id) => id,
+            AlertSubject::Health(c) => c.as_str(),
+            AlertSubject::CalibrationDrift => "calibration_drift",
+            AlertSubject::CalibrationMisfit => "calibration_misfit",
+        }
+    }
+}
+
+impl fmt::Display for AlertSubject {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl From<AlertSubject> for String {
+    fn from(s: AlertSubject) -> String {
+        s.to_string()
+    }
+}
+
+impl From<String> for AlertSubject {
+    fn from(s: String) -> AlertSubject {
+        AlertSubject::from_name(&s)
+    }
+}
+
+impl PartialEq<&str> for AlertSubject {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
 /// One alert state change, as delivered to every sink.
 ///
 /// `key` identifies the alert (site/sensor/criterion/band/severity): a `Raised` and its later
@@ -50,9 +120,9 @@ pub struct Notification {
     pub key: String,
     pub site: String,
     pub sensor: String,
-    /// Criterion id (`vc-d`, `gb10070-…`) or, for health alerts, the condition (`offline`, `gap`,
-    /// `clipping`, `clock`, `disk`, `lag`).
-    pub criterion: String,
+    /// What the alert is about: a criterion, a health condition or the calibration; written
+    /// as its name (`vc-d`, `offline`, `calibration_drift`).
+    pub criterion: AlertSubject,
     /// Nominal 1/3-octave band (`"8"` Hz) where the rule is per band; `None` otherwise.
     pub band: Option<String>,
     pub severity: Severity,
@@ -70,4 +140,28 @@ pub struct Notification {
     pub ends_at_ns: Option<i64>,
     /// Extra labels (sorted, so every transport's output is deterministic).
     pub labels: BTreeMap<String, String>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn subjects_round_trip_through_their_names() {
+        for s in [
+            AlertSubject::Criterion("vc-d".into()),
+            AlertSubject::Criterion("gb10070-residential-day".into()),
+            AlertSubject::Health(HealthCondition::NonFinite),
+            AlertSubject::Health(HealthCondition::Offline),
+            AlertSubject::CalibrationDrift,
+            AlertSubject::CalibrationMisfit,
+        ] {
+            let js = serde_json::to_string(&s).unwrap();
+            assert_eq!(js, format!("\"{s}\""));
+            assert_eq!(serde_json::from_str::<AlertSubject>(&js).unwrap(), s);
+        }
+        for c in crate::criteria::catalog() {
+            assert_eq!(AlertSubject::from_name(&c.id), AlertSubject::Criterion(c.id.clone()));
+        }
+    }
 }

@@ -5,8 +5,8 @@
 //! `per_band = false`); single-number criteria give one. The calibration's drift statuses
 //! enter the same way (criterion `calibration_drift` per band, or `calibration_misfit`).
 
-use crate::alert::Notification;
 use crate::alert::{AlertEngine, Basis, LevelObservation};
+use crate::alert::{AlertSubject, Notification};
 use crate::calibrate::{DriftAlert, DriftKind};
 use crate::criteria::Assessment;
 use crate::doc;
@@ -22,7 +22,7 @@ struct Item {
 
 /// The common view of both assessment forms.
 struct View {
-    criterion: String,
+    criterion: AlertSubject,
     unit: String,
     warning_margin_db: f64,
     worst_band_hz: Option<f64>,
@@ -50,7 +50,7 @@ fn from_assessment(a: &Assessment) -> Option<View> {
         items.push(Item { band: None, margin_db: m, value: l.level_db, limit: l.limit_db });
     }
     (!items.is_empty()).then(|| View {
-        criterion: a.criterion_id.clone(),
+        criterion: AlertSubject::Criterion(a.criterion_id.clone()),
         unit: a.unit.clone(),
         warning_margin_db: a.warning_margin_db,
         worst_band_hz: a.worst_band_nominal_hz,
@@ -78,7 +78,7 @@ fn from_doc(a: &doc::Assessment) -> Option<View> {
         }
     }
     (!items.is_empty()).then(|| View {
-        criterion: a.criterion_id.clone(),
+        criterion: AlertSubject::Criterion(a.criterion_id.clone()),
         unit: if a.bands.is_empty() { "dB over limit".into() } else { a.unit.clone() },
         warning_margin_db: a.warning_margin_db,
         worst_band_hz: a.worst_band_hz,
@@ -147,11 +147,13 @@ pub fn on_event(
     observe(engine, site, sensor, Basis::Event, at, views)
 }
 
-/// The alert criterion and band of a drift status.
-pub fn drift_key(d: &DriftAlert) -> (&'static str, Option<String>) {
+/// The alert subject and band of a drift status.
+pub fn drift_key(d: &DriftAlert) -> (AlertSubject, Option<String>) {
     match d.kind {
-        DriftKind::Roughness { band_hz } => ("calibration_drift", Some(format!("{band_hz}"))),
-        DriftKind::Misfit => ("calibration_misfit", None),
+        DriftKind::Roughness { band_hz } => {
+            (AlertSubject::CalibrationDrift, Some(format!("{band_hz}")))
+        }
+        DriftKind::Misfit => (AlertSubject::CalibrationMisfit, None),
     }
 }
 
@@ -169,7 +171,7 @@ pub fn observe_drift(
         out.extend(engine.observe_level(&LevelObservation {
             site,
             sensor: "calibration",
-            criterion,
+            criterion: &criterion,
             band: band.as_deref(),
             basis: Basis::Event,
             margin_db: d.limit_db - d.rise_db,

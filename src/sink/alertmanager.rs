@@ -129,7 +129,7 @@ pub fn labels(n: &Notification) -> BTreeMap<String, String> {
     l.insert("alertname".to_string(), alertname.to_string());
     l.insert("site".into(), n.site.clone());
     l.insert("sensor".into(), n.sensor.clone());
-    l.insert("criterion".into(), n.criterion.clone());
+    l.insert("criterion".into(), n.criterion.to_string());
     if let Some(b) = &n.band {
         l.insert("band".into(), b.clone());
     }
@@ -321,6 +321,7 @@ impl Drop for AlertmanagerSink {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::alert::AlertSubject;
 
     fn n(status: AlertStatus) -> Notification {
         let mut labels = BTreeMap::new();
@@ -332,7 +333,7 @@ mod tests {
             key: "s1/p36/vc-d/8/alarm".into(),
             site: "s1".into(),
             sensor: "p36".into(),
-            criterion: "vc-d".into(),
+            criterion: AlertSubject::Criterion("vc-d".into()),
             band: Some("8".into()),
             severity: Severity::Alarm,
             status,

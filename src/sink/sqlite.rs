@@ -276,7 +276,7 @@ impl Store {
                     n.seq as i64,
                     n.key,
                     n.sensor,
-                    n.criterion,
+                    n.criterion.to_string(),
                     n.band,
                     n.severity.as_str(),
                     status,

@@ -13,11 +13,14 @@ fn s(t: f64) -> TimestampNs {
     TimestampNs((t * 1e9) as i64)
 }
 
+static VC_D: std::sync::LazyLock<metrovib::alert::AlertSubject> =
+    std::sync::LazyLock::new(|| metrovib::alert::AlertSubject::Criterion("vc-d".into()));
+
 fn obs(margin_db: f64, t: f64, basis: Basis) -> LevelObservation<'static> {
     LevelObservation {
         site: "site",
         sensor: "p36",
-        criterion: "vc-d",
+        criterion: &VC_D,
         band: Some("8"),
         basis,
         margin_db,

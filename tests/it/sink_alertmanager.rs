@@ -45,7 +45,7 @@ fn notification(sensor: &str, status: AlertStatus, starts: i64, ends: Option<i64
         key: format!("amsite/{sensor}/vc-d/8/alarm"),
         site: "amsite".into(),
         sensor: sensor.into(),
-        criterion: "vc-d".into(),
+        criterion: metrovib::alert::AlertSubject::Criterion("vc-d".into()),
         band: Some("8".into()),
         severity: Severity::Alarm,
         status,

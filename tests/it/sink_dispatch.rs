@@ -21,7 +21,7 @@ fn note(seq: u64) -> Notification {
         key: format!("s/p1/vc-d/8Hz/interval/alarm/{seq}"),
         site: "s".into(),
         sensor: "p1".into(),
-        criterion: "vc-d".into(),
+        criterion: metrovib::alert::AlertSubject::Criterion("vc-d".into()),
         band: Some("8".into()),
         severity: Severity::Alarm,
         status: AlertStatus::Raised,

@@ -19,7 +19,7 @@ fn notification(seq: u64, status: AlertStatus) -> Notification {
         key: "zsite/p36/vc-d/8/alarm".into(),
         site: "zsite".into(),
         sensor: "p36".into(),
-        criterion: "vc-d".into(),
+        criterion: metrovib::alert::AlertSubject::Criterion("vc-d".into()),
         band: Some("8".into()),
         severity: Severity::Alarm,
         status,

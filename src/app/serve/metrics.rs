@@ -261,7 +261,7 @@ pub fn render(shared: &DaemonStatus) -> String {
                 "1 for every raised alert.",
                 &[
                     ("sensor", &a.sensor),
-                    ("criterion", &a.criterion),
+                    ("criterion", &a.criterion.to_string()),
                     ("band", a.band.as_deref().unwrap_or("")),
                     ("severity", a.severity.as_str()),
                     ("basis", a.labels.get("basis").map(String::as_str).unwrap_or("")),

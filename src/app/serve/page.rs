@@ -60,7 +60,7 @@ pub fn render(shared: &DaemonStatus, recent: &[EventListItem]) -> String {
                 "<tr class=\"{sev}\"><td>{}</td><td>{sev}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 utc(a.starts_at_ns),
                 esc(&a.sensor),
-                esc(&a.criterion),
+                esc(&a.criterion.to_string()),
                 esc(a.band.as_deref().unwrap_or("")),
                 esc(&a.summary),
                 sev = a.severity.as_str(),
