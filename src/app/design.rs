@@ -6,6 +6,7 @@
 //! rule, and writes a `metrovib.design-piles/1` JSON document. App wiring (anyhow).
 
 use crate::config::Site;
+use crate::doc::design_piles as doc;
 use crate::model::bandgap::from_site::{site_cell_checked, PileKind};
 use crate::model::bandgap::pile_search::{
     search, Candidate, DesignOptions, DesignSpace, SleeveMaterial,
@@ -76,28 +77,28 @@ pub fn catalogue() -> Vec<SleeveMaterial> {
     ]
 }
 
-fn cand_json(c: &Candidate) -> serde_json::Value {
-    serde_json::json!({
-        "lattice_constant_m": c.lattice_constant_m,
-        "core_radius_m": c.core_radius_m,
-        "sleeve_outer_radius_m": c.sleeve_outer_radius_m,
-        "pile_diameter_m": 2.0 * c.sleeve_outer_radius_m,
-        "sleeve_thickness_m": c.sleeve_outer_radius_m - c.core_radius_m,
-        "sleeve": c.sleeve,
-        "gap_hz": c.gap.map(|g| [g.lower_hz, g.upper_hz]),
-        "coverage": c.coverage,
-        "lumped_gap_hz": [c.lumped_hz.0, c.lumped_hz.1],
-        "pile_length": {
-            "gap_centre_hz": c.length.gap_centre_hz,
-            "one_point_six_lambda_m": c.length.one_point_six_lambda_m,
-            "tunnel_invert_depth_m": c.length.tunnel_invert_depth_m,
-            "required_m": c.length.required_m,
-            "governs": c.length.governs,
+fn candidate(c: &Candidate) -> doc::Candidate {
+    doc::Candidate {
+        lattice_constant_m: c.lattice_constant_m,
+        core_radius_m: c.core_radius_m,
+        sleeve_outer_radius_m: c.sleeve_outer_radius_m,
+        pile_diameter_m: 2.0 * c.sleeve_outer_radius_m,
+        sleeve_thickness_m: c.sleeve_outer_radius_m - c.core_radius_m,
+        sleeve: c.sleeve.clone(),
+        gap_hz: c.gap.map(|g| [g.lower_hz, g.upper_hz]),
+        coverage: c.coverage,
+        lumped_gap_hz: [c.lumped_hz.0, c.lumped_hz.1],
+        pile_length: doc::PileLength {
+            gap_centre_hz: c.length.gap_centre_hz,
+            one_point_six_lambda_m: c.length.one_point_six_lambda_m,
+            tunnel_invert_depth_m: c.length.tunnel_invert_depth_m,
+            required_m: c.length.required_m,
+            governs: c.length.governs,
         },
-        "concrete_m3_per_m": c.concrete_m3_per_m,
-        "sleeve_m3_per_m": c.sleeve_m3_per_m,
-        "cost_proxy_m3_per_m": c.cost_proxy,
-    })
+        concrete_m3_per_m: c.concrete_m3_per_m,
+        sleeve_m3_per_m: c.sleeve_m3_per_m,
+        cost_proxy_m3_per_m: c.cost_proxy,
+    }
 }
 
 fn line(i: usize, c: &Candidate) -> String {
@@ -197,26 +198,35 @@ pub fn run(r: &DesignRun) -> Result<DesignOutput> {
     for (i, c) in res.candidates.iter().take(r.top).enumerate() {
         summary.push_str(&line(i + 1, c));
     }
-    let json = serde_json::json!({
-        "schema": "metrovib.design-piles/1",
-        "target_hz": [target.0, target.1],
-        "target_source": target_src,
-        "constraints": {
-            "lattice_constant_m": [r.spacing_m.0, r.spacing_m.1, r.spacing_m.2],
-            "pile_diameter_m": [r.diameter_m.0, r.diameter_m.1, r.diameter_m.2],
-            "sleeve_thickness_m": [r.sleeve_m.0, r.sleeve_m.1, r.sleeve_m.2],
-            "min_sleeve_thickness_m": r.sleeve_m.0,
-            "clearance_m": r.clearance_m,
-            "rows": space.rows,
-            "min_coverage": r.min_coverage,
+    let d = doc::DesignPilesDoc {
+        schema: "metrovib.design-piles/1",
+        target_hz: [target.0, target.1],
+        target_source: target_src,
+        constraints: doc::Constraints {
+            lattice_constant_m: [r.spacing_m.0, r.spacing_m.1, r.spacing_m.2],
+            pile_diameter_m: [r.diameter_m.0, r.diameter_m.1, r.diameter_m.2],
+            sleeve_thickness_m: [r.sleeve_m.0, r.sleeve_m.1, r.sleeve_m.2],
+            min_sleeve_thickness_m: r.sleeve_m.0,
+            clearance_m: r.clearance_m,
+            rows: space.rows,
+            min_coverage: r.min_coverage,
         },
-        "sleeves": space.sleeves.iter().map(|s| serde_json::json!({
-            "name": s.name, "shear_modulus_pa": s.elastic.mu_pa, "density_kg_m3": s.elastic.rho_kg_m3,
-            "relative_cost": s.relative_cost})).collect::<Vec<_>>(),
-        "grid_points": res.grid_points,
-        "rejected_by_constraints": res.rejected_by_constraints,
-        "fe_solved": res.fe_solved,
-        "candidates": res.candidates.iter().map(cand_json).collect::<Vec<_>>(),
-    });
+        sleeves: space
+            .sleeves
+            .iter()
+            .map(|s| doc::Sleeve {
+                name: s.name.clone(),
+                shear_modulus_pa: s.elastic.mu_pa,
+                density_kg_m3: s.elastic.rho_kg_m3,
+                relative_cost: s.relative_cost,
+            })
+            .collect(),
+        grid_points: res.grid_points,
+        rejected_by_constraints: res.rejected_by_constraints,
+        fe_solved: res.fe_solved,
+        candidates: res.candidates.iter().map(candidate).collect(),
+    };
+    // Through a Value: keys sorted, as in every document.
+    let json = serde_json::to_value(&d)?;
     Ok(DesignOutput { summary, json })
 }

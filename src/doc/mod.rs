@@ -10,6 +10,7 @@
 //!   daemon also stores per event);
 //! - `predict_track`: `metrovib.predict-track/1`; `predict_ground`: `metrovib.predict-ground/1`;
 //! - `calibrate`: `metrovib.calibrate/1`;
+//! - `bandgap`: `metrovib.bandgap/1`; `design_piles`: `metrovib.design-piles/1`;
 //! - `figures`: the plain data the HTML replay report draws besides its document.
 //!
 //! Documents written elsewhere, because they are also read back as inputs: the calibration
@@ -17,7 +18,9 @@
 //! truth record (`app::simulate::truth`, `metrovib.sim_truth/1`).
 
 pub mod analysis;
+pub mod bandgap;
 pub mod calibrate;
+pub mod design_piles;
 pub mod figures;
 pub mod predict_ground;
 pub mod predict_track;

@@ -4,6 +4,10 @@
 //! insertion-loss spectrum of N finite rows (`insertion_loss[]`, an IL SVG). App wiring (anyhow).
 
 use crate::config::Site;
+use crate::doc::bandgap::{
+    BandgapDoc, Cell, CellGap, CellInsertionLoss, CellMesh, Elastic, Gap, KPoint, LumpedGap,
+    PileLengthRule, Ring,
+};
 use crate::model::bandgap::from_site::{matrix_layer, site_cell, site_material_checks, PileKind};
 use crate::model::bandgap::lumped::lumped_gap;
 use crate::model::bandgap::pile_search::pile_length;
@@ -11,7 +15,6 @@ use crate::model::bandgap::{self, BandOptions, Bands, Fill, Polarisation, UnitCe
 use crate::model::site::piles::MaterialReading;
 use crate::report::bandplot::{diagram, diagram_f_max};
 use anyhow::Result;
-use serde::Serialize;
 use std::path::PathBuf;
 
 mod cell_file;
@@ -19,8 +22,8 @@ mod rows;
 
 use cell_file::load_cell_file;
 pub use cell_file::{CellFile, CellFileRing};
+use rows::insertion_loss;
 pub use rows::{frequency_grid, parse_hz_range, BarrierRun};
-use rows::{insertion_loss, IlOut};
 
 /// Where the cell comes from.
 #[derive(Debug, Clone)]
@@ -42,60 +45,8 @@ pub struct BandgapRun {
     pub barrier: Option<BarrierRun>,
 }
 
-#[derive(Debug, Serialize)]
-struct GapOut {
-    polarisation: &'static str,
-    lower_hz: f64,
-    upper_hz: f64,
-    relative_width: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct KOut {
-    k_rad_m: [f64; 2],
-    path_s: Option<f64>,
-    label: Option<&'static str>,
-    out_of_plane_hz: Option<Vec<f64>>,
-    in_plane_hz: Option<Vec<f64>>,
-}
-
-#[derive(Debug, Serialize)]
-struct CellOut {
-    name: String,
-    lattice_constant_m: f64,
-    rings: Vec<RingOut>,
-    matrix: ElasticOut,
-    mesh_nodes: usize,
-    mesh_elements: usize,
-    dofs: Vec<(&'static str, usize)>,
-    bands: Vec<KOut>,
-    gaps: Vec<GapOut>,
-    complete_gaps: Vec<GapOut>,
-    /// Gaps found only when the zone scan is included (an extremum off Γ–X–M–Γ).
-    off_path_extrema: bool,
-    lumped_out_of_plane: Option<serde_json::Value>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    insertion_loss: Option<Vec<IlOut>>,
-}
-
-#[derive(Debug, Serialize)]
-struct RingOut {
-    name: &'static str,
-    outer_radius_m: f64,
-    material: Option<ElasticOut>,
-}
-
-#[derive(Debug, Serialize)]
-struct ElasticOut {
-    shear_modulus_pa: f64,
-    lame_lambda_pa: f64,
-    density_kg_m3: f64,
-    vs_m_s: f64,
-    vp_m_s: f64,
-}
-
-fn el(m: &bandgap::Elastic) -> ElasticOut {
-    ElasticOut {
+fn el(m: &bandgap::Elastic) -> Elastic {
+    Elastic {
         shear_modulus_pa: m.mu_pa,
         lame_lambda_pa: m.lambda_pa,
         density_kg_m3: m.rho_kg_m3,
@@ -111,10 +62,10 @@ pub struct BandgapOutput {
     pub summary: String,
 }
 
-fn gaps_out(b: &Bands) -> Vec<GapOut> {
+fn gaps_out(b: &Bands) -> Vec<Gap> {
     b.gaps
         .iter()
-        .map(|g| GapOut {
+        .map(|g| Gap {
             polarisation: b.polarisation.name(),
             lower_hz: g.lower_hz,
             upper_hz: g.upper_hz,
@@ -127,7 +78,7 @@ fn gaps_out(b: &Bands) -> Vec<GapOut> {
 pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
     let mut cells: Vec<(String, UnitCell)> = Vec::new();
     let mut warnings: Vec<String> = Vec::new();
-    let mut length_rule = serde_json::Value::Null;
+    let mut length_rule = None;
     let mut reading_used = r.reading.unwrap_or_default();
     match &r.source {
         CellSource::File(p) => {
@@ -162,17 +113,18 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
             let fc = 0.5 * (lo + hi);
             let pl = pile_length(vs1, fc, s.model.tunnel.invert_depth_m());
             let needed = pl.required_m;
-            length_rule = serde_json::json!({
-                "rule": "longer than 1.6·λ_sv of soil layer 1 at the gap centre, and below the tunnel invert (§4.2)",
-                "layer1_vs_m_s": vs1,
-                "gap_centre_hz": fc,
-                "one_point_six_lambda_m": pl.one_point_six_lambda_m,
-                "tunnel_invert_depth_m": pl.tunnel_invert_depth_m,
-                "required_length_m": needed,
-                "governs": pl.governs,
-                "configured_length_m": s.model.piles.length_m,
-                "satisfied": s.model.piles.length_m >= needed,
-                "matrix_layer": s.model.soil.layers.get(li).map(|l| l.name.clone()),
+            length_rule = Some(PileLengthRule {
+                rule: "longer than 1.6·λ_sv of soil layer 1 at the gap centre, and below the \
+                       tunnel invert (§4.2)",
+                layer1_vs_m_s: vs1,
+                gap_centre_hz: fc,
+                one_point_six_lambda_m: pl.one_point_six_lambda_m,
+                tunnel_invert_depth_m: pl.tunnel_invert_depth_m,
+                required_length_m: needed,
+                governs: pl.governs,
+                configured_length_m: s.model.piles.length_m,
+                satisfied: s.model.piles.length_m >= needed,
+                matrix_layer: s.model.soil.layers.get(li).map(|l| l.name.clone()),
             });
         }
     }
@@ -185,7 +137,7 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
         let first = bs.out_of_plane.as_ref().or(bs.in_plane.as_ref());
         if let Some(f) = first {
             for (i, kp) in f.k_points.iter().enumerate() {
-                bands.push(KOut {
+                bands.push(KPoint {
                     k_rad_m: kp.k,
                     path_s: kp.path_s.is_finite().then_some(kp.path_s),
                     label: kp.label,
@@ -202,10 +154,10 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
             off_path |= b.gaps != b.path_gaps;
             dofs.push((b.polarisation.name(), b.n_dofs));
         }
-        let complete: Vec<GapOut> = bs
+        let complete: Vec<Gap> = bs
             .complete_gaps
             .iter()
-            .map(|g| GapOut {
+            .map(|g| Gap {
                 polarisation: "complete",
                 lower_hz: g.lower_hz,
                 upper_hz: g.upper_hz,
@@ -224,11 +176,14 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
                         s.rho_kg_m3,
                         soil.rho_kg_m3,
                     );
-                    Some(serde_json::json!({
-                        "lower_hz": lg.lower_hz, "lower_with_sleeve_hz": lg.lower_with_sleeve_hz,
-                        "upper_hz": lg.upper_hz, "upper_with_sleeve_hz": lg.upper_with_sleeve_hz,
-                        "sleeve_stiffness_n_m2": lg.stiffness_n_m2, "core_mass_kg_m": lg.core_mass_kg_m,
-                    }))
+                    Some(LumpedGap {
+                        lower_hz: lg.lower_hz,
+                        lower_with_sleeve_hz: lg.lower_with_sleeve_hz,
+                        upper_hz: lg.upper_hz,
+                        upper_with_sleeve_hz: lg.upper_with_sleeve_hz,
+                        sleeve_stiffness_n_m2: lg.stiffness_n_m2,
+                        core_mass_kg_m: lg.core_mass_kg_m,
+                    })
                 }
                 _ => None,
             },
@@ -277,13 +232,13 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
             }
             None => None,
         };
-        out_cells.push(CellOut {
+        out_cells.push(Cell {
             name: name.clone(),
             lattice_constant_m: cell.lattice_constant_m,
             rings: cell
                 .rings
                 .iter()
-                .map(|rg| RingOut {
+                .map(|rg| Ring {
                     name: rg.name,
                     outer_radius_m: rg.outer_radius_m,
                     material: match rg.fill {
@@ -304,50 +259,65 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
             insertion_loss,
         });
     }
-    if let Some(n) = length_rule.get("required_length_m").and_then(serde_json::Value::as_f64) {
+    if let Some(l) = &length_rule {
         summary.push_str(&format!(
-            "pile length rule: 1.6·λ_sv = {:.1} m, tunnel invert {:.1} m → ≥ {:.1} m ({} governs); configured {} m\n",
-            length_rule["one_point_six_lambda_m"].as_f64().unwrap_or(f64::NAN),
-            length_rule["tunnel_invert_depth_m"].as_f64().unwrap_or(f64::NAN),
-            n,
-            length_rule["governs"].as_str().unwrap_or("?"),
-            length_rule["configured_length_m"]
+            "pile length rule: 1.6·λ_sv = {:.1} m, tunnel invert {:.1} m → ≥ {:.1} m ({} \
+             governs); configured {} m\n",
+            l.one_point_six_lambda_m,
+            l.tunnel_invert_depth_m,
+            l.required_length_m,
+            l.governs,
+            serde_json::Value::from(l.configured_length_m)
         ));
     }
     for w in &warnings {
         summary.push_str(&format!("warning: {w}\n"));
     }
     // All gaps flattened (the documented `gaps[]`), then the per-cell detail.
-    let all_gaps: Vec<serde_json::Value> = out_cells
+    let gaps = out_cells
         .iter()
         .flat_map(|c| {
-            c.gaps.iter().map(move |g| {
-                serde_json::json!({"cell": c.name, "polarisation": g.polarisation,
-                                   "lower_hz": g.lower_hz, "upper_hz": g.upper_hz})
+            c.gaps.iter().map(move |g| CellGap {
+                cell: c.name.clone(),
+                polarisation: g.polarisation,
+                lower_hz: g.lower_hz,
+                upper_hz: g.upper_hz,
             })
         })
         .collect();
-    let all_il: Vec<serde_json::Value> = out_cells
+    let insertion_loss = out_cells
         .iter()
         .flat_map(|c| {
-            c.insertion_loss.iter().flatten().map(move |s| {
-                serde_json::json!({"cell": c.name, "wave": s.wave, "rows": s.rows,
-                                   "frequency_hz": s.frequency_hz, "insertion_loss_db": s.insertion_loss_db})
+            c.insertion_loss.iter().flatten().map(move |s| CellInsertionLoss {
+                cell: c.name.clone(),
+                wave: s.wave,
+                rows: s.rows,
+                frequency_hz: s.frequency_hz.clone(),
+                insertion_loss_db: s.insertion_loss_db.clone(),
             })
         })
         .collect();
-    let first_bands = out_cells.first().map(|c| serde_json::to_value(&c.bands)).transpose()?;
-    let json = serde_json::json!({
-        "schema": "metrovib.bandgap/1",
-        "material_reading": match reading_used { MaterialReading::ENu => "e_nu", MaterialReading::Velocities => "velocities" },
-        "mesh": {"n_theta": r.options.mesh.n_theta, "radial_size_m": r.options.mesh.radial_size_m},
-        "n_path": r.options.n_path, "n_scan": r.options.n_scan, "n_bands": r.options.n_bands,
-        "bands": first_bands,
-        "gaps": all_gaps,
-        "cells": out_cells,
-        "pile_length": length_rule,
-        "insertion_loss": all_il,
-        "warnings": warnings,
-    });
+    let doc = BandgapDoc {
+        schema: "metrovib.bandgap/1",
+        material_reading: match reading_used {
+            MaterialReading::ENu => "e_nu",
+            MaterialReading::Velocities => "velocities",
+        },
+        mesh: CellMesh {
+            n_theta: r.options.mesh.n_theta,
+            radial_size_m: r.options.mesh.radial_size_m,
+        },
+        n_path: r.options.n_path,
+        n_scan: r.options.n_scan,
+        n_bands: r.options.n_bands,
+        bands: out_cells.first().map(|c| c.bands.clone()),
+        gaps,
+        cells: out_cells,
+        pile_length: length_rule,
+        insertion_loss,
+        warnings,
+    };
+    // Through a Value: keys sorted, as in every document.
+    let json = serde_json::to_value(&doc)?;
     Ok(BandgapOutput { json, svgs, summary })
 }

@@ -2,11 +2,11 @@
 //! and the insertion-loss spectra of a cell for the waves of the requested polarisations
 //! (SH out-of-plane; P and SV in-plane) with their SVG. App wiring (anyhow).
 
+use crate::doc::bandgap::InsertionLoss;
 use crate::model::bandgap::finite_rows::{barrier_transmission, BarrierOptions, Incident};
 use crate::model::bandgap::{Polarisation, UnitCell};
 use crate::report::bandplot::{insertion_loss_svg, IlSeries};
 use anyhow::{bail, Context, Result};
-use serde::Serialize;
 
 /// The finite-row insertion-loss part of a run.
 #[derive(Debug, Clone)]
@@ -42,17 +42,6 @@ pub fn frequency_grid(lo: f64, hi: f64, step: f64) -> Result<Vec<f64>> {
     Ok((0..=n).map(|i| lo + step * i as f64).collect())
 }
 
-#[derive(Debug, Serialize)]
-pub(super) struct IlOut {
-    pub(super) wave: &'static str,
-    pub(super) rows: usize,
-    pub(super) incidence_deg: f64,
-    pub(super) loss_factor: f64,
-    pub(super) frequency_hz: Vec<f64>,
-    pub(super) insertion_loss_db: Vec<f64>,
-    pub(super) transmission: Vec<f64>,
-}
-
 /// The insertion-loss spectra of `cell` for the waves of `pols`, and their SVG.
 pub(super) fn insertion_loss(
     name: &str,
@@ -60,7 +49,7 @@ pub(super) fn insertion_loss(
     pols: &[Polarisation],
     b: &BarrierRun,
     gaps: &[(f64, f64)],
-) -> Result<(Vec<IlOut>, String)> {
+) -> Result<(Vec<InsertionLoss>, String)> {
     let mut out = Vec::new();
     let mut series = Vec::new();
     for &p in pols {
@@ -79,7 +68,7 @@ pub(super) fn insertion_loss(
                 label: w.name().to_string(),
                 points: pts.iter().map(|q| (q.frequency_hz, q.insertion_loss_db)).collect(),
             });
-            out.push(IlOut {
+            out.push(InsertionLoss {
                 wave: w.name(),
                 rows: b.rows,
                 incidence_deg: o.incidence_deg,
