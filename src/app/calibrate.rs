@@ -102,7 +102,7 @@ pub fn read_passages(
                 margin_db,
                 record_s: 32.0,
                 match_s: passages::TRAIN_MATCH_S,
-                site_speed_m_s: sm.site.model.train.speed_m_s(),
+                site_speed_m_s: sm.site.model()?.train.speed_m_s(),
             },
         );
         notes.extend(got.notes);

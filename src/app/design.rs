@@ -125,7 +125,7 @@ fn line(i: usize, c: &Candidate) -> String {
 /// Runs the search.
 pub fn run(r: &DesignRun) -> Result<DesignOutput> {
     let site = Site::load(&r.site)?;
-    let m = &site.model;
+    let m = site.model()?;
     let (target, target_src) = match r.target_hz {
         Some(t) => (t, "given".to_string()),
         None => {

@@ -31,9 +31,9 @@ pub fn run(r: &MeshRun) -> Result<MeshOutput> {
     let site = Site::load(&r.site)?;
     let opts = GroundOptions {
         element_size_m: r.element_size_m,
-        ..GroundOptions::for_site(&site.model, r.f_max_hz)
+        ..GroundOptions::for_site(site.model()?, r.f_max_hz)
     };
-    let section = Section::from_site(&site.model, opts.fill_depth_m).context("ground section")?;
+    let section = Section::from_site(site.model()?, opts.fill_depth_m).context("ground section")?;
     let mesh = build_mesh(&section, &opts).context("ground mesh")?;
     let n_pml = mesh.elements.iter().filter(|e| e.pml).count();
     let mut summary = String::new();

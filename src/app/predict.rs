@@ -43,9 +43,9 @@ pub fn run(opts: &PredictOptions) -> Result<(PredictTrackDoc, String)> {
         Site::load(&opts.site).with_context(|| format!("loading site {}", opts.site.display()))?;
     let variants = [TrackVariant::Ordinary, TrackVariant::Fst("cfst"), TrackVariant::Fst("sfst")];
     // Check every variant's critical speed before any expensive run, so bad input fails fast.
-    let speed = opts.passage.speed_m_s.unwrap_or_else(|| site.model.train.speed_m_s());
+    let speed = opts.passage.speed_m_s.unwrap_or(site.model()?.train.speed_m_s());
     for v in variants {
-        let (vc, which) = track_model(&site.model, v)?.critical_speed();
+        let (vc, which) = track_model(site.model()?, v)?.critical_speed();
         if speed >= vc {
             anyhow::bail!(
                 "--speed {speed} m/s is above the critical speed {vc:.1} m/s of the {} track ({which})",
@@ -56,12 +56,12 @@ pub fn run(opts: &PredictOptions) -> Result<(PredictTrackDoc, String)> {
     let mut runs = Vec::new();
     for v in variants {
         runs.push(
-            simulate(&site.model, v, &opts.passage)
+            simulate(site.model()?, v, &opts.passage)
                 .with_context(|| format!("track {}", v.name()))?,
         );
     }
     let main = runs.iter().find(|p| p.variant == opts.track).unwrap_or(&runs[0]);
-    let tm = track_model(&site.model, opts.track)?;
+    let tm = track_model(site.model()?, opts.track)?;
     let v = main.speed_m_s;
     let mut receptance = Vec::new();
     for &f in &opts.receptance_freqs_hz {

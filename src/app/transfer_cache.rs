@@ -212,7 +212,8 @@ fn try_load(path: &Path, site: &Site, spec: &TableSpec) -> Result<TransferTable,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err("missing".into()),
         Err(e) => return Err(format!("unreadable: {e}")),
     };
-    let want = input_hash(&site.model, spec).map_err(|e| format!("inputs: {e}"))?;
+    let want = input_hash(site.model().map_err(|e| e.to_string())?, spec)
+        .map_err(|e| format!("inputs: {e}"))?;
     let t = decode(&bytes, spec)?;
     if t.hash != want {
         return Err(format!(
@@ -331,7 +332,7 @@ pub fn build_and_write(
             );
         }
     };
-    let table = build_table(&site.model, spec, &cb).context("building the transfer table")?;
+    let table = build_table(site.model()?, spec, &cb).context("building the transfer table")?;
     let wall = t0.elapsed().as_secs_f64();
     let lasts = last.lock().map(|g| g.clone()).unwrap_or_default();
     let mut band_walls: Vec<f64> = lasts

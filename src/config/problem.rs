@@ -28,6 +28,10 @@ impl fmt::Display for Problem {
     }
 }
 
+/// The sections of a site's physical model, as the `NoModel` error names them.
+pub const MODEL_SECTIONS: &str = "[model.soil], [model.tunnel], [model.fe], [model.train], \
+     [model.track], [model.irregularity], [[model.fst]] and [model.piles]";
+
 /// Why a site configuration could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -46,6 +50,17 @@ pub enum ConfigError {
         path: PathBuf,
         /// The parser's message, with line and column.
         message: String,
+    },
+    /// The site has no `[model]`, and the command needs the physical model.
+    #[error(
+        "site {} has no [model]: this command needs the site's physical model \
+         ({MODEL_SECTIONS}); a monitoring-only site runs replay, analyze and serve \
+         (without [calibration])",
+        path.display()
+    )]
+    NoModel {
+        /// The site file.
+        path: PathBuf,
     },
     /// The file parsed but has problems; all of them are listed.
     #[error("invalid site configuration {}: {} problem(s):\n{}", path.display(), problems.len(), render(problems))]

@@ -45,8 +45,9 @@ pub struct Site {
     pub analysis: AnalysisSettings,
     /// Pass-by detection settings.
     pub detection: DetectionSettings,
-    /// The physical model description.
-    pub model: ModelSite,
+    /// The physical model description; `None` for a monitoring-only site (use
+    /// [`Site::model`], which names what is missing).
+    pub model_site: Option<ModelSite>,
     /// Non-fatal findings (paper inconsistencies etc.), sorted by key path.
     pub warnings: Vec<Problem>,
 }
@@ -97,8 +98,10 @@ impl Site {
         let default_sensor =
             sensor::default_profile(&raw.default_sensor, analysis.as_ref(), margin, &mut ck);
         let sensors = sensor::sensors(raw.sensors, analysis.as_ref(), margin, &mut ck);
-        let model = ModelSite::from(raw.model);
-        check_model(&model, &mut ck);
+        let model = raw.model.map(ModelSite::from);
+        if let Some(m) = &model {
+            check_model(m, &mut ck);
+        }
         match (analysis, detection) {
             (Some(analysis), Some(detection)) if ck.problems.is_empty() => {
                 let mut warnings = ck.warnings;
@@ -112,7 +115,7 @@ impl Site {
                     default_sensor,
                     analysis,
                     detection,
-                    model,
+                    model_site: model,
                     warnings,
                 })
             }
@@ -126,6 +129,11 @@ impl Site {
             Some(s) => SensorMatch { sensor: Some(s), profile: &s.profile },
             None => SensorMatch { sensor: None, profile: &self.default_sensor },
         }
+    }
+
+    /// The physical model, or the error that names the missing `[model]` sections.
+    pub fn model(&self) -> Result<&ModelSite, ConfigError> {
+        self.model_site.as_ref().ok_or_else(|| ConfigError::NoModel { path: self.file.clone() })
     }
 
     /// The sensor with this id.
@@ -146,7 +154,8 @@ struct RawSiteFile {
     default_sensor: RawProfile,
     #[serde(default)]
     sensors: Vec<RawSensor>,
-    model: RawModelSite,
+    #[serde(default)]
+    model: Option<RawModelSite>,
 }
 
 #[derive(Debug, Deserialize)]

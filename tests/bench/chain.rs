@@ -47,7 +47,7 @@ fn bench(c: &mut Criterion) {
     for v in [TrackVariant::Ordinary, TrackVariant::Fst("cfst")] {
         // The passage is timed once (tens of seconds: too long for criterion's repetitions).
         let t0 = Instant::now();
-        let p = simulate(&site.model, v, &opts).expect("passage");
+        let p = simulate(site.model().expect("a model site"), v, &opts).expect("passage");
         let ts = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         predict_with_passage(&table, &p, 0, &[ri]).expect("coupling");
@@ -67,7 +67,8 @@ fn bench(c: &mut Criterion) {
         };
         g.bench_function(format!("passage_reduced_{}", v.name()), |b| {
             b.iter(|| {
-                let p = simulate(&site.model, v, &reduced).expect("reduced passage");
+                let p = simulate(site.model().expect("a model site"), v, &reduced)
+                    .expect("reduced passage");
                 predict_with_passage(&table, &p, 0, &[ri]).expect("coupling")
             })
         });

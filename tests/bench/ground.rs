@@ -72,8 +72,11 @@ fn scaling_table(site: &Site) {
     let runs: &[(SparseSolver, f64)] = if common::bench_mode() { &full } else { &quick };
     for &(solver, f) in runs {
         let t0 = Instant::now();
-        let opts = GroundOptions { solver, ..GroundOptions::for_site(&site.model, f) };
-        let m = GroundModel::new(&site.model, &opts).expect("model");
+        let opts = GroundOptions {
+            solver,
+            ..GroundOptions::for_site(site.model().expect("a model site"), f)
+        };
+        let m = GroundModel::new(site.model().expect("a model site"), &opts).expect("model");
         let build = t0.elapsed().as_secs_f64();
         let loads = support_loads(&m);
         let rec = default_receivers();
@@ -113,13 +116,13 @@ fn bench(c: &mut Criterion) {
     scaling_table(&site);
     // the benches' f_max (100 Hz; 25 Hz in test mode)
     let f_max = if common::bench_mode() { 100.0 } else { 25.0 };
-    let opts = GroundOptions::for_site(&site.model, f_max);
+    let opts = GroundOptions::for_site(site.model().expect("a model site"), f_max);
     let mut g = c.benchmark_group("ground");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     g.bench_function("mesh_assembly_symbolic_f100", |b| {
-        b.iter(|| GroundModel::new(&site.model, &opts).expect("model"))
+        b.iter(|| GroundModel::new(site.model().expect("a model site"), &opts).expect("model"))
     });
-    let m = GroundModel::new(&site.model, &opts).expect("model");
+    let m = GroundModel::new(site.model().expect("a model site"), &opts).expect("model");
     let loads = support_loads(&m);
     let rec = default_receivers();
     g.measurement_time(Duration::from_secs(60));

@@ -33,13 +33,17 @@ fn model(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(1));
     g.bench_function("passage_cfst", |b| {
         b.iter(|| {
-            black_box(simulate(&site.model, TrackVariant::Fst("cfst"), &opts).expect("passage"))
+            black_box(
+                simulate(site.model().expect("a model site"), TrackVariant::Fst("cfst"), &opts)
+                    .expect("passage"),
+            )
         })
     });
     g.bench_function("source_term_cfst", |b| {
         b.iter(|| {
             black_box(
-                source_term(&site.model, TrackVariant::Fst("cfst"), &opts).expect("source term"),
+                source_term(site.model().expect("a model site"), TrackVariant::Fst("cfst"), &opts)
+                    .expect("source term"),
             )
         })
     });
@@ -57,7 +61,7 @@ fn model(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| {
                 black_box(
-                    source_term_swept(&site.model, variant, &opts, &fast)
+                    source_term_swept(site.model().expect("a model site"), variant, &opts, &fast)
                         .expect("fast source term"),
                 )
             })

@@ -15,7 +15,7 @@ fn site() -> Site {
 #[test]
 fn source_term_interpolated_in_ln_damping_matches_a_direct_evaluation() {
     let s = site();
-    let variant = variant_of(&s.model, "cfst").expect("variant");
+    let variant = variant_of(s.model().unwrap(), "cfst").expect("variant");
     let opts = PassageOptions {
         speed_m_s: Some(15.0),
         band_lo_hz: 4.0,
@@ -24,9 +24,9 @@ fn source_term_interpolated_in_ln_damping_matches_a_direct_evaluation() {
         include_static_loads: false,
         ..PassageOptions::default()
     };
-    let c0 = s.model.fst_variant("cfst").expect("cfst").isolator_damping_n_s_m;
+    let c0 = s.model().unwrap().fst_variant("cfst").expect("cfst").isolator_damping_n_s_m;
     let at = |c: f64| {
-        let mut m = s.model.clone();
+        let mut m = s.model().unwrap().clone();
         if let Some(f) = m.fst.iter_mut().find(|f| f.id == "cfst") {
             f.isolator_damping_n_s_m = c;
         }
@@ -55,9 +55,10 @@ fn source_term_interpolated_in_ln_damping_matches_a_direct_evaluation() {
 #[test]
 fn path_constants_lie_within_the_layers() {
     let s = site();
-    let depth = s.model.tunnel.axis_depth_m();
-    let (c, eta0) = path_constants(&s.model, depth);
-    let vs: Vec<f64> = s.model.soil.layers.iter().map(|l| l.material().vs_m_s()).collect();
+    let depth = s.model().unwrap().tunnel.axis_depth_m();
+    let (c, eta0) = path_constants(s.model().unwrap(), depth);
+    let vs: Vec<f64> =
+        s.model().unwrap().soil.layers.iter().map(|l| l.material().vs_m_s()).collect();
     let lo = vs.iter().cloned().fold(f64::INFINITY, f64::min);
     let hi = vs.iter().cloned().fold(0.0, f64::max);
     assert!(c >= lo - 1e-9 && c <= hi + 1e-9, "c = {c} outside {lo}–{hi}");

@@ -34,7 +34,7 @@ fn shipped_site_loads_from_dir_and_file() {
     assert_eq!((site.analysis.band_lo_n, site.analysis.band_hi_n), (0, 23));
     assert_eq!(site.detection.threshold_db, 10.0);
     // model values reach the validated site in SI
-    let m = &site.model;
+    let m = site.model().unwrap();
     assert_eq!(m.soil.layers.len(), 3);
     assert_eq!(m.soil.layers[1].youngs_modulus_pa, 458.0e6);
     assert!((m.train.speed_m_s() - 15.0).abs() < 1e-12);
@@ -161,10 +161,10 @@ fn site_materials_may_be_given_as_velocities_only() {
     );
     assert_ne!(clay, sleeve, "the silty clay's lines moved");
     let site = load_str(&clay).unwrap_or_else(|e| panic!("{e}"));
-    let s = &site.model.piles.local_resonance.sleeve;
+    let s = &site.model().unwrap().piles.local_resonance.sleeve;
     assert!((s.vs_m_s() - 39.0).abs() < 1e-9 && (s.vp_m_s() - 969.0).abs() < 1e-9);
     assert!((s.poisson_ratio - 0.4992).abs() < 1e-4, "{}", s.poisson_ratio);
-    let l = &site.model.soil.layers[1];
+    let l = &site.model().unwrap().soil.layers[1];
     assert!((l.material().vs_m_s() - 290.0).abs() < 1e-9, "{:?}", l);
     assert!((l.poisson_ratio - 0.4503).abs() < 1e-3, "{}", l.poisson_ratio);
     // Neither pair: the problem names both.

@@ -39,6 +39,7 @@ mod model_piles_design;
 mod model_source_term;
 mod model_track;
 mod model_vehicle;
+mod monitoring_site;
 mod predict_ground;
 mod rolling_recorder;
 mod serve_config;

@@ -238,8 +238,9 @@ fn site_material_checks_flag_the_rubber_and_soil_layer_3() {
         "/calibration/tianjin-line3"
     )))
     .expect("site");
-    let checks = bandgap::from_site::site_material_checks(&site.model, MaterialReading::ENu)
-        .expect("checks");
+    let checks =
+        bandgap::from_site::site_material_checks(site.model().unwrap(), MaterialReading::ENu)
+            .expect("checks");
     let keys: Vec<&str> = checks.iter().map(|c| c.key.as_str()).collect();
     for k in [
         "model.piles.local_resonance.sleeve.shear_wave_velocity_m_s",

@@ -129,7 +129,7 @@ fn toy_table() -> TransferTable {
     let spec = TableSpec { receivers_x_m: vec![20.0, 36.0], ..TableSpec::new(10.0, 10.0) };
     let spec = TableSpec { n_omega: 1, ..spec };
     let site = site();
-    let loads = load_points(&site.model, &spec).expect("loads");
+    let loads = load_points(site.model().unwrap(), &spec).expect("loads");
     let omega = 2.0 * PI * 10.0;
     let ks: Vec<f64> = (0..=40).map(|j| 0.02 * j as f64).collect();
     let mut g = Vec::new();
@@ -142,7 +142,7 @@ fn toy_table() -> TransferTable {
         }
     }
     TransferTable {
-        hash: input_hash(&site.model, &spec).expect("hash"),
+        hash: input_hash(site.model().unwrap(), &spec).expect("hash"),
         tube_x_m: vec![-6.0, 6.0],
         loads,
         bands: vec![BandBlock {
@@ -287,7 +287,7 @@ fn cache_is_versioned_and_never_used_when_stale_or_corrupt() {
     let site2 = Site::load(dir.path()).unwrap();
     let rebuilt =
         transfer_cache::load_or_build(dir.path(), &site2, &cheap, false).expect("rebuilt");
-    assert_eq!(rebuilt.input_hash(), input_hash(&site2.model, &cheap).unwrap());
+    assert_eq!(rebuilt.input_hash(), input_hash(site2.model().unwrap(), &cheap).unwrap());
     let again = transfer_cache::load(dir.path(), &site2, &cheap).expect("now current");
     assert_eq!(again.n_pairs(), rebuilt.n_pairs());
     assert!(p2.with_extension("json").exists(), "build stats sidecar");
@@ -306,15 +306,15 @@ fn receiver_level_converges_in_dk_and_kmax() {
     fine.rules.kmax_factor = 1.5;
     fine.rules.refine_levels = 2;
     let none = |_: &metrovib::model::chain::BuildProgress| {};
-    let a = build_table(&site.model, &base, &none).expect("base table");
-    let b = build_table(&site.model, &fine, &none).expect("fine table");
+    let a = build_table(site.model().unwrap(), &base, &none).expect("base table");
+    let b = build_table(site.model().unwrap(), &fine, &none).expect("fine table");
     let o = PassageOptions {
         band_lo_hz: 10.0,
         band_hi_hz: 10.0,
         lines_per_band: 1,
         ..Default::default()
     };
-    let p = simulate(&site.model, TrackVariant::Fst("cfst"), &o).expect("passage");
+    let p = simulate(site.model().unwrap(), TrackVariant::Fst("cfst"), &o).expect("passage");
     let la = predict_with_passage(&a, &p, 0, &[0]).expect("a").receivers[0].bands[0].accel_db;
     let lb = predict_with_passage(&b, &p, 0, &[0]).expect("b").receivers[0].bands[0].accel_db;
     eprintln!(
@@ -334,7 +334,11 @@ fn committed() -> (Site, TransferTable) {
     let t = transfer_cache::load(&site_dir(), &site, &spec).unwrap_or_else(|e| {
         panic!("{e:#}\n(the site or the builder changed: rebuild the cache with `metrovib transfer build --band-hi {CACHE_HI_HZ}` and re-pin the golden values)")
     });
-    assert_eq!(t.input_hash(), input_hash(&site.model, &spec).expect("hash"), "rebuild the cache");
+    assert_eq!(
+        t.input_hash(),
+        input_hash(site.model().unwrap(), &spec).expect("hash"),
+        "rebuild the cache"
+    );
     (site, t)
 }
 
@@ -346,7 +350,8 @@ fn scenario(
     use metrovib::model::passage::PassageOptions;
     let o = PassageOptions { band_hi_hz: CACHE_HI_HZ, lines_per_band: 1, ..Default::default() };
     let ri = t.receiver_index(36.0).expect("36 m");
-    metrovib::model::chain::predict_passage(&site.model, t, v, 0, &o, &[ri]).expect("prediction")
+    metrovib::model::chain::predict_passage(site.model().unwrap(), t, v, 0, &o, &[ri])
+        .expect("prediction")
 }
 
 /// Golden: the default-site CFST receiver levels at 36 m from the committed cache (default

@@ -24,12 +24,16 @@ fn committed() -> (Site, TransferTable) {
     let t = transfer_cache::load(&dir, &site, &spec).unwrap_or_else(|e| {
         panic!("{e:#}\n(the site or the builder changed: rebuild the cache with `metrovib transfer build --band-hi {CACHE_HI_HZ}` and re-pin the golden values)")
     });
-    assert_eq!(t.input_hash(), input_hash(&site.model, &spec).expect("hash"), "rebuild the cache");
+    assert_eq!(
+        t.input_hash(),
+        input_hash(site.model().unwrap(), &spec).expect("hash"),
+        "rebuild the cache"
+    );
     (site, t)
 }
 
 fn scenario(site: &Site, t: &TransferTable, v: TrackVariant) -> ScenarioPrediction {
-    scenario_on(&site.model, t, v)
+    scenario_on(site.model().unwrap(), t, v)
 }
 
 fn scenario_on(
@@ -80,7 +84,7 @@ fn full_chain_to_100_hz_reduces_most_in_the_top_bands() {
     // isolator) carries the force above k/(2πc) = 37 Hz, so the transmissibility falls at
     // 20 dB/decade instead of 40. Without it the top-band IL rises towards 40 dB (and the
     // resonance is undamped: far more than the paper's ≈ 8 dB of amplification at 10 Hz).
-    let mut undamped = site.model.clone();
+    let mut undamped = site.model().unwrap().clone();
     for f in undamped.fst.iter_mut().filter(|f| f.id == "cfst") {
         f.isolator_damping_n_s_m = 1.0;
     }

@@ -180,9 +180,11 @@ fn pml_reflection_below_minus_30_db() {
 
 fn small_site_model(f_max: f64, npw: f64) -> GroundModel {
     let s = site();
-    let opts =
-        GroundOptions { nodes_per_wavelength: npw, ..GroundOptions::for_site(&s.model, f_max) };
-    GroundModel::new(&s.model, &opts).unwrap_or_else(|e| panic!("{e}"))
+    let opts = GroundOptions {
+        nodes_per_wavelength: npw,
+        ..GroundOptions::for_site(s.model().unwrap(), f_max)
+    };
+    GroundModel::new(s.model().unwrap(), &opts).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
@@ -259,8 +261,9 @@ fn mesh_convergence_band_levels_within_half_db() {
 #[test]
 fn default_site_builds_at_100_hz_and_solves() {
     let s = site();
-    let m = GroundModel::new(&s.model, &GroundOptions::for_site(&s.model, 100.0))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let m =
+        GroundModel::new(s.model().unwrap(), &GroundOptions::for_site(s.model().unwrap(), 100.0))
+            .unwrap_or_else(|e| panic!("{e}"));
     println!(
         "default site, f_max 100 Hz: {} nodes, {} elements, {} DOFs, {} non-zeros; h = {:.3} m (layer 1) / {:.3} m",
         m.mesh.nodes.len(),
@@ -307,8 +310,8 @@ fn default_site_builds_at_100_hz_and_solves() {
 #[test]
 fn bad_input_gets_clear_errors() {
     let s = site();
-    let opts = GroundOptions::for_site(&s.model, 12.5);
-    let base = Section::from_site(&s.model, opts.fill_depth_m).expect("section");
+    let opts = GroundOptions::for_site(s.model().unwrap(), 12.5);
+    let base = Section::from_site(s.model().unwrap(), opts.fill_depth_m).expect("section");
     let err =
         |sec: Section, o: GroundOptions| GroundModel::from_section(sec, o).map(|_| ()).unwrap_err();
 
@@ -330,7 +333,10 @@ fn bad_input_gets_clear_errors() {
 
     let e = err(
         base.clone(),
-        GroundOptions { element_size_m: Some(1.0), ..GroundOptions::for_site(&s.model, 100.0) },
+        GroundOptions {
+            element_size_m: Some(1.0),
+            ..GroundOptions::for_site(s.model().unwrap(), 100.0)
+        },
     );
     assert!(matches!(e, GroundError::MeshTooCoarse { .. }), "{e}");
     println!("{e}");
@@ -372,8 +378,9 @@ fn lu_lblt_and_complex_ldlt_solvers_agree() {
         let models: Vec<GroundModel> = solvers
             .iter()
             .map(|&solver| {
-                let opts = GroundOptions { solver, ..GroundOptions::for_site(&s.model, f_max) };
-                GroundModel::new(&s.model, &opts).unwrap_or_else(|e| panic!("{e}"))
+                let opts =
+                    GroundOptions { solver, ..GroundOptions::for_site(s.model().unwrap(), f_max) };
+                GroundModel::new(s.model().unwrap(), &opts).unwrap_or_else(|e| panic!("{e}"))
             })
             .collect();
         let p = models[0].support_point(1, -0.7).expect("support point");
@@ -438,9 +445,11 @@ fn mesh_is_valid_over_resolutions_and_geometries() {
     for f in [5.0, 10.0, 30.0, 70.0, 140.0] {
         for fill in [0.6, 1.0, 1.6] {
             for spacing in [8.0, 12.0, 20.0] {
-                let opts =
-                    GroundOptions { fill_depth_m: fill, ..GroundOptions::for_site(&s.model, f) };
-                let mut sec = Section::from_site(&s.model, fill).expect("section");
+                let opts = GroundOptions {
+                    fill_depth_m: fill,
+                    ..GroundOptions::for_site(s.model().unwrap(), f)
+                };
+                let mut sec = Section::from_site(s.model().unwrap(), fill).expect("section");
                 sec.tubes[0].x_m = -spacing / 2.0;
                 sec.tubes[1].x_m = spacing / 2.0;
                 match build_mesh(&sec, &opts) {

@@ -680,6 +680,8 @@ fn site_config_rejects_bad_irregularity_selection_by_key() {
     }
     let german = text.replacen("spectrum = \"fra_vertical\"", "spectrum = \"german_low\"", 1);
     let site = Site::from_toml_str(&german, &file, &dir).expect("german_low site");
-    let s = SynthesisSettings::try_from(&site.model.irregularity).expect("settings").spectrum;
+    let s = SynthesisSettings::try_from(&site.model().unwrap().irregularity)
+        .expect("settings")
+        .spectrum;
     assert_eq!(s, GermanVertical::new(GermanLevel::Low).into());
 }

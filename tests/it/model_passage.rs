@@ -21,7 +21,7 @@ fn run(v: TrackVariant) -> Passage {
         window_half_length_m: 10.0,
         ..Default::default()
     };
-    simulate(&site.model, v, &o).expect("passage")
+    simulate(site.model().unwrap(), v, &o).expect("passage")
 }
 
 fn level(p: &Passage, nominal: f64) -> f64 {

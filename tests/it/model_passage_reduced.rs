@@ -63,9 +63,9 @@ fn reduced_passage_matches_the_reference() {
     };
     for variant in [TrackVariant::Fst("cfst"), TrackVariant::Ordinary] {
         let t0 = std::time::Instant::now();
-        let r = simulate(&site.model, variant, &red).expect("reduced passage");
+        let r = simulate(site.model().unwrap(), variant, &red).expect("reduced passage");
         let t_red = t0.elapsed();
-        let f = simulate(&site.model, variant, &base).expect("reference passage");
+        let f = simulate(site.model().unwrap(), variant, &base).expect("reference passage");
         let t_full = t0.elapsed() - t_red;
         assert_eq!(r.support.points, f.support.points);
         assert_eq!(r.support.omega, f.support.omega);
@@ -117,9 +117,9 @@ fn reduced_passage_refuses_an_uncovered_sweep_or_mode_cut() {
         sweep: Some(SweepSettings { cell_limit: 1.0, ..Default::default() }),
         ..Default::default()
     };
-    let e = simulate(&site.model, TrackVariant::Fst("cfst"), &with(narrow)).unwrap_err();
+    let e = simulate(site.model().unwrap(), TrackVariant::Fst("cfst"), &with(narrow)).unwrap_err();
     assert!(e.to_string().contains("reduced.sweep.cell_limit"), "{e}");
     let low = ReducedOptions { mode_cutoff_hz: Some(12.0), ..Default::default() };
-    let e = simulate(&site.model, TrackVariant::Fst("cfst"), &with(low)).unwrap_err();
+    let e = simulate(site.model().unwrap(), TrackVariant::Fst("cfst"), &with(low)).unwrap_err();
     assert!(e.to_string().contains("reduced.mode_cutoff_hz"), "{e}");
 }

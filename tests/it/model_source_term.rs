@@ -21,19 +21,22 @@ fn source_term_predicts_a_scaled_irregularity_passage() {
         ..Default::default()
     };
     let variant = TrackVariant::Fst("cfst");
-    let st = source_term(&site.model, variant, &base).expect("source term");
+    let st = source_term(site.model().unwrap(), variant, &base).expect("source term");
     assert_eq!(st.bands.len(), 3);
     assert!(st.transfer_db.iter().all(|t| t.is_finite()));
 
-    let k = site.model.irregularity.k * 4.0;
+    let k = site.model().unwrap().irregularity.k * 4.0;
     let scaled = PassageOptions { fra_k: Some(k), include_static_loads: false, ..base.clone() };
-    let irr: Vec<f64> =
-        irregularity_levels(&site.model, &scaled).expect("irr").iter().map(|x| x.1).collect();
+    let irr: Vec<f64> = irregularity_levels(site.model().unwrap(), &scaled)
+        .expect("irr")
+        .iter()
+        .map(|x| x.1)
+        .collect();
     for (a, b) in irr.iter().zip(&st.irregularity_db) {
         assert!((a - b - 6.0206).abs() < 1e-3, "irregularity level step {}", a - b);
     }
     let predicted = st.force_levels_db(&irr).expect("levels");
-    let full = simulate(&site.model, variant, &scaled).expect("passage");
+    let full = simulate(site.model().unwrap(), variant, &scaled).expect("passage");
     for ((b, got), want) in full.total_force_bands.iter().zip(&predicted) {
         assert!(
             (got - want).abs() < 0.01,
@@ -63,9 +66,11 @@ fn fast_source_term_matches_the_full_passage() {
         ..Default::default()
     };
     for variant in [TrackVariant::Fst("cfst"), TrackVariant::Ordinary] {
-        let fast = source_term_swept(&site.model, variant, &opts, &SweptOptions::default())
-            .expect("fast source term");
-        let full = source_term(&site.model, variant, &opts).expect("reference source term");
+        let fast =
+            source_term_swept(site.model().unwrap(), variant, &opts, &SweptOptions::default())
+                .expect("fast source term");
+        let full =
+            source_term(site.model().unwrap(), variant, &opts).expect("reference source term");
         assert_eq!(fast.bands, full.bands);
         assert_eq!(fast.bands.len(), 14);
         let mut worst = (0.0f64, 0.0);
@@ -95,11 +100,11 @@ fn fast_source_term_rejects_an_uncovered_reduction() {
         sweep: SweepSettings { cell_limit: 1.0, ..SweepSettings::default() },
         ..SweptOptions::default()
     };
-    let e = source_term_swept(&site.model, TrackVariant::Fst("cfst"), &opts, &narrow)
+    let e = source_term_swept(site.model().unwrap(), TrackVariant::Fst("cfst"), &opts, &narrow)
         .expect_err("cell region below the β cut");
     assert!(e.to_string().contains("fast.sweep.cell_limit"), "{e}");
     let few = SweptOptions { mode_cutoff_hz: 90.0, ..SweptOptions::default() };
-    let e = source_term_swept(&site.model, TrackVariant::Fst("cfst"), &opts, &few)
+    let e = source_term_swept(site.model().unwrap(), TrackVariant::Fst("cfst"), &opts, &few)
         .expect_err("modes below the grid");
     assert!(e.to_string().contains("fast.mode_cutoff_hz"), "{e}");
 }

@@ -16,7 +16,7 @@ fn site() -> Site {
 #[test]
 fn configured_train_is_the_paper_train() {
     let site = site();
-    let (train_cfg, track_cfg) = (&site.model.train, &site.model.track);
+    let (train_cfg, track_cfg) = (&site.model().unwrap().train, &site.model().unwrap().track);
     let car = CarParams::from((train_cfg, track_cfg));
     assert_eq!(car, CarParams::paper(InertiaLabelReading::AxisWords));
     let train = TrainModel::from_site(train_cfg, track_cfg).expect("valid train");

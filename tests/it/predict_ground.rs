@@ -194,8 +194,9 @@ fn predict_ground_with_a_snapshot_applies_the_calibrated_parameters(nominal: &[(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("calibration/tianjin-line3").as_path(),
     )
     .unwrap();
-    let depth = site.model.tunnel.axis_depth_m();
-    let (c, eta0) = metrovib::app::calibration_model::tables::path_constants(&site.model, depth);
+    let depth = site.model().unwrap().tunnel.axis_depth_m();
+    let (c, eta0) =
+        metrovib::app::calibration_model::tables::path_constants(site.model().unwrap(), depth);
     let eta = eta0 + 0.02;
     let snap = Snapshot {
         schema: metrovib::calibrate::SNAPSHOT_SCHEMA.into(),

@@ -88,10 +88,10 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
         }
         CellSource::Site { site, piles } => {
             let s = Site::load(site)?;
-            reading_used = r.reading.unwrap_or(s.model.piles.material_reading);
+            reading_used = r.reading.unwrap_or(s.model()?.piles.material_reading);
             // Wave-speed consistency of every soil layer and pile material (the model's check,
             // naming the reading used); the site's other pile/soil warnings as they are.
-            let checks = site_material_checks(&s.model, reading_used)?;
+            let checks = site_material_checks(s.model()?, reading_used)?;
             warnings.extend(checks.iter().map(ToString::to_string));
             for w in &s.warnings {
                 let covered = checks.iter().any(|c| c.key == w.path);
@@ -104,14 +104,14 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
                 }
             }
             for &k in piles {
-                cells.push((k.name().to_string(), site_cell(&s.model, k, r.reading)?));
+                cells.push((k.name().to_string(), site_cell(s.model()?, k, r.reading)?));
             }
-            let li = matrix_layer(&s.model);
+            let li = matrix_layer(s.model()?);
             let vs1 =
-                s.model.soil.layers.first().map(|l| l.material().vs_m_s()).unwrap_or(f64::NAN);
-            let [lo, hi] = s.model.piles.target_band_gap_hz;
+                s.model()?.soil.layers.first().map(|l| l.material().vs_m_s()).unwrap_or(f64::NAN);
+            let [lo, hi] = s.model()?.piles.target_band_gap_hz;
             let fc = 0.5 * (lo + hi);
-            let pl = pile_length(vs1, fc, s.model.tunnel.invert_depth_m());
+            let pl = pile_length(vs1, fc, s.model()?.tunnel.invert_depth_m());
             let needed = pl.required_m;
             length_rule = Some(PileLengthRule {
                 rule: "longer than 1.6·λ_sv of soil layer 1 at the gap centre, and below the \
@@ -122,9 +122,9 @@ pub fn run(r: &BandgapRun) -> Result<BandgapOutput> {
                 tunnel_invert_depth_m: pl.tunnel_invert_depth_m,
                 required_length_m: needed,
                 governs: pl.governs,
-                configured_length_m: s.model.piles.length_m,
-                satisfied: s.model.piles.length_m >= needed,
-                matrix_layer: s.model.soil.layers.get(li).map(|l| l.name.clone()),
+                configured_length_m: s.model()?.piles.length_m,
+                satisfied: s.model()?.piles.length_m >= needed,
+                matrix_layer: s.model()?.soil.layers.get(li).map(|l| l.name.clone()),
             });
         }
     }

@@ -22,7 +22,7 @@ pub(super) fn document(
     inputs_hash: &str,
     notes: Vec<String>,
 ) -> Result<CalibrateDoc> {
-    let v_ref = sm.site.model.train.speed_m_s();
+    let v_ref = sm.site.model()?.train.speed_m_s();
     let recovered = model.recovered_roughness_db(&fit.u, v_ref);
     let prior = model.recovered_roughness_db(&model.params.prior_internal(), v_ref);
     let fra = crate::model::irregularity::FraVertical::class(6)

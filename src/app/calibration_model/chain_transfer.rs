@@ -48,6 +48,6 @@ impl TransferSource for ChainTransfer {
         tube: usize,
         opts: &PassageOptions,
     ) -> Result<Vec<Vec<f64>>> {
-        Ok(band_transfer_db(&site.model, &self.table, variant, tube, opts)?)
+        Ok(band_transfer_db(site.model()?, &self.table, variant, tube, opts)?)
     }
 }

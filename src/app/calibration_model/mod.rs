@@ -132,7 +132,7 @@ impl SiteModel {
                 path.display()
             ));
         }
-        let variant = tables::variant_of(&self.site.model, &req.variant)?;
+        let variant = tables::variant_of(self.site.model()?, &req.variant)?;
         let t = tables::build(
             &self.site,
             req,
@@ -241,6 +241,7 @@ pub fn params_with(
 /// The site's transfer source: the committed transfer cache of the full chain,
 /// default band range 1–50 Hz.
 pub fn load_transfer(site: &Site) -> Result<Box<dyn TransferSource>> {
+    site.model()?;
     let (lo, hi) = chain_transfer::DEFAULT_BAND_RANGE_HZ;
     Ok(Box::new(chain_transfer::ChainTransfer::load(site, lo, hi)?))
 }

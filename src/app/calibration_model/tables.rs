@@ -120,7 +120,7 @@ pub fn build(
     transfer: &mut TransferFn<'_>,
     progress: bool,
 ) -> Result<Tables> {
-    let ms = &site.model;
+    let ms = site.model()?;
     let variant = variant_of(ms, &req.variant)?;
     let (lo, hi) = band_range(req.band_lo_hz, req.band_hi_hz)
         .ok_or_else(|| anyhow!("bands {}–{} Hz are not nominal", req.band_lo_hz, req.band_hi_hz))?;

@@ -37,6 +37,17 @@ fn summary(s: &Site) -> String {
         txt +=
             &format!("    {} {} at {:?} m: {}\n", sen.id, sen.topic, sen.position_m, c.join(", "));
     }
+    txt += &match &s.model_site {
+        Some(m) => format!(
+            "  model: {} soil layers, {} floating-slab variant(s), piles {} m\n",
+            m.soil.layers.len(),
+            m.fst.len(),
+            m.piles.length_m
+        ),
+        None => "  model: none (a monitoring-only site: replay, analyze and serve without \
+                 [calibration])\n"
+            .to_string(),
+    };
     for w in &s.warnings {
         txt += &format!("  warning: {}: {}\n", w.path, w.message);
     }

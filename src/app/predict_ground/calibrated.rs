@@ -106,8 +106,8 @@ pub fn calibrated(
         }
     }
     roughness.nodes.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let depth = site.model.tunnel.axis_depth_m();
-    let (c, eta0) = path_constants(&site.model, depth);
+    let depth = site.model()?.tunnel.axis_depth_m();
+    let (c, eta0) = path_constants(site.model()?, depth);
     let r = ((x_r_m - tube_x_m).powi(2) + depth * depth).sqrt();
     Ok(Calibrated {
         roughness,

@@ -111,6 +111,7 @@ fn il_doc(reference: &GroundScenario, s: &GroundScenario) -> InsertionLossDoc {
 pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
     let site =
         Site::load(&opts.site).with_context(|| format!("loading site {}", opts.site.display()))?;
+    site.model()?;
     let dir = transfer_cache::site_dir(&opts.site);
     if opts.scenarios.is_empty() {
         bail!("--scenarios: at least one of ordinary, cfst, sfst (each optionally +piles or +hollow-piles)");
@@ -128,7 +129,7 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
             table.receivers_x_m()
         )
     })?;
-    let speed = opts.passage.speed_m_s.unwrap_or_else(|| site.model.train.speed_m_s());
+    let speed = opts.passage.speed_m_s.unwrap_or(site.model()?.train.speed_m_s());
     // One passage per distinct track, one barrier per distinct pile kind.
     let mut tracks: Vec<TrackVariant> = Vec::new();
     let mut kinds = Vec::new();
@@ -141,7 +142,7 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
         }
     }
     for &v in &tracks {
-        let (vc, which) = track_model(&site.model, v)?.critical_speed();
+        let (vc, which) = track_model(site.model()?, v)?.critical_speed();
         if speed >= vc {
             bail!(
                 "speed {speed} m/s is above the critical speed {vc:.1} m/s of {} ({which})",
@@ -188,13 +189,13 @@ pub fn run(opts: &GroundPredictOptions) -> Result<(PredictGroundDoc, String)> {
     let mut passages: Vec<(TrackVariant, Passage)> = Vec::new();
     for &v in &tracks {
         let p = match &cal {
-            None => simulate(&site.model, v, &opts.passage),
+            None => simulate(site.model()?, v, &opts.passage),
             Some(c) => {
                 let po = PassageOptions {
                     roughness_correction: Some(c.roughness.clone()),
                     ..opts.passage.clone()
                 };
-                simulate(&c.model_for(&site.model, v), v, &po)
+                simulate(&c.model_for(site.model()?, v), v, &po)
             }
         }
         .with_context(|| format!("passage on {} track", v.name()))?;

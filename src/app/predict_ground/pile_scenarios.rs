@@ -99,7 +99,7 @@ pub fn site_barrier(
     kind: PileKind,
     settings: &BarrierSettings,
 ) -> Result<SiteBarrier> {
-    let m = &site.model;
+    let m = site.model()?;
     let p = &m.piles;
     let cell = site_cell(m, kind, None).with_context(|| format!("{} unit cell", kind.name()))?;
     let li = matrix_layer(m);

@@ -138,12 +138,23 @@ pub fn load_config(opts: &ServeOptions) -> Result<ServeSettings> {
 /// The site is loaded too, so a bad site path or site file fails here as well.
 pub fn check_config(path: &std::path::Path) -> Result<String> {
     let cfg = ServeSettings::load(path)?;
-    Site::load(&cfg.site).with_context(|| format!("site {} (key `site`)", cfg.site.display()))?;
+    let site = Site::load(&cfg.site)
+        .with_context(|| format!("site {} (key `site`)", cfg.site.display()))?;
+    needs_model(&cfg, &site)?;
     for (i, r) in cfg.replay.iter().enumerate() {
         replay_source::replay_files(&r.path)
             .with_context(|| format!("sources.replay[{i}].path"))?;
     }
     cfg.file.to_toml().context("rendering the effective configuration")
+}
+
+/// `[calibration]` needs the site's physical model: a monitoring-only site with calibration
+/// enabled is a configuration error, reported at start (and by `check-config`).
+fn needs_model(cfg: &ServeSettings, site: &Site) -> Result<()> {
+    if cfg.calibration.enabled {
+        site.model().context("[calibration] is enabled (set calibration.enabled = false)")?;
+    }
+    Ok(())
 }
 
 /// Runs the daemon on a multi-thread tokio runtime until it is told to stop.
@@ -320,6 +331,7 @@ async fn start(opts: &ServeOptions) -> Result<Daemon> {
     let site = Arc::new(
         Site::load(&cfg.site).with_context(|| format!("loading site {}", cfg.site.display()))?,
     );
+    needs_model(&cfg, &site)?;
     let state_dir = cfg.state_dir.clone();
     std::fs::create_dir_all(&state_dir)
         .with_context(|| format!("creating state directory {}", state_dir.display()))?;

@@ -29,10 +29,10 @@ pub fn parse_variant(site: &Site, v: Option<&str>) -> Result<TrackVariant> {
         "cfst" => Ok(TrackVariant::Fst("cfst")),
         "sfst" => Ok(TrackVariant::Fst("sfst")),
         other => {
-            if site.model.fst_variant(other).is_none() {
+            if site.model()?.fst_variant(other).is_none() {
                 return Err(anyhow!(
                     "--variant: {other:?} is not ordinary or one of the site's model.fst ids ({})",
-                    site.model.fst.iter().map(|f| f.id.as_str()).collect::<Vec<_>>().join(", ")
+                    site.model()?.fst.iter().map(|f| f.id.as_str()).collect::<Vec<_>>().join(", ")
                 ));
             }
             // TrackVariant carries a &'static str id: leaking one short string per run is
@@ -54,6 +54,7 @@ pub fn run(o: &SimulateOptions, cache_band: Option<(f64, f64)>) -> Result<Simula
     }
     let site =
         Site::load(&o.site).with_context(|| format!("--site: loading {}", o.site.display()))?;
+    site.model()?;
     let dir = transfer_cache::site_dir(&o.site);
     let candidates = match cache_band {
         Some(b) => vec![b],
@@ -90,14 +91,14 @@ pub fn run(o: &SimulateOptions, cache_band: Option<(f64, f64)>) -> Result<Simula
     }
     let variant = parse_variant(&site, o.variant.as_deref())?;
     let model =
-        ChainModel::new(&site.model, &table, variant, band, o.lines_per_band, o.solver.solver())?;
+        ChainModel::new(site.model()?, &table, variant, band, o.lines_per_band, o.solver.solver())?;
     let ctx = ModelContext {
         receivers_x_m: table.receivers_x_m().to_vec(),
         n_tubes: table.tube_x_m.len(),
-        nominal_speed_m_s: o.speed_m_s.unwrap_or_else(|| site.model.train.speed_m_s()),
+        nominal_speed_m_s: o.speed_m_s.unwrap_or(site.model()?.train.speed_m_s()),
         variant: variant.name().to_string(),
         band,
-        truth: model_truth(&site.model, &table, model.record_s()),
+        truth: model_truth(site.model()?, &table, model.record_s()),
     };
     if let Some(d) = o.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(d).with_context(|| format!("--out: creating {}", d.display()))?;

@@ -125,7 +125,7 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
         site_dir: site.dir.clone(),
         inputs_hash: cached.key,
         receiver_of,
-        site_speed_m_s: site.model.train.speed_m_s(),
+        site_speed_m_s: site.model()?.train.speed_m_s(),
         record_s: 32.0,
         background: cfg.background,
         margin_db: cfg.margin_db,
