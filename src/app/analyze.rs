@@ -1,9 +1,9 @@
 //! `metrovib analyze`: whole-record 1/3-octave band levels and overall figures per channel and
 //! axis, as a table or a `metrovib.analyze/1` JSON document.
 //!
-//! Loads the site and the file; the analysis is `monitor::record_analysis`. The analysis
-//! settings come from the site (`--site`), with the window and method overridable on the
-//! command line.
+//! Loads the site (only when one is given: `--site` or `$METROVIB_SITE`; else the built-in
+//! settings of `config::site::BUILTIN_SITE`, nothing assessed) and the file; the analysis is
+//! `monitor::record_analysis`. The window and method can be overridden on the command line.
 
 use crate::config::{AnalysisMethod, Site};
 use crate::doc::AnalyzeDoc;
@@ -15,7 +15,8 @@ use std::path::PathBuf;
 #[derive(Debug, Clone)]
 pub struct AnalyzeOptions {
     pub file: PathBuf,
-    pub site: PathBuf,
+    /// The site (settings, sensor profiles, criteria); `None`: the built-in settings.
+    pub site: Option<PathBuf>,
     /// Only channels whose topic equals this.
     pub topic: Option<String>,
     /// Welch window, s (default: 8 s, see the README; the site's running-level window is 1 s).
@@ -25,8 +26,10 @@ pub struct AnalyzeOptions {
 }
 
 pub fn run(opts: &AnalyzeOptions) -> Result<AnalyzeDoc> {
-    let site =
-        Site::load(&opts.site).with_context(|| format!("loading site {}", opts.site.display()))?;
+    let site = match &opts.site {
+        Some(p) => Site::load(p).with_context(|| format!("loading site {}", p.display()))?,
+        None => Site::builtin()?,
+    };
     let (rec, read_errors) = super::read::read_with_progress(&opts.file, opts.progress)?;
     let errors: Vec<String> = read_errors.iter().map(|e| e.to_string()).collect();
     let mut analysis = site.analysis.clone();

@@ -28,5 +28,6 @@ pub mod read;
 pub mod replay;
 pub mod serve;
 pub mod simulate;
+pub mod site_path;
 pub mod solver_choice;
 pub mod transfer_cache;

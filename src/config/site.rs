@@ -23,6 +23,36 @@ pub const SITE_FILE: &str = "site.toml";
 /// The schema version this code reads.
 pub const SCHEMA_VERSION: u32 = 1;
 
+/// The settings a command uses when no site is given (`analyze`): the bundled site's analysis
+/// and detection settings, no sensors, and a default profile without criteria (levels only,
+/// nothing assessed).
+pub const BUILTIN_SITE: &str = r#"schema_version = 1
+[site]
+id = "none"
+name = "no site given: built-in analysis settings, no criteria"
+[analysis]
+window_s = 1.0
+overlap = 0.75
+band_lo_hz = 1.0
+band_hi_hz = 200.0
+method = "hybrid"
+vlz_weighting = "iso2631_1985"
+[detection]
+threshold_db = 10.0
+hysteresis_db = 3.0
+background_tau_s = 30.0
+level_tau_s = 1.0
+min_duration_s = 3.0
+max_duration_s = 60.0
+pre_roll_s = 2.0
+post_roll_s = 2.0
+[default_sensor]
+model = "unknown"
+axes = ["z"]
+scale_to_si = 1.0
+criteria = []
+"#;
+
 /// Default warning margin when neither the assignment nor `[criteria]` gives one, dB.
 pub const DEFAULT_WARNING_MARGIN_DB: f64 = 3.0;
 
@@ -121,6 +151,11 @@ impl Site {
             }
             _ => Err(invalid(ck)),
         }
+    }
+
+    /// The built-in settings ([`BUILTIN_SITE`]) for commands run without a site.
+    pub fn builtin() -> Result<Site, ConfigError> {
+        Site::from_toml_str(BUILTIN_SITE, Path::new("<built-in defaults>"), Path::new(""))
     }
 
     /// The sensor whose topic is `topic`, falling back to the default profile.
@@ -293,6 +328,13 @@ fn remove(root: &mut toml::Value, path: &[Seg]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_builtin_site_is_valid_and_assesses_nothing() {
+        let s = Site::builtin().unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.sensors.is_empty() && s.default_sensor.criteria.is_empty());
+        assert!(s.model_site.is_none() && s.warnings.is_empty());
+    }
 
     #[test]
     fn path_helpers() {

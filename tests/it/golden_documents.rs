@@ -4,6 +4,8 @@
 //! d22af32 with exactly these commands). The layout may change; the numbers may not: every
 //! string and count must be equal, every number equal within 1e-9 relative (a moved
 //! floating-point evaluation may change the last bits), and only `metrovib_version` may differ.
+//! One deliberate change since: the default site is found wherever the command runs, so paths
+//! inside the site are written absolute; they are compared relative to the checkout.
 #![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure
 
 use serde_json::Value;
@@ -30,6 +32,11 @@ fn run_json(args: &[&str], out: &Path) -> Value {
         .unwrap();
     assert!(o.status.success(), "metrovib {args:?}: {}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
+/// A path written absolute into the checkout, as the golden documents wrote it (relative).
+fn relative(s: &str) -> &str {
+    s.strip_prefix(concat!(env!("CARGO_MANIFEST_DIR"), "/")).unwrap_or(s)
 }
 
 /// Every difference between `a` (now) and `b` (golden), with its JSON path.
@@ -63,6 +70,7 @@ fn diff(path: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
                 out.push(format!("{path}: {u:e} against {v:e}"));
             }
         }
+        (Value::String(x), Value::String(y)) if relative(x) == y.as_str() => {}
         _ if a == b => {}
         _ => out.push(format!("{path}: {a} against {b}")),
     }

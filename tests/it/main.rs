@@ -42,6 +42,7 @@ mod model_vehicle;
 mod monitoring_site;
 mod predict_ground;
 mod rolling_recorder;
+mod run_anywhere;
 mod serve_config;
 mod serve_crash;
 mod serve_http;

@@ -66,10 +66,13 @@ fn start(extra: &str) -> Rig {
         root().join("calibration/tianjin-line3").display().to_string(),
         dir.path().display().to_string()
     );
+    let name = std::path::Path::new("t.toml");
     let cfg = ServeSettings::resolve(
-        ServeConfig::parse(&text, std::path::Path::new("t.toml")).unwrap(),
+        ServeConfig::parse(&text, name).unwrap(),
         std::path::Path::new(""),
-    );
+        name,
+    )
+    .unwrap();
     let site = Arc::new(Site::load(&cfg.site).unwrap());
     let db = dir.path().join("m.sqlite");
     let store = Store::open(&db).unwrap();

@@ -1,8 +1,8 @@
 //! `metrovib analyze`: arguments and outputs (band table, or the JSON document on stdout).
 
 use super::output::stdout_write;
-use super::DEFAULT_SITE;
 use crate::app::analyze::{self, AnalyzeOptions};
+use crate::app::site_path;
 use crate::config::AnalysisMethod;
 use crate::report::table;
 use anyhow::Result;
@@ -25,9 +25,10 @@ pub struct AnalyzeArgs {
     /// Print the `metrovib.analyze/1` JSON document instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Site directory (analysis settings, sensor scale factors).
-    #[arg(long, default_value = DEFAULT_SITE)]
-    pub site: PathBuf,
+    /// Site directory (analysis settings, sensor scale factors, criteria); default
+    /// `$METROVIB_SITE`, else built-in analysis settings and no criteria.
+    #[arg(long)]
+    pub site: Option<PathBuf>,
 }
 
 /// The band-level method.
@@ -51,7 +52,7 @@ impl From<MethodArg> for AnalysisMethod {
 pub fn run(a: AnalyzeArgs) -> Result<()> {
     let doc = analyze::run(&AnalyzeOptions {
         file: a.file,
-        site: a.site,
+        site: site_path::explicit(a.site),
         topic: a.topic,
         window_s: a.window,
         method: a.method.map(AnalysisMethod::from),

@@ -2,10 +2,11 @@
 //! loss) and its outputs (summary, JSON, one SVG per pile).
 
 use super::output::{stdout_write, write_file};
-use super::{ReadingArg, DEFAULT_SITE};
+use super::ReadingArg;
 use crate::app::bandgap::{
     frequency_grid, parse_hz_range, run as bandgap_run, BandgapRun, BarrierRun, CellSource,
 };
+use crate::app::site_path;
 use crate::model::bandgap::finite_rows::BarrierOptions;
 use crate::model::bandgap::from_site::PileKind;
 use crate::model::bandgap::{BandOptions, MeshOptions, Polarisation};
@@ -16,8 +17,8 @@ use std::path::{Path, PathBuf};
 #[derive(clap::Args)]
 pub struct BandgapArgs {
     /// Site directory (its `[model.piles]` and soil).
-    #[arg(long, default_value = DEFAULT_SITE)]
-    pub site: PathBuf,
+    #[arg(long)]
+    pub site: Option<PathBuf>,
     /// A unit-cell TOML file instead of the site's piles.
     #[arg(long)]
     pub cell: Option<PathBuf>,
@@ -104,7 +105,7 @@ impl PolarisationArg {
 pub fn run(a: BandgapArgs) -> Result<()> {
     let source = match a.cell {
         Some(f) => CellSource::File(f),
-        None => CellSource::Site { site: a.site, piles: a.pile.kinds() },
+        None => CellSource::Site { site: site_path::resolve(a.site)?, piles: a.pile.kinds() },
     };
     let options = BandOptions {
         mesh: MeshOptions { n_theta: a.n_theta, radial_size_m: a.radial_size },

@@ -2,9 +2,9 @@
 //! and outputs (summary, JSON document, HTML report, history table and plot).
 
 use super::output::{stdout_write, write_file_noted};
-use super::DEFAULT_SITE;
 use crate::app::calibrate::{self as cal, CalibrateOptions};
 use crate::app::calibration_model::{load_transfer, snapshot_files, RoughnessChoice};
+use crate::app::site_path;
 use crate::config::Site;
 use crate::report::summary::calibrate_summary;
 use anyhow::Result;
@@ -15,8 +15,8 @@ use std::path::PathBuf;
 pub struct CalibrateArgs {
     #[command(subcommand)]
     pub history: Option<CalibrateSub>,
-    #[arg(long, default_value = DEFAULT_SITE)]
-    pub site: PathBuf,
+    #[arg(long)]
+    pub site: Option<PathBuf>,
     /// MCAP recordings with pass-bys (and, optionally, a `/vib/<site>/trains` log).
     pub recordings: Vec<PathBuf>,
     /// Track variant the site runs on: ordinary, cfst, sfst.
@@ -81,7 +81,7 @@ pub struct CalibrateArgs {
 pub enum CalibrateSub {
     /// Print the parameter history of the site's snapshots; optionally plot it.
     History {
-        #[arg(long, default_value = DEFAULT_SITE)]
+        #[arg(long)]
         site: PathBuf,
         /// Write the SVG plot here.
         #[arg(long)]
@@ -111,10 +111,11 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
             if a.recordings.is_empty() {
                 anyhow::bail!("calibrate: give one or more recordings (or `calibrate history`)");
             }
-            let site = Site::load(&a.site)?;
+            let site_dir = site_path::resolve(a.site)?;
+            let site = Site::load(&site_dir)?;
             let transfer = load_transfer(&site)?;
             let o = CalibrateOptions {
-                site: a.site,
+                site: site_dir,
                 recordings: a.recordings,
                 variant: a.variant,
                 roughness: match a.roughness {

@@ -1,16 +1,17 @@
 //! `metrovib design piles`: arguments (ranges as MIN,MAX,STEP), the search and its outputs.
 
 use super::output::{stdout_write, write_file};
-use super::{ReadingArg, DEFAULT_SITE};
+use super::ReadingArg;
 use crate::app::bandgap::parse_hz_range;
 use crate::app::design::{run as design_run, DesignRun};
+use crate::app::site_path;
 use anyhow::Result;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct PilesArgs {
-    #[arg(long, default_value = DEFAULT_SITE)]
-    pub site: PathBuf,
+    #[arg(long)]
+    pub site: Option<PathBuf>,
     /// Target band LO-HI, Hz (default: the --fst natural frequency ± --margin).
     #[arg(long)]
     pub target_hz: Option<String>,
@@ -65,7 +66,7 @@ fn triple(s: &str, what: &str) -> Result<(f64, f64, f64)> {
 
 pub fn run_piles(a: PilesArgs) -> Result<()> {
     let out = design_run(&DesignRun {
-        site: a.site,
+        site: site_path::resolve(a.site)?,
         target_hz: a.target_hz.as_deref().map(parse_hz_range).transpose()?,
         fst: a.fst,
         margin: a.margin,

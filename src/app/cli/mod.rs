@@ -24,9 +24,6 @@ pub mod transfer;
 
 use clap::ValueEnum;
 
-/// The bundled default site (the paper's Tianjin Line 3 section).
-pub const DEFAULT_SITE: &str = "calibration/tianjin-line3";
-
 /// How a pile material is read when both (E, ν) and (Vs, Vp) are given (`bandgap`, `design`).
 #[derive(Clone, Copy, ValueEnum)]
 pub enum ReadingArg {

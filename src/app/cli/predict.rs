@@ -2,11 +2,11 @@
 //! (summary, JSON document, HTML report).
 
 use super::output::{stdout_write, write_file_noted};
-use super::DEFAULT_SITE;
 use crate::app::predict::{self, PredictOptions};
 use crate::app::predict_ground::calibrated::SnapshotChoice;
 use crate::app::predict_ground::pile_scenarios::{BarrierSettings, Scenario};
 use crate::app::predict_ground::{self, GroundPredictOptions};
+use crate::app::site_path;
 use crate::model::chain::pile_transmission::BeyondCone;
 use crate::model::chain::TableSpec;
 use crate::model::passage::{PassageOptions, TrackVariant};
@@ -17,8 +17,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct TrackArgs {
-    #[arg(long, default_value = DEFAULT_SITE)]
-    pub site: PathBuf,
+    #[arg(long)]
+    pub site: Option<PathBuf>,
     /// ordinary, cfst or sfst (the three are always computed for the insertion loss; this
     /// one is shown in detail).
     #[arg(long, value_enum, default_value = "cfst")]
@@ -49,8 +49,8 @@ pub struct TrackArgs {
 
 #[derive(clap::Args)]
 pub struct GroundArgs {
-    #[arg(long, default_value = DEFAULT_SITE)]
-    pub site: PathBuf,
+    #[arg(long)]
+    pub site: Option<PathBuf>,
     /// Comma-separated: ordinary, cfst, sfst, each optionally with +piles (local-resonance
     /// row piles of the site's [model.piles]) or +hollow-piles (hollow pipe piles).
     #[arg(long, value_delimiter = ',', default_value = "ordinary,cfst,sfst", value_parser = parse_scenario)]
@@ -163,7 +163,7 @@ pub fn run_track(a: TrackArgs) -> Result<()> {
         ..PassageOptions::default()
     };
     let (doc, html) = predict::run(&PredictOptions {
-        site: a.site,
+        site: site_path::resolve(a.site)?,
         track: a.track.into(),
         passage,
         receptance_freqs_hz: a.receptance_freqs,
@@ -183,7 +183,7 @@ pub fn run_ground(a: GroundArgs) -> Result<()> {
     spec.n_omega = a.n_omega;
     spec.mesh_factor = a.mesh_factor;
     let opts = GroundPredictOptions {
-        site: a.site,
+        site: site_path::resolve(a.site)?,
         scenarios: a.scenarios,
         receiver_x_m: a.receiver,
         tube: a.tube,

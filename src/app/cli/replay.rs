@@ -1,8 +1,8 @@
 //! `metrovib replay`: arguments and outputs (event table, JSON, HTML report).
 
 use super::output::{stdout_write, write_file_noted};
-use super::DEFAULT_SITE;
 use crate::app::replay::{self, ReplayOptions};
+use crate::app::site_path;
 use crate::report::{html, table};
 use crate::sample::Axis;
 use anyhow::Result;
@@ -14,8 +14,8 @@ pub struct ReplayArgs {
     /// The MCAP recording (AccelBlock or sensor_msgs/Imu channels).
     pub file: PathBuf,
     /// Site directory (or its site.toml): sensors, criteria, analysis and detection settings.
-    #[arg(long, default_value = DEFAULT_SITE)]
-    pub site: PathBuf,
+    #[arg(long)]
+    pub site: Option<PathBuf>,
     /// Write the `metrovib.replay/1` JSON document here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -51,7 +51,7 @@ impl From<AxisArg> for Axis {
 pub fn run(a: ReplayArgs) -> Result<()> {
     let opts = ReplayOptions {
         file: a.file,
-        site: a.site,
+        site: site_path::resolve(a.site)?,
         axis: a.axis.map(Axis::from),
         progress: !a.no_progress,
     };

@@ -21,6 +21,10 @@ pub struct ServeArgs {
     /// Shut down (as on SIGTERM) once every replay source has ended.
     #[arg(long)]
     pub exit_at_end: bool,
+    /// The site directory; default: $METROVIB_SITE, else the configuration's `site`, else
+    /// the bundled site.
+    #[arg(long)]
+    pub site: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -36,7 +40,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
         (Some(s), false) => anyhow::bail!("--speed {s}: must be a positive number"),
         (None, false) => None,
     };
-    serve::run(ServeOptions { config: a.config, pacing, exit_at_end: a.exit_at_end })
+    serve::run(ServeOptions { config: a.config, pacing, exit_at_end: a.exit_at_end, site: a.site })
 }
 
 pub fn check_config(a: CheckConfigArgs) -> Result<()> {

@@ -2,7 +2,7 @@
 //! the analysis settings and the validation warnings).
 
 use super::output::stdout_write;
-use super::DEFAULT_SITE;
+use crate::app::site_path;
 use crate::config::Site;
 use anyhow::Result;
 use std::path::PathBuf;
@@ -10,12 +10,12 @@ use std::path::PathBuf;
 #[derive(clap::Args)]
 pub struct CheckSiteArgs {
     /// Site directory or site.toml.
-    #[arg(default_value = DEFAULT_SITE)]
-    pub site: PathBuf,
+    #[arg()]
+    pub site: Option<PathBuf>,
 }
 
 pub fn run(a: CheckSiteArgs) -> Result<()> {
-    let s = Site::load(&a.site)?;
+    let s = Site::load(&site_path::resolve(a.site)?)?;
     stdout_write(&summary(&s))
 }
 

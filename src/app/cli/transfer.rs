@@ -1,7 +1,7 @@
 //! `metrovib transfer build`: builds (or checks) a site's ground transfer cache.
 
 use super::output::stdout_write;
-use super::DEFAULT_SITE;
+use crate::app::site_path;
 use crate::app::transfer_cache;
 use crate::config::Site;
 use crate::model::chain::TableSpec;
@@ -10,8 +10,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct BuildArgs {
-    #[arg(long, default_value = DEFAULT_SITE)]
-    pub site: PathBuf,
+    #[arg(long)]
+    pub site: Option<PathBuf>,
     /// Lowest band, nominal Hz.
     #[arg(long, default_value_t = 1.0)]
     pub band_lo: f64,
@@ -33,12 +33,13 @@ pub struct BuildArgs {
 }
 
 pub fn run_build(a: BuildArgs) -> Result<()> {
-    let s = Site::load(&a.site).with_context(|| format!("loading site {}", a.site.display()))?;
+    let site = site_path::resolve(a.site)?;
+    let s = Site::load(&site).with_context(|| format!("loading site {}", site.display()))?;
     let mut spec = TableSpec::new(a.band_lo, a.band_hi);
     spec.n_omega = a.n_omega;
     spec.mesh_factor = a.mesh_factor;
     spec.rules.refine_levels = a.refine_levels;
-    let dir = transfer_cache::site_dir(&a.site);
+    let dir = transfer_cache::site_dir(&site);
     let t = if a.force {
         transfer_cache::build_and_write(&dir, &s, &spec, true)?
     } else {

@@ -32,8 +32,9 @@ pub const DEFAULT_CONFIG: &str = include_str!("../../../calibration/tianjin-line
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ServeConfig {
-    /// Site directory (or its site.toml): sensors, criteria, analysis, detection.
-    pub site: PathBuf,
+    /// Site directory (or its site.toml): sensors, criteria, analysis, detection. Absent:
+    /// `$METROVIB_SITE`, else the bundled site (`app::site_path`).
+    pub site: Option<PathBuf>,
     /// Where the SQLite database, event recordings and runtime files go.
     pub state_dir: Option<PathBuf>,
     /// Length of one interval value, s.
@@ -307,7 +308,7 @@ pub struct LogSinkConfig {
 impl Default for ServeConfig {
     fn default() -> Self {
         ServeConfig {
-            site: PathBuf::from("calibration/tianjin-line3"),
+            site: None,
             state_dir: None,
             interval_s: 10.0,
             grace_s: 10.0,
@@ -397,6 +398,8 @@ pub enum ServeConfigError {
     Io { path: PathBuf, source: std::io::Error },
     #[error("serve configuration {} is not valid toml: {message}", path.display())]
     Syntax { path: PathBuf, message: String },
+    #[error("serve configuration {}: {message}", path.display())]
+    NoSite { path: PathBuf, message: String },
     #[error("invalid serve configuration {}: {} problem(s):\n{}", path.display(), problems.len(),
         problems.iter().map(|p| format!("  {p}")).collect::<Vec<_>>().join("\n"))]
     Invalid { path: PathBuf, problems: Vec<Problem> },

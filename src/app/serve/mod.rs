@@ -120,6 +120,8 @@ pub struct ServeOptions {
     pub pacing: Option<Pacing>,
     /// Shut down (as on SIGTERM) once every replay source has ended.
     pub exit_at_end: bool,
+    /// The site (`--site`), instead of `$METROVIB_SITE` or the configuration's.
+    pub site: Option<PathBuf>,
 }
 
 /// Loads the configuration the options name.
@@ -130,6 +132,9 @@ pub fn load_config(opts: &ServeOptions) -> Result<ServeSettings> {
     };
     if let Some(p) = opts.pacing {
         cfg.override_pacing(p);
+    }
+    if let Some(s) = &opts.site {
+        cfg.override_site(s.clone());
     }
     Ok(cfg)
 }

@@ -3,13 +3,15 @@
 //! alert engine's rules, the storage retention and the sessions of the zenoh parts. Nothing
 //! downstream re-parses a string, re-derives a unit or re-joins a path.
 //!
-//! Paths resolve against the directory of the config file (the bundled default: the working
-//! directory); the state directory is `state_dir`, else the first entry of `$STATE_DIRECTORY`
+//! Paths resolve against the directory of the config file (the bundled default: the bundled
+//! data directory, `app::site_path`); the site is `serve --site`, else `$METROVIB_SITE`, else
+//! the file's `site`, else the bundled site; the state directory is `state_dir`, else the first entry of `$STATE_DIRECTORY`
 //! (systemd's `StateDirectory=`), else `./state`.
 
 use super::calibration::CalibrationConfig;
 use super::config::{AtEnd, PacingMode, ServeConfig, ServeConfigError};
 use crate::alert::{HealthRules, LevelRules};
+use crate::app::site_path;
 use crate::sink::alertmanager::AlertmanagerConfig;
 use crate::sink::sqlite::Retention;
 use crate::source::rolling::RollingConfig;
@@ -111,19 +113,39 @@ impl ServeSettings {
         let text = std::fs::read_to_string(path)
             .map_err(|source| ServeConfigError::Io { path: path.to_path_buf(), source })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Ok(ServeSettings::resolve(ServeConfig::parse(&text, path)?, &base))
+        ServeSettings::resolve(ServeConfig::parse(&text, path)?, &base, path)
     }
 
-    /// The bundled default, with paths relative to the working directory.
+    /// The bundled default, with paths relative to the bundled data directory
+    /// (`app::site_path::bundled_root`): it runs from any working directory.
     pub fn bundled() -> Result<ServeSettings, ServeConfigError> {
-        let file = ServeConfig::parse(super::config::DEFAULT_CONFIG, Path::new("<bundled>"))?;
-        Ok(ServeSettings::resolve(file, Path::new("")))
+        let name = Path::new("<bundled serve.toml>");
+        let file = ServeConfig::parse(super::config::DEFAULT_CONFIG, name)?;
+        let root = site_path::bundled_root().map_err(|e| ServeConfigError::NoSite {
+            path: name.to_path_buf(),
+            message: format!("{e:#}"),
+        })?;
+        ServeSettings::resolve(file, &root, name)
     }
 
-    /// Resolves a validated configuration; relative paths are joined to `base`.
-    pub fn resolve(mut file: ServeConfig, base: &Path) -> ServeSettings {
+    /// Resolves a validated configuration; relative paths are joined to `base`. The site is
+    /// `$METROVIB_SITE`, else the file's `site`, else the bundled site; `file` names the
+    /// configuration in the error when none exists.
+    pub fn resolve(
+        mut file: ServeConfig,
+        base: &Path,
+        name: &Path,
+    ) -> Result<ServeSettings, ServeConfigError> {
         let join = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { base.join(p) };
-        file.site = join(&file.site);
+        let site = match (site_path::explicit(None), &file.site) {
+            (Some(env), _) => env,
+            (None, Some(s)) => join(s),
+            (None, None) => site_path::resolve(None).map_err(|e| ServeConfigError::NoSite {
+                path: name.to_path_buf(),
+                message: format!("{e:#}"),
+            })?,
+        };
+        file.site = Some(site.clone());
         let state_dir = match &file.state_dir {
             Some(d) => join(d),
             None => std::env::var_os("STATE_DIRECTORY")
@@ -170,8 +192,8 @@ impl ServeSettings {
             }
         });
         let (a, h, r) = (&file.alerts, &file.health, &file.retention);
-        ServeSettings {
-            site: file.site.clone(),
+        Ok(ServeSettings {
+            site,
             interval: Duration::from_secs_f64(file.interval_s),
             grace: Duration::from_secs_f64(file.grace_s),
             listen: file.http.listen,
@@ -207,7 +229,13 @@ impl ServeSettings {
             calibration: file.calibration.clone(),
             state_dir,
             file,
-        }
+        })
+    }
+
+    /// Uses `site` (`serve --site`) instead of the resolved one.
+    pub fn override_site(&mut self, site: PathBuf) {
+        self.file.site = Some(site.clone());
+        self.site = site;
     }
 
     /// Overrides the pacing of every replay source (`--speed N`, `--as-fast-as-possible`).

@@ -20,8 +20,8 @@ use std::path::PathBuf;
     metrovib simulate --timetable timetable.txt --passages 6 --variant cfst --out out/cfst-synthetic.mcap")]
 pub struct SimulateArgs {
     /// Site directory (sensors, model, transfer cache under <site>/transfer/).
-    #[arg(long, default_value = "calibration/tianjin-line3")]
-    pub site: PathBuf,
+    #[arg(long)]
+    pub site: Option<PathBuf>,
     /// Number of train passages.
     #[arg(long, default_value_t = 10)]
     pub passages: usize,
@@ -135,7 +135,7 @@ impl SimulateArgs {
             None => None,
         };
         let o = SimulateOptions {
-            site: self.site.clone(),
+            site: crate::app::site_path::resolve(self.site.clone())?,
             out: self.out.clone(),
             passages: self.passages,
             seed: self.seed,
