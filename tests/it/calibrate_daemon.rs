@@ -20,7 +20,7 @@ fn settings(dir: &std::path::Path, nb: usize) -> WorkerSettings {
     WorkerSettings {
         site_id: "test".into(),
         variant: "cfst".into(),
-        site_dir: dir.to_path_buf(),
+        snapshot_dir: dir.join("snapshots"),
         inputs_hash: "h".into(),
         receiver_of: vec![("s0".into(), 0), ("s1".into(), 1), ("s2".into(), 2)],
         site_speed_m_s: 15.0,

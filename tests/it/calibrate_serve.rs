@@ -5,7 +5,7 @@
 //! `calibration_drift` alarm through the alert engine after the simulated trend has crossed
 //! the 3 dB threshold, and not before. The truth comes from the recording's `metrovib.truth`
 //! metadata. The site is a temporary copy (site file, transfer cache and the committed forward
-//! tables), so the snapshots do not land in the repository.
+//! tables); the daemon writes its snapshots under its state directory, never into the site.
 
 // Helpers of this test binary are not #[test] fns, so allow-unwrap-in-tests does not reach them.
 #![allow(clippy::unwrap_used)]
@@ -129,13 +129,20 @@ fn mean_nodes(s: &metrovib::calibrate::Snapshot) -> f64 {
 fn serve_calibrates_the_bundled_recording_and_raises_drift_after_the_trend() {
     let (recording, passages) = bundled();
     let (dir, site, log) = serve_calibrating(&recording, "");
+    assert!(!site.join("snapshots").exists(), "the daemon wrote into the site");
 
     // Continuous calibration: a snapshot every few passages and one at the end, recursive,
     // on ordinary track, covering the replayed passages.
-    let snaps = metrovib::app::calibration_model::snapshot_files::list(&site).unwrap();
+    let snaps = metrovib::app::calibration_model::snapshot_files::list_in(
+        &dir.path().join("state/snapshots"),
+    )
+    .unwrap();
     assert!(snaps.len() >= 3, "{} snapshots; log: {log}", snaps.len());
-    let (_, last) =
-        metrovib::app::calibration_model::snapshot_files::latest(&site).unwrap().unwrap();
+    let (_, last) = metrovib::app::calibration_model::snapshot_files::latest_in(&[dir
+        .path()
+        .join("state/snapshots")])
+    .unwrap()
+    .unwrap();
     assert_eq!(last.estimator, "recursive");
     assert_eq!(last.variant.as_deref(), Some("ordinary"));
     let accepted = last.window.passages;
@@ -259,7 +266,11 @@ fn serve_tracks_a_roughness_step_in_a_simulated_recording() {
     let step_at = passages.iter().position(|p| p.1 > 0.0).expect("a step");
     let step = passages[step_at].1;
     let (dir, site, log) = serve_calibrating(&recording, "snapshot_every = 1");
-    let snaps = metrovib::app::calibration_model::snapshot_files::list(&site).unwrap();
+    assert!(!site.join("snapshots").exists(), "the daemon wrote into the site");
+    let snaps = metrovib::app::calibration_model::snapshot_files::list_in(
+        &dir.path().join("state/snapshots"),
+    )
+    .unwrap();
     let mut track: Vec<(u64, f64)> = snaps
         .iter()
         .map(|p| {

@@ -1,7 +1,9 @@
-//! Snapshot files: `calibration/<site>/snapshots/<UTC>.toml` (UTC as `YYYYMMDDTHHMMSSZ`, so
-//! names sort by time), written atomically (temporary file in the same directory, fsync,
-//! rename, fsync of the directory), listed, the latest loaded, and the history printed as a
-//! table and plotted as SVG (`metrovib calibrate history`).
+//! Snapshot files: `<dir>/<UTC>.toml` (UTC as `YYYYMMDDTHHMMSSZ`, so names sort by time),
+//! written atomically (temporary file in the same directory, fsync, rename, fsync of the
+//! directory), listed, the latest loaded, and the history printed as a table and plotted as SVG
+//! (`metrovib calibrate history`). The daemon writes into `<state_dir>/snapshots/` (never into
+//! the site, which may be read-only); the batch `calibrate` writes into `<site>/snapshots/`;
+//! the latest of a site is the newest across both.
 
 use crate::calibrate::Snapshot;
 use crate::report::plot::{line_chart_svg, Scale, Series};
@@ -24,9 +26,15 @@ pub fn file_name(utc: &str) -> String {
     }
 }
 
-/// Writes `snap` atomically; an existing file of the same second gets a `-N` suffix.
+/// Writes `snap` into the site's snapshot directory (see [`write_to`]).
 pub fn write(site_dir: &Path, snap: &Snapshot) -> Result<PathBuf> {
-    let dir = snapshot_dir(site_dir);
+    write_to(&snapshot_dir(site_dir), snap)
+}
+
+/// Writes `snap` atomically into `dir`; an existing file of the same second gets a `-N`
+/// suffix.
+pub fn write_to(dir: &Path, snap: &Snapshot) -> Result<PathBuf> {
+    let dir = dir.to_path_buf();
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let text = snap.to_toml()?;
     let base = file_name(&snap.created_utc);
@@ -67,7 +75,12 @@ fn order_key(p: &Path) -> (String, u64) {
 
 /// Snapshot files of a site, oldest first (by time, then by write order within a second).
 pub fn list(site_dir: &Path) -> Result<Vec<PathBuf>> {
-    let dir = snapshot_dir(site_dir);
+    list_in(&snapshot_dir(site_dir))
+}
+
+/// Snapshot files in `dir`, oldest first.
+pub fn list_in(dir: &Path) -> Result<Vec<PathBuf>> {
+    let dir = dir.to_path_buf();
     if !dir.exists() {
         return Ok(Vec::new());
     }
@@ -89,9 +102,20 @@ pub fn read(path: &Path) -> Result<Snapshot> {
     Snapshot::from_toml(&text).with_context(|| format!("snapshot {}", path.display()))
 }
 
-/// The latest snapshot, if any (unreadable ones are skipped with a warning).
+/// The latest snapshot of a site, if any (unreadable ones are skipped with a warning).
 pub fn latest(site_dir: &Path) -> Result<Option<(PathBuf, Snapshot)>> {
-    for p in list(site_dir)?.into_iter().rev() {
+    latest_in(&[snapshot_dir(site_dir)])
+}
+
+/// The latest snapshot across `dirs` (by the time in the file name), if any; unreadable ones
+/// are skipped with a warning.
+pub fn latest_in(dirs: &[PathBuf]) -> Result<Option<(PathBuf, Snapshot)>> {
+    let mut all = Vec::new();
+    for d in dirs {
+        all.extend(list_in(d)?);
+    }
+    all.sort_by_cached_key(|p| order_key(p));
+    for p in all.into_iter().rev() {
         match read(&p) {
             Ok(s) => return Ok(Some((p, s))),
             Err(e) => {

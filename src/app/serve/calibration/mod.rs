@@ -33,8 +33,11 @@
 //! * **Time limit.** Each update is timed; one that takes longer than `time_limit_ms` is
 //!   discarded (the state before it is kept) and counted as an overrun, so a pathological
 //!   passage cannot make the state depend on machine speed.
-//! * **Snapshots.** The latest snapshot of the site is loaded at start; a snapshot is written
-//!   every `snapshot_every` accepted passages and at shutdown, when the pipeline closes the
+//! * **Snapshots.** At start the newest snapshot of `<state_dir>/snapshots/` (the daemon's
+//!   own) and `<site>/snapshots/` (committed or written by the batch `calibrate`) is loaded; a
+//!   snapshot is written into `<state_dir>/snapshots/` (never into the site, which the unit's
+//!   `ProtectSystem=strict` keeps read-only) every `snapshot_every` accepted passages and at
+//!   shutdown, when the pipeline closes the
 //!   queue and waits for the worker's last passage and final snapshot (milliseconds).
 //! * **Drift.** After every passage (accepted or rejected) the recovered irregularity per band
 //!   (at the site speed) and the misfit go through `calibrate::DriftDetector`; the pipeline
@@ -60,15 +63,20 @@ pub use thread::Calibrator;
 pub use worker::{CalibrationStatus, Worker, WorkerSettings};
 
 use crate::calibrate::{ForwardModel, NoiseModel};
+use std::path::Path;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 /// Starts continuous calibration for the site, or says why not (logged; the daemon runs on).
-pub fn start_for(site: &crate::config::Site, cfg: &CalibrationConfig) -> Option<Calibrator> {
+pub fn start_for(
+    site: &crate::config::Site,
+    cfg: &CalibrationConfig,
+    state_dir: &Path,
+) -> Option<Calibrator> {
     if !cfg.enabled {
         return None;
     }
-    match build_worker(site, cfg) {
+    match build_worker(site, cfg, state_dir) {
         Ok(w) => match Calibrator::start(w) {
             Ok(c) => Some(c),
             Err(e) => {
@@ -83,7 +91,11 @@ pub fn start_for(site: &crate::config::Site, cfg: &CalibrationConfig) -> Option<
     }
 }
 
-fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::Result<Worker> {
+fn build_worker(
+    site: &crate::config::Site,
+    cfg: &CalibrationConfig,
+    state_dir: &Path,
+) -> anyhow::Result<Worker> {
     use anyhow::Context;
     let (path, cached) = crate::app::calibration_model::latest_forward_cache(&site.dir, &cfg.variant)?
         .ok_or_else(|| anyhow::anyhow!("no forward tables for variant {:?} under {}/calibration-cache (run `metrovib calibrate` once)", cfg.variant, site.dir.display()))?;
@@ -117,12 +129,18 @@ fn build_worker(site: &crate::config::Site, cfg: &CalibrationConfig) -> anyhow::
     let nb = t.bands.len();
     let model = ForwardModel::new(t, params)
         .with_context(|| format!("forward tables {}", path.display()))?;
-    let snapshot = crate::app::calibration_model::snapshot_files::latest(&site.dir)?
+    // The daemon's own snapshots (state) and the site's committed or batch ones: the newest.
+    let snapshot_dir = state_dir.join("snapshots");
+    let dirs = [
+        snapshot_dir.clone(),
+        crate::app::calibration_model::snapshot_files::snapshot_dir(&site.dir),
+    ];
+    let snapshot = crate::app::calibration_model::snapshot_files::latest_in(&dirs)?
         .map(|(p, s)| (p.display().to_string(), s));
     let s = WorkerSettings {
         site_id: site.id.clone(),
         variant: cfg.variant.clone(),
-        site_dir: site.dir.clone(),
+        snapshot_dir,
         inputs_hash: cached.key,
         receiver_of,
         site_speed_m_s: site.model()?.train.speed_m_s(),

@@ -45,5 +45,5 @@ pub fn write(
         },
     );
     snap.variant = Some(settings.variant.clone());
-    crate::app::calibration_model::snapshot_files::write(&settings.site_dir, &snap)
+    crate::app::calibration_model::snapshot_files::write_to(&settings.snapshot_dir, &snap)
 }

@@ -21,8 +21,8 @@ pub struct WorkerSettings {
     pub site_id: String,
     /// The track variant of the forward tables (recorded in the snapshots).
     pub variant: String,
-    /// Where snapshots go (the site directory).
-    pub site_dir: PathBuf,
+    /// Where snapshots go (`<state_dir>/snapshots`: never the site, which may be read-only).
+    pub snapshot_dir: PathBuf,
     pub inputs_hash: String,
     pub receiver_of: Vec<(String, usize)>,
     pub site_speed_m_s: f64,

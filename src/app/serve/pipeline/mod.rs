@@ -168,7 +168,8 @@ impl Pipeline {
         let engine =
             AlertEngine::new(engine_state, cfg.level_rules.clone(), cfg.health_rules.clone());
         let site_ref = site.clone();
-        let calibration = super::calibration::start_for(&site_ref, &cfg.calibration);
+        let calibration =
+            super::calibration::start_for(&site_ref, &cfg.calibration, &cfg.state_dir);
         if let (Some(c), Ok(mut slot)) = (&calibration, shared.calibration.lock()) {
             *slot = Some(c.status.clone());
         }
