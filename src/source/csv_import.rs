@@ -4,25 +4,26 @@
 //! * **Delimiter**: `,`, `;` or tab, sniffed from the header line (or given).
 //! * **Time column**: given by name, or the first column whose name without its unit is `time`,
 //!   `t`, `timestamp`, `datetime` or starts with `time` (case-insensitive), e.g. `Time [s]`,
-//!   `Time (-)`. Values are seconds (ms with a `[ms]` header) or UTC date-times, see
-//!   [`super::csv_time`]. Without a time column, `rate_hz` is required and sample *i* is at
+//!   `Time (-)`. Values are seconds (ms with a `[ms]` header) or date-times (with their UTC
+//!   offset, else in `local_time`, default UTC), see [`super::csv_time`]. Without a time column, `rate_hz` is required and sample *i* is at
 //!   `start_time + i / rate`.
 //! * **Rate**: `rate_hz` if given, else 1 / median interval of the time column. The uniformity of
 //!   the time column is always checked by [`BlockAssembler`] (gaps > 1.5 T, jitter > 10 % of T
 //!   sets `FLAG_IRREGULAR_SAMPLING`) and reported in the [`ImportSummary`].
 //! * **Axes**: `x_column`/`y_column`/`z_column` by (full or unit-less) name; otherwise every column
-//!   whose name contains `ACC` (case-insensitive), its axis taken from a trailing `x`/`y`/`z` of
-//!   the unit-less name (`ACC01_z [g]` → z). Ambiguity is an error that lists the columns.
-//! * **Units**: from the header in brackets or parentheses (`[g]`, `[m/s^2]`, `[m/s²]`,
-//!   `[mm/s^2]`) or from `unit`; a header unit that contradicts `unit` is an error. Values are
-//!   converted to m/s² (g × 9.80665). An empty cell is read as NaN (then reported by the quality
+//!   whose unit-less name is `x`, `y` or `z` or contains `ACC` (case-insensitive), its axis taken
+//!   from a trailing `x`/`y`/`z` of the unit-less name (`z [m/s^2]` → z, `ACC01_z [g]` → z).
+//!   Ambiguity is an error that lists the columns and names the `--columns` option.
+//! * **Units**: from the header in brackets or parentheses (`[g]`, `[gal]`, `[mg]`, `[m/s^2]`,
+//!   `[m/s²]`, `[mm/s^2]`, `[um/s^2]`) or from `unit`; a header unit that contradicts `unit` is
+//!   an error. Values are converted to m/s² (g × 9.80665, gal × 0.01). An empty cell is read as NaN (then reported by the quality
 //!   checks); a non-number is an error naming the file, line and column.
 //! * **Output**: blocks of `block_duration_s` (default 1 s) written through [`RecordingWriter`]
 //!   as sensor `<site>/<sensor>`, streamed (the CSV text itself is held in memory).
 
 use super::accel_unit::AccelUnit;
 use super::assembler::{AssemblerConfig, BlockAssembler, TimingStats};
-use super::csv_time::{detect_format, parse_time, TimeFormat};
+use super::csv_time::{detect_format, has_offset, parse_time, LocalTime, TimeFormat};
 use super::error::SourceError;
 use super::mcap_write::{RecordingWriter, SensorConstants, WriterOptions};
 use crate::sample::Axis;
@@ -40,7 +41,8 @@ pub struct CsvImportOptions {
     pub rate_hz: Option<f64>,
     /// `--unit`: unit of the axis columns (checked against header units).
     pub unit: Option<AccelUnit>,
-    /// `--x/--y/--z`: axis column names; all `None` = auto (`ACC` columns).
+    /// Axis column names (`--columns`); all `None` = auto (columns named `x`, `y`, `z`, or
+    /// containing `ACC`).
     pub x_column: Option<String>,
     pub y_column: Option<String>,
     pub z_column: Option<String>,
@@ -50,6 +52,8 @@ pub struct CsvImportOptions {
     pub ignore_time_column: bool,
     /// Time of the first row when there is no time column (default 0 = 1970-01-01).
     pub start_time: TimestampNs,
+    /// How date-times without a UTC offset are read (`--tz`; default UTC).
+    pub local_time: LocalTime,
     pub site: String,
     pub sensor: String,
     pub block_duration_s: f64,
@@ -71,6 +75,7 @@ impl CsvImportOptions {
             time_column: None,
             ignore_time_column: false,
             start_time: TimestampNs(0),
+            local_time: LocalTime::Utc,
             site: site.to_string(),
             sensor: sensor.to_string(),
             block_duration_s: 1.0,
@@ -228,6 +233,31 @@ fn sniff_delimiter(text: &[u8]) -> u8 {
     [b',', b';', b'\t'].into_iter().max_by_key(|&d| count(d)).unwrap_or(b',')
 }
 
+/// Whether a header names an acceleration axis: `x`, `y` or `z` (any case, with or without a
+/// unit in brackets), or a name containing `ACC`.
+fn is_axis_name(header: &str) -> bool {
+    let base = split_header_unit(header).0;
+    let b = base.trim().to_ascii_lowercase();
+    matches!(b.as_str(), "x" | "y" | "z") || b.to_ascii_uppercase().contains("ACC")
+}
+
+/// What the import assumed about a date-time column, from its first value.
+fn date_time_note(header: &str, first: &str, local: &LocalTime) -> String {
+    match local {
+        _ if has_offset(first) => {
+            format!("time column {header:?}: date-times with their UTC offset")
+        }
+        LocalTime::Utc => format!(
+            "time column {header:?}: date-times without an offset read as UTC (give --tz ZONE \
+             for local times)"
+        ),
+        LocalTime::Zone(tz) => format!(
+            "time column {header:?}: date-times without an offset read as local time in {}",
+            tz.iana_name().unwrap_or("the given zone")
+        ),
+    }
+}
+
 fn axis_of(base: &str) -> Option<Axis> {
     match base.trim().chars().last()?.to_ascii_lowercase() {
         'x' => Some(Axis::X),
@@ -283,24 +313,26 @@ pub fn import_csv(opts: &CsvImportOptions) -> Result<ImportSummary, SourceError>
         }
     } else {
         let acc: Vec<usize> = (0..headers.len())
-            .filter(|&i| Some(i) != time_col && headers[i].to_ascii_uppercase().contains("ACC"))
+            .filter(|&i| Some(i) != time_col && is_axis_name(&headers[i]))
             .collect();
         if acc.is_empty() {
             return Err(ierr(format!(
-                "no acceleration column found (no name contains \"ACC\"; give --x/--y/--z); columns: {headers:?}"
+                "no acceleration column found (none is named x, y or z and no name contains \
+                 \"ACC\"; give --columns x=NAME,y=NAME,z=NAME); columns: {headers:?}"
             )));
         }
         for &i in &acc {
             let base = split_header_unit(&headers[i]).0;
             let Some(a) = axis_of(&base) else {
                 return Err(ierr(format!(
-                    "column {:?} has no axis suffix x/y/z; select columns with --x/--y/--z",
+                    "column {:?} has no axis suffix x/y/z; select columns with \
+                     --columns x=NAME,y=NAME,z=NAME",
                     headers[i]
                 )));
             };
             if let Some((_, j)) = axes.iter().find(|(b, _)| *b == a) {
                 return Err(ierr(format!(
-                    "columns {:?} and {:?} are both axis {}; select one with --{}",
+                    "columns {:?} and {:?} are both axis {}; select one with --columns {}=NAME",
                     headers[*j],
                     headers[i],
                     a.name(),
@@ -342,8 +374,10 @@ pub fn import_csv(opts: &CsvImportOptions) -> Result<ImportSummary, SourceError>
                     file: file.clone(),
                     line: 1,
                     column: h.clone(),
-                    reason: "no unit in the header ([g], [m/s^2], [mm/s^2]) and no unit option"
-                        .into(),
+                    reason: format!(
+                        "no unit in the header (e.g. [g], [gal], [m/s^2]) and no --unit ({})",
+                        AccelUnit::names()
+                    ),
                 })
             }
         };
@@ -421,16 +455,17 @@ pub fn import_csv(opts: &CsvImportOptions) -> Result<ImportSummary, SourceError>
                 let fmt = *time_fmt.get_or_insert_with(|| {
                     let f = detect_format(&headers[tc], v);
                     if f == TimeFormat::DateTime {
-                        notes
-                            .push(format!("time column {:?}: date-times read as UTC", headers[tc]));
+                        notes.push(date_time_note(&headers[tc], v, &opts.local_time));
                     }
                     f
                 });
-                parse_time(v, fmt).ok_or_else(|| SourceError::Csv {
+                parse_time(v, fmt, &opts.local_time).ok_or_else(|| SourceError::Csv {
                     file: file.clone(),
                     line,
                     column: headers[tc].clone(),
-                    reason: format!("time value {v:?} is not a number or YYYY-MM-DD HH:MM:SS[.f]"),
+                    reason: format!(
+                        "time value {v:?} is not a number or YYYY-MM-DD HH:MM:SS[.f][+HH:MM]"
+                    ),
                 })?
             }
             None => {

@@ -2,17 +2,38 @@
 //!
 //! This file owns the accepted time formats: a number of seconds (or milliseconds when the
 //! column header says `[ms]`/`(ms)`), or a calendar date-time `YYYY-MM-DD HH:MM:SS[.fff…]`
-//! (also with `T` between date and time and an optional trailing `Z`), read as **UTC** (the
-//! exports carry no zone; the importer reports this assumption).
+//! (also with `T` between date and time). A date-time with a UTC offset (`Z`, `+08:00`) is
+//! read at that offset; one without is read in the time zone given (`--tz`, IANA names, from
+//! jiff's bundled time-zone database) or, by default, as UTC, an assumption the importer
+//! reports.
 
 use crate::units::TimestampNs;
+
+/// How date-times without a UTC offset are read.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum LocalTime {
+    /// As UTC (the default; reported as an assumption).
+    #[default]
+    Utc,
+    /// As local time in this zone (daylight saving time included).
+    Zone(jiff::tz::TimeZone),
+}
+
+impl LocalTime {
+    /// The zone named `name` (IANA, e.g. `Asia/Shanghai`).
+    pub fn zone(name: &str) -> Result<LocalTime, String> {
+        jiff::tz::TimeZone::get(name).map(LocalTime::Zone).map_err(|e| {
+            format!("unknown time zone {name:?} (an IANA name such as Asia/Shanghai): {e}")
+        })
+    }
+}
 
 /// How a time column's values are read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TimeFormat {
     /// Seconds (relative or epoch), times this factor to get ns.
     Number { ns_per_unit: i64 },
-    /// A calendar date-time in UTC.
+    /// A calendar date-time (with its offset, or in the given zone).
     DateTime,
 }
 
@@ -28,54 +49,36 @@ pub fn detect_format(header: &str, first_value: &str) -> TimeFormat {
 }
 
 /// Parses one value; `None` if it does not match the format.
-pub fn parse_time(s: &str, fmt: TimeFormat) -> Option<TimestampNs> {
+pub fn parse_time(s: &str, fmt: TimeFormat, local: &LocalTime) -> Option<TimestampNs> {
     let s = s.trim();
     match fmt {
         TimeFormat::Number { ns_per_unit } => {
             let v: f64 = s.parse().ok()?;
             v.is_finite().then(|| TimestampNs((v * ns_per_unit as f64).round() as i64))
         }
-        TimeFormat::DateTime => parse_datetime(s),
+        TimeFormat::DateTime => parse_datetime(s, local),
     }
 }
 
-fn days_from_civil(y: i64, m: i64, d: i64) -> i64 {
-    let y = if m <= 2 { y - 1 } else { y };
-    let era = y.div_euclid(400);
-    let yoe = y - era * 400;
-    let mp = (m + 9) % 12;
-    let doy = (153 * mp + 2) / 5 + d - 1;
-    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-    era * 146_097 + doe - 719_468
+/// `YYYY-MM-DD[ T]HH:MM:SS[.f…]`, with an offset (`Z`, `+08:00`) honoured; a value without
+/// one is read in `local`.
+pub fn parse_datetime(s: &str, local: &LocalTime) -> Option<TimestampNs> {
+    let ts = match s.parse::<jiff::Timestamp>() {
+        Ok(ts) => ts,
+        Err(_) => {
+            let dt: jiff::civil::DateTime = s.parse().ok()?;
+            match local {
+                LocalTime::Utc => jiff::tz::TimeZone::UTC.to_timestamp(dt).ok()?,
+                LocalTime::Zone(tz) => tz.to_timestamp(dt).ok()?,
+            }
+        }
+    };
+    i64::try_from(ts.as_nanosecond()).ok().map(TimestampNs)
 }
 
-/// `YYYY-MM-DD[ T]HH:MM:SS[.f…][Z]` as UTC.
-pub fn parse_datetime(s: &str) -> Option<TimestampNs> {
-    let s = s.strip_suffix('Z').unwrap_or(s);
-    let (date, time) = s.split_once([' ', 'T'])?;
-    let mut d = date.split('-');
-    let (y, mo, da): (i64, i64, i64) =
-        (d.next()?.parse().ok()?, d.next()?.parse().ok()?, d.next()?.parse().ok()?);
-    if d.next().is_some() || !(1..=12).contains(&mo) || !(1..=31).contains(&da) {
-        return None;
-    }
-    let mut t = time.split(':');
-    let (h, mi): (i64, i64) = (t.next()?.parse().ok()?, t.next()?.parse().ok()?);
-    let sec_str = t.next()?;
-    if t.next().is_some() || h > 23 || mi > 59 {
-        return None;
-    }
-    let (whole, frac) = sec_str.split_once('.').unwrap_or((sec_str, ""));
-    let sec: i64 = whole.parse().ok()?;
-    if sec > 60 || !frac.chars().all(|c| c.is_ascii_digit()) {
-        return None;
-    }
-    let mut frac_ns = 0i64;
-    for (i, c) in frac.chars().take(9).enumerate() {
-        frac_ns += i64::from(c as u8 - b'0') * 10i64.pow(8 - i as u32);
-    }
-    let days = days_from_civil(y, mo, da);
-    Some(TimestampNs(((days * 86_400 + h * 3600 + mi * 60 + sec) * 1_000_000_000) + frac_ns))
+/// Whether a date-time value carries its own UTC offset (`Z`, `+08:00`).
+pub fn has_offset(s: &str) -> bool {
+    s.trim().parse::<jiff::Timestamp>().is_ok()
 }
 
 #[cfg(test)]
@@ -84,15 +87,29 @@ mod tests {
 
     #[test]
     fn formats() {
-        let t = parse_datetime("2022-11-04 08:36:24.897").unwrap();
+        let utc = LocalTime::Utc;
+        let t = parse_datetime("2022-11-04 08:36:24.897", &utc).unwrap();
         assert_eq!(t.to_utc_string(), "2022-11-04T08:36:24.897Z");
-        assert_eq!(parse_datetime("1970-01-01T00:00:01Z"), Some(TimestampNs(1_000_000_000)));
-        assert_eq!(parse_datetime("2022-13-01 00:00:00"), None);
+        assert_eq!(parse_datetime("1970-01-01T00:00:01Z", &utc), Some(TimestampNs(1_000_000_000)));
+        assert_eq!(parse_datetime("2022-13-01 00:00:00", &utc), None);
+        // An offset is honoured whatever the zone; a local time is read in the zone.
+        let shanghai = LocalTime::zone("Asia/Shanghai").unwrap();
+        let a = parse_datetime("2022-11-04 16:36:24.897+08:00", &utc).unwrap();
+        assert_eq!(a, t);
+        assert_eq!(parse_datetime("2022-11-04 16:36:24.897", &shanghai), Some(t));
+        assert!(has_offset("2022-11-04T16:36:24+08:00") && !has_offset("2022-11-04 16:36:24"));
+        // Daylight saving time: 12:00 in Berlin is 11:00 UTC in January, 10:00 UTC in July.
+        let berlin = LocalTime::zone("Europe/Berlin").unwrap();
+        let jan = parse_datetime("2026-01-15 12:00:00", &berlin).unwrap();
+        let jul = parse_datetime("2026-07-15 12:00:00", &berlin).unwrap();
+        assert_eq!(jan.to_utc_string(), "2026-01-15T11:00:00.000Z");
+        assert_eq!(jul.to_utc_string(), "2026-07-15T10:00:00.000Z");
+        assert!(LocalTime::zone("Mars/Olympus").unwrap_err().contains("Mars/Olympus"));
         assert_eq!(detect_format("Time (-)", "2022-11-04 08:36:24.897"), TimeFormat::DateTime);
         let f = detect_format("t [ms]", "12.5");
-        assert_eq!(parse_time("12.5", f), Some(TimestampNs(12_500_000)));
+        assert_eq!(parse_time("12.5", f, &utc), Some(TimestampNs(12_500_000)));
         let f = detect_format("time", "0.01");
-        assert_eq!(parse_time("0.01", f), Some(TimestampNs(10_000_000)));
-        assert_eq!(parse_time("abc", f), None);
+        assert_eq!(parse_time("0.01", f, &utc), Some(TimestampNs(10_000_000)));
+        assert_eq!(parse_time("abc", f, &utc), None);
     }
 }

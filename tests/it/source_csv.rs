@@ -137,3 +137,70 @@ fn rate_option_units_flag_and_errors() {
         .iter()
         .any(|i| i.kind == metrovib::source::quality::IssueKind::Gap && i.count == 10));
 }
+
+/// Columns named `x`, `y`, `z` with units, the strong-motion units, date-times with offsets and
+/// in a local zone (`--tz`), and error messages that name real flags: through the binary, as
+/// a user types it.
+#[test]
+fn plain_axis_names_gal_time_zones_and_errors_that_name_real_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.mcap");
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_metrovib"))
+            .arg("import")
+            .arg("csv")
+            .args(args)
+            .current_dir("/")
+            .output()
+            .unwrap()
+    };
+    let o_s = out.to_str().unwrap();
+    // Local Tianjin time (UTC+8), gal on z and mg on x.
+    let p = write(
+        dir.path(),
+        "tj.csv",
+        "time,x [mg],z [gal]\n2026-12-25 08:00:00.000,1,2\n2026-12-25 08:00:00.010,1,2\n\
+         2026-12-25 08:00:00.020,1,2\n",
+    );
+    let o = run(&[p.to_str().unwrap(), "--out", o_s, "--tz", "Asia/Shanghai"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(stdout.contains("x = \"x [mg]\" (mg)"), "{stdout}");
+    let notes = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(notes.contains("local time in Asia/Shanghai"), "{notes}");
+    let (rec, _) = read_recording(&out);
+    let b = &rec.sensor("import/acc1").unwrap().blocks[0];
+    // 08:00 in Tianjin is 00:00 UTC.
+    assert_eq!(b.t0.to_utc_string(), "2026-12-25T00:00:00.000Z");
+    assert!((b.z[0] as f64 - 0.02).abs() < 1e-7, "2 gal = 0.02 m/s², got {}", b.z[0]);
+    assert!((b.x[0] as f64 - 9.80665e-3).abs() < 1e-8, "1 mg, got {}", b.x[0]);
+    assert!(b.y.is_empty());
+
+    // The same instant written with its offset needs no --tz (and --tz does not move it).
+    let p = write(
+        dir.path(),
+        "off.csv",
+        "time,z [um/s^2]\n2026-12-25T08:00:00+08:00,5\n2026-12-25T08:00:00.01+08:00,5\n",
+    );
+    let o = run(&[p.to_str().unwrap(), "--out", o_s, "--tz", "Europe/Berlin"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (rec, _) = read_recording(&out);
+    let b = &rec.sensor("import/acc1").unwrap().blocks[0];
+    assert_eq!(b.t0.to_utc_string(), "2026-12-25T00:00:00.000Z");
+    assert!((b.z[0] as f64 - 5e-6).abs() < 1e-12);
+
+    // No axis column: the message names --columns, not flags that do not exist.
+    let p = write(dir.path(), "none.csv", "time,speed\n0,1\n0.01,2\n");
+    let o = run(&[p.to_str().unwrap(), "--out", o_s]);
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success() && e.contains("--columns x=NAME"), "{e}");
+    assert!(!e.contains("--x/--y/--z"), "{e}");
+    // An unknown zone and an unknown unit are named.
+    let p = write(dir.path(), "u.csv", "t,z\n0,1\n0.01,1\n");
+    let o = run(&[p.to_str().unwrap(), "--out", o_s, "--unit", "furlong"]);
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(e.contains("furlong") && e.contains("gal"), "{e}");
+    let o = run(&[p.to_str().unwrap(), "--out", o_s, "--tz", "Mars/Olympus"]);
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success() && e.contains("Mars/Olympus"), "{e}");
+}

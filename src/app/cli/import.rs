@@ -3,6 +3,7 @@
 use super::output::stdout_write;
 use crate::source::accel_unit::AccelUnit;
 use crate::source::csv_import::{import_csv, CsvImportOptions};
+use crate::source::csv_time::LocalTime;
 use crate::source::mcap_write::CompressionChoice;
 use anyhow::{Context, Result};
 use std::path::PathBuf;
@@ -17,16 +18,21 @@ pub struct CsvArgs {
     /// Sample rate in Hz (required when there is no time column).
     #[arg(long)]
     pub rate: Option<f64>,
-    /// Unit of the axis columns when the header does not say (`[g]`, `[m/s^2]`, `[mm/s^2]`).
+    /// Unit of the axis columns when the header does not say: g, gal (cm/s²), mg, m/s^2,
+    /// mm/s^2 or um/s^2.
     #[arg(long)]
     pub unit: Option<String>,
     /// Axis columns: `x=COL,y=COL,z=COL` (any subset) or `COL1,COL2,COL3` (x, y, z).
-    /// Default: the columns whose name contains ACC.
+    /// Default: the columns named x, y, z (a unit in brackets allowed) or containing ACC.
     #[arg(long)]
     pub columns: Option<String>,
     /// Name of the time column (default: auto-detect).
     #[arg(long)]
     pub time_column: Option<String>,
+    /// Time zone of date-times without a UTC offset (IANA name, e.g. Asia/Shanghai);
+    /// default UTC. Offsets in the values (`+08:00`, `Z`) are always honoured.
+    #[arg(long)]
+    pub tz: Option<String>,
     /// Ignore any time column and use --rate.
     #[arg(long)]
     pub no_time_column: bool,
@@ -47,7 +53,7 @@ pub fn run_csv(a: CsvArgs) -> Result<()> {
     o.unit = match a.unit {
         Some(u) => Some(
             AccelUnit::parse(&u)
-                .with_context(|| format!("--unit {u:?}: expected g, m/s^2 or mm/s^2"))?,
+                .with_context(|| format!("--unit {u:?}: expected one of {}", AccelUnit::names()))?,
         ),
         None => None,
     };
@@ -55,12 +61,19 @@ pub fn run_csv(a: CsvArgs) -> Result<()> {
         o.set_columns(&c)?;
     }
     o.time_column = a.time_column;
+    if let Some(z) = &a.tz {
+        o.local_time = LocalTime::zone(z).map_err(|e| anyhow::anyhow!("--tz: {e}"))?;
+    }
     o.ignore_time_column = a.no_time_column;
     let compression = a.compression;
     o.writer.compression = CompressionChoice::parse(&compression)
         .with_context(|| format!("--compression {compression:?}: expected zstd, lz4 or none"))?;
     let s = import_csv(&o)?;
-    let axes: Vec<String> = s.axes.iter().map(|a| format!("{a:?}")).collect();
+    let axes: Vec<String> = s
+        .axes
+        .iter()
+        .map(|a| format!("{} = {:?} ({})", a.axis.name(), a.column, a.unit.wire_name()))
+        .collect();
     stdout_write(&format!(
         "imported {} rows at {:.4} Hz ({}) from {} into {} as {}: {} blocks, {:.1} s\n  axes: {}\n",
         s.rows,

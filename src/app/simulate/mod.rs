@@ -275,7 +275,7 @@ pub fn timetable_spec(
 
 /// Parses `--start`.
 pub fn parse_start(s: &str) -> Result<TimestampNs> {
-    parse_datetime(s.trim())
+    parse_datetime(s.trim(), &crate::source::csv_time::LocalTime::Utc)
         .ok_or_else(|| anyhow!("--start: {s:?} is not a UTC date-time like {DEFAULT_START_UTC}"))
 }
 
