@@ -142,9 +142,77 @@ pub struct Notification {
     pub labels: BTreeMap<String, String>,
 }
 
+/// What an alert is, whatever its severity: site, sensor, subject, band and basis.
+type Identity<'a> = (&'a str, &'a str, &'a AlertSubject, Option<&'a str>, Option<&'a str>);
+
+fn identity(n: &Notification) -> Identity<'_> {
+    (
+        n.site.as_str(),
+        n.sensor.as_str(),
+        &n.criterion,
+        n.band.as_deref(),
+        n.labels.get("basis").map(String::as_str),
+    )
+}
+
+/// The active alerts with each alert shown once: a warning and an alarm of the same sensor,
+/// subject, band and basis collapse to the one of highest severity (the alarm). Order: as in
+/// `active`, at the first position of each alert.
+pub fn strongest(active: &[Notification]) -> Vec<&Notification> {
+    let mut out: Vec<&Notification> = Vec::new();
+    for n in active {
+        match out.iter_mut().find(|o| identity(o) == identity(n)) {
+            Some(o) if n.severity > o.severity => *o = n,
+            Some(_) => {}
+            None => out.push(n),
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn active(sensor: &str, band: &str, severity: Severity) -> Notification {
+        Notification {
+            seq: 0,
+            key: format!("s/{sensor}/vc-d/{band}Hz/interval/{}", severity.as_str()),
+            site: "s".into(),
+            sensor: sensor.into(),
+            criterion: AlertSubject::Criterion("vc-d".into()),
+            band: Some(band.into()),
+            severity,
+            status: AlertStatus::Raised,
+            value: 1.0,
+            limit: 1.0,
+            unit: "m/s".into(),
+            summary: String::new(),
+            description: String::new(),
+            starts_at_ns: 0,
+            ends_at_ns: None,
+            labels: [("basis".to_string(), "interval".to_string())].into_iter().collect(),
+        }
+    }
+
+    #[test]
+    fn an_alert_shows_once_at_its_highest_severity() {
+        use Severity::*;
+        let a = [
+            active("p1", "8", Warning),
+            active("p2", "8", Warning),
+            active("p1", "8", Alarm),
+            active("p1", "10", Warning),
+        ];
+        let s = strongest(&a);
+        let got: Vec<(&str, &str, Severity)> =
+            s.iter().map(|n| (n.sensor.as_str(), n.band.as_deref().unwrap(), n.severity)).collect();
+        assert_eq!(got, vec![("p1", "8", Alarm), ("p2", "8", Warning), ("p1", "10", Warning)]);
+        // Another basis is another alert.
+        let mut ev = active("p1", "8", Warning);
+        ev.labels.insert("basis".into(), "event".into());
+        assert_eq!(strongest(&[a[2].clone(), ev]).len(), 2);
+    }
 
     #[test]
     fn subjects_round_trip_through_their_names() {

@@ -1,7 +1,8 @@
 //! The status page `/`: one self-contained HTML document with inline SVG (drawn by
 //! `report::plot::band_spectrum_svg`, the replay report's spectrum figure): each sensor's latest
-//! interval spectrum against its criteria curves, the active alerts and the recent events. It
-//! refreshes itself every 10 s.
+//! interval spectrum against its criteria curves, the active alerts (each alert once, at its
+//! highest severity: `alert::notification::strongest`) and the recent events. It refreshes
+//! itself every 10 s.
 
 use super::status::DaemonStatus;
 use crate::report::html::esc;
@@ -49,6 +50,8 @@ pub fn render(shared: &DaemonStatus, recent: &[EventListItem]) -> String {
         malformed = counters.malformed,
         dropped = counters.dropped,
     );
+    // One row per alert, at its highest severity (a warning under an alarm is not repeated).
+    let alerts = crate::alert::notification::strongest(&alerts);
     let _ = write!(h, "<h2>Active alerts ({})</h2>", alerts.len());
     if alerts.is_empty() {
         h.push_str("<p>None.</p>");
