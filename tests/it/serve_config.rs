@@ -88,7 +88,7 @@ fn sighup_swaps_a_valid_config_and_rejects_an_invalid_one() {
     std::fs::write(&cfg, format!("{text}\n[alerts]\nhysteresis_db = 2.0\n")).unwrap();
     signal(&child, Signal::SIGHUP);
     until(Duration::from_secs(30), "reload counted", || {
-        get(addr, "/metrics").1.contains("metrovib_config_reloads 1").then_some(())
+        get(addr, "/metrics").1.contains("metrovib_config_reloads_total 1").then_some(())
     });
     std::fs::write(&cfg, format!("{text}\n[alerts]\nhysteresis_db = -5\n")).unwrap();
     signal(&child, Signal::SIGHUP);
@@ -96,7 +96,7 @@ fn sighup_swaps_a_valid_config_and_rejects_an_invalid_one() {
         log(&cfg).contains("reload rejected").then_some(())
     });
     assert!(log(&cfg).contains("alerts.hysteresis_db"), "the rejection names the key");
-    assert!(get(addr, "/metrics").1.contains("metrovib_config_reloads 1"));
+    assert!(get(addr, "/metrics").1.contains("metrovib_config_reloads_total 1"));
     assert_eq!(get(addr, "/healthz").0, 200, "still serving");
     signal(&child, Signal::SIGTERM);
     assert!(wait(&mut child, Duration::from_secs(30)).success(), "{}", log(&cfg));

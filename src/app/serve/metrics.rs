@@ -51,6 +51,10 @@ impl Registry {
     fn counter(&mut self, name: &'static str, help: &'static str, v: u64) {
         self.add(name, "counter", help, &[], v as f64);
     }
+    /// A counter with labels (the name ends in `_total`).
+    fn counter_l(&mut self, name: &'static str, help: &'static str, l: &[(&str, &str)], v: u64) {
+        self.add(name, "counter", help, l, v as f64);
+    }
     fn gauge(&mut self, name: &'static str, help: &'static str, l: &[(&str, &str)], v: f64) {
         self.add(name, "gauge", help, l, v);
     }
@@ -158,11 +162,10 @@ pub fn render(shared: &DaemonStatus) -> String {
             &[],
             f64::from(u8::from(st.sources_done)),
         );
-        r.gauge(
-            "metrovib_config_reloads",
+        r.counter(
+            "metrovib_config_reloads_total",
             "Successful configuration reloads (SIGHUP).",
-            &[],
-            st.reloads as f64,
+            st.reloads,
         );
         if let Some(f) = st.disk_free_bytes {
             r.gauge(
@@ -173,23 +176,23 @@ pub fn render(shared: &DaemonStatus) -> String {
             );
         }
         for (id, s) in &st.sensors {
-            r.gauge(
-                "metrovib_sensor_blocks",
+            r.counter_l(
+                "metrovib_sensor_blocks_total",
                 "Blocks received per sensor.",
                 &[("sensor", id)],
-                s.blocks as f64,
+                s.blocks,
             );
-            r.gauge(
-                "metrovib_sensor_gaps",
+            r.counter_l(
+                "metrovib_sensor_gaps_total",
                 "Continuity breaks per sensor.",
                 &[("sensor", id)],
-                s.gaps as f64,
+                s.gaps,
             );
-            r.gauge(
-                "metrovib_sensor_events",
+            r.counter_l(
+                "metrovib_sensor_events_total",
                 "Pass-by events per sensor.",
                 &[("sensor", id)],
-                s.events as f64,
+                s.events,
             );
             if let Some(online) = s.online {
                 r.gauge(
@@ -396,10 +399,10 @@ fn calibration(r: &mut Registry, shared: &DaemonStatus) {
         st.misfit_db,
     );
     r.gauge(
-        "metrovib_calibration_update_ms",
-        "Duration of the last recursive update, ms.",
+        "metrovib_calibration_update_seconds",
+        "Duration of the last recursive update, s.",
         &[],
-        st.last_update_ms,
+        st.last_update_ms / 1e3,
     );
     r.counter(
         "metrovib_calibration_accepted_total",
@@ -426,4 +429,41 @@ fn calibration(r: &mut Registry, shared: &DaemonStatus) {
         "Calibration snapshots written.",
         st.snapshots,
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::serve::status::SensorStatus;
+    use std::sync::Arc;
+
+    /// Prometheus naming: every counter ends in `_total`, and units are base units (no `_ms`).
+    #[test]
+    fn counters_end_in_total_and_units_are_base_units() {
+        let stats = Arc::new(crate::sink::sqlite::writer::WriterStats::default());
+        let shared = DaemonStatus::new("db".into(), "site".into(), stats);
+        shared.lock().sensors.insert(
+            "p36".into(),
+            SensorStatus {
+                sensor: "p36".into(),
+                blocks: 3,
+                gaps: 1,
+                events: 2,
+                ..Default::default()
+            },
+        );
+        let text = render(&shared);
+        let mut counters = 0;
+        for line in text.lines().filter_map(|l| l.strip_prefix("# TYPE ")) {
+            let (name, kind) = line.split_once(' ').unwrap();
+            assert!(!name.ends_with("_ms"), "{name}: not a base unit");
+            if kind == "counter" {
+                counters += 1;
+                assert!(name.ends_with("_total"), "counter {name} does not end in _total");
+            }
+        }
+        assert!(counters >= 10, "{counters} counters in\n{text}");
+        assert!(text.contains("metrovib_sensor_blocks_total{sensor=\"p36\"} 3"), "{text}");
+        assert!(text.contains("# TYPE metrovib_sensor_events_total counter"), "{text}");
+    }
 }
