@@ -53,12 +53,9 @@ pub fn bundled_root() -> Result<PathBuf> {
 
 /// The site a command uses: `arg` (`--site`), else `$METROVIB_SITE`, else the bundled site.
 pub fn resolve(arg: Option<PathBuf>) -> Result<PathBuf> {
-    if let Some(p) = arg {
-        return Ok(p);
-    }
-    match std::env::var_os(SITE_ENV) {
-        Some(v) if !v.is_empty() => Ok(PathBuf::from(v)),
-        _ => Ok(bundled_root()?.join(BUNDLED_SITE)),
+    match explicit(arg) {
+        Some(p) => Ok(p),
+        None => Ok(bundled_root()?.join(BUNDLED_SITE)),
     }
 }
 

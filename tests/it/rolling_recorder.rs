@@ -5,7 +5,7 @@
 //! (crash) is readable up to its last flush, and `retain_bytes` deletes the oldest files.
 //!
 //! The Python part needs `python3` with `mcap mcap-ros2-support` (or `$METROVIB_PYTHON`); without
-//! it the test FAILS saying so, unless `METROVIB_SKIP_PYTHON=1` leaves that part out on
+//! it the test FAILS saying so, unless `METROVIB_WITHOUT_PYTHON=1` leaves that part out on
 //! purpose (never under `CI=true`).
 
 #![allow(clippy::unwrap_used)] // test code: a panic is a test failure

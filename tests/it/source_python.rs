@@ -2,7 +2,7 @@
 //! Python decodes a Rust-written recording, and Rust reads Python-written lz4/zstd recordings.
 //!
 //! Needs `python3` (or `$METROVIB_PYTHON`) with `pip install mcap mcap-ros2-support`. If they are
-//! missing the tests FAIL with a message saying so; `METROVIB_SKIP_PYTHON=1` leaves them out
+//! missing the tests FAIL with a message saying so; `METROVIB_WITHOUT_PYTHON=1` leaves them out
 //! deliberately, except under `CI=true` (`tools::python`).
 
 #![allow(clippy::unwrap_used)] // test helpers: a panic is a test failure

@@ -1,7 +1,7 @@
 //! The external tools the tests drive: Prometheus Alertmanager, Chromium, `systemd-analyze`,
 //! and Python with the modules of the interop tests. Under `CI=true` a missing tool fails the
 //! test with the tool's name (`.ci/run` installs them all); elsewhere the test prints what it
-//! left out and why, and returns. `METROVIB_SKIP_PYTHON=1` leaves the Python parts out on
+//! left out and why, and returns. `METROVIB_WITHOUT_PYTHON=1` leaves the Python parts out on
 //! purpose, but never under `CI=true`.
 
 use std::path::{Path, PathBuf};
@@ -40,11 +40,11 @@ pub fn binary_at(tool: &str, path: &Path, install: &str) -> Option<PathBuf> {
 
 /// The Python interpreter (`METROVIB_PYTHON`, default `python3`) when it can `import` every
 /// module of `imports` (e.g. `"mcap, mcap_ros2"`). A missing interpreter or module fails the
-/// test naming what to install (`pip`); `None` only for `METROVIB_SKIP_PYTHON=1` outside CI.
+/// test naming what to install (`pip`); `None` only for `METROVIB_WITHOUT_PYTHON=1` outside CI.
 pub fn python(imports: &str, pip: &str) -> Option<String> {
-    if std::env::var("METROVIB_SKIP_PYTHON").as_deref() == Ok("1") && !in_ci() {
+    if std::env::var("METROVIB_WITHOUT_PYTHON").as_deref() == Ok("1") && !in_ci() {
         eprintln!(
-            "left out on purpose (METROVIB_SKIP_PYTHON=1): the Python part needing {imports}"
+            "left out on purpose (METROVIB_WITHOUT_PYTHON=1): the Python part needing {imports}"
         );
         return None;
     }
@@ -52,7 +52,7 @@ pub fn python(imports: &str, pip: &str) -> Option<String> {
     match Command::new(&py).args(["-c", &format!("import {imports}")]).output() {
         Ok(o) if o.status.success() => Some(py),
         Ok(o) => panic!(
-            "{py} cannot import {imports} (pip install {pip}), or set METROVIB_SKIP_PYTHON=1 \
+            "{py} cannot import {imports} (pip install {pip}), or set METROVIB_WITHOUT_PYTHON=1 \
              outside CI: {}",
             String::from_utf8_lossy(&o.stderr)
         ),

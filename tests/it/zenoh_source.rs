@@ -4,7 +4,7 @@
 //!
 //! Ports: 18210–18219 (one per test; the brief's range for fixed ports is 18200–18399).
 //! The Python tests need `python3` with `eclipse-zenoh==1.10.2` (or `$METROVIB_PYTHON`); without
-//! it they FAIL saying so, unless `METROVIB_SKIP_PYTHON=1` leaves them out on purpose (never
+//! it they FAIL saying so, unless `METROVIB_WITHOUT_PYTHON=1` leaves them out on purpose (never
 //! under `CI=true`).
 
 #![allow(clippy::unwrap_used)] // test code: a panic is a test failure

@@ -140,10 +140,11 @@ impl ServeSettings {
         let site = match (site_path::explicit(None), &file.site) {
             (Some(env), _) => env,
             (None, Some(s)) => join(s),
-            (None, None) => site_path::resolve(None).map_err(|e| ServeConfigError::NoSite {
-                path: name.to_path_buf(),
-                message: format!("{e:#}"),
-            })?,
+            (None, None) => {
+                site_path::bundled_root().map(|r| r.join(site_path::BUNDLED_SITE)).map_err(|e| {
+                    ServeConfigError::NoSite { path: name.to_path_buf(), message: format!("{e:#}") }
+                })?
+            }
         };
         file.site = Some(site.clone());
         let state_dir = match &file.state_dir {
